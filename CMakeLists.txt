@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.22)
+project(granrheo VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the DEM inner loop is unusable at -O0.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GRANRHEO_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+option(GRANRHEO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GRANRHEO_BUILD_BENCH "Build the benchmark target" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(GSL REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(Boost REQUIRED COMPONENTS program_options)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# Version string recorded in every output file, so results can be traced to code.
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE GRANRHEO_GIT_DESCRIBE
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT GRANRHEO_GIT_DESCRIBE)
+  set(GRANRHEO_GIT_DESCRIBE "unknown")
+endif()
+configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/granrheo/version.hpp @ONLY)
+
+add_library(granrheo_options INTERFACE)
+target_compile_options(granrheo_options INTERFACE -Wall -Wextra -Wpedantic)
+if(GRANRHEO_NATIVE)
+  target_compile_options(granrheo_options INTERFACE -march=native)
+endif()
+target_include_directories(granrheo_options INTERFACE
+  ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_compile_definitions(granrheo_options INTERFACE
+  GRANRHEO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_subdirectory(dem)
+add_subdirectory(fitting)
+add_subdirectory(app)
+
+if(GRANRHEO_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(GRANRHEO_BUILD_BENCH)
+  add_subdirectory(tests/bench)
+endif()

@@ -1,0 +1,4 @@
+# The one command, granrheo: subcommands map flags onto library calls.
+file(GLOB GRANRHEO_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(granrheo ${GRANRHEO_APP_SOURCES})
+target_link_libraries(granrheo PRIVATE granrheo_dem granrheo_fitting Boost::program_options)

@@ -1,0 +1,11 @@
+#pragma once
+// One function per subcommand. Each parses its own flags (argv[0] is the
+// subcommand name) and returns the process exit code: 0 success, 1 runtime
+// failure, 2 bad input. No physics or statistics lives in app/.
+
+namespace granrheo::app {
+
+int RunSimulate(int argc, char** argv);  // app/cmd_simulate.cpp
+int RunFit(int argc, char** argv);       // app/cmd_fit.cpp
+
+}  // namespace granrheo::app

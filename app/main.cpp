@@ -1,0 +1,50 @@
+// granrheo: measure and fit the rheology of cohesive granular flows.
+#include <cstring>
+#include <iostream>
+#include <string_view>
+
+#include "app/commands.hpp"
+#include "granrheo/version.hpp"
+
+namespace {
+
+struct Command {
+  std::string_view name;
+  std::string_view help;
+  int (*run)(int, char**);
+};
+
+constexpr Command kCommands[] = {
+    {"simulate", "run one steady plane-shear DEM experiment", granrheo::app::RunSimulate},
+    {"fit", "fit the paper's laws to measurements (CSV/HDF5)", granrheo::app::RunFit},
+};
+
+void PrintUsage(std::ostream& out) {
+  out << "usage: granrheo <command> [options]   (granrheo <command> --help)\n\ncommands:\n";
+  for (const auto& c : kCommands) out << "  " << c.name << "\t" << c.help << "\n";
+  out << "\ngranrheo " << granrheo::kVersion << " (" << granrheo::kGitDescribe << ")\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintUsage(std::cerr);
+    return 2;
+  }
+  const std::string_view name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    PrintUsage(std::cout);
+    return 0;
+  }
+  if (name == "--version") {
+    std::cout << "granrheo " << granrheo::kVersion << " (" << granrheo::kGitDescribe << ")\n";
+    return 0;
+  }
+  for (const auto& c : kCommands) {
+    if (c.name == name) return c.run(argc - 1, argv + 1);
+  }
+  std::cerr << "granrheo: unknown command '" << name << "'\n\n";
+  PrintUsage(std::cerr);
+  return 2;
+}

@@ -1,0 +1,23 @@
+# granrheo_add_test_dir(<dir> <label> <libs...>)
+# Every test_*.cpp in <dir> becomes one GoogleTest executable, registered with ctest
+# under <label>. Files named test_*_slow.cpp also get the label "slow" (CI still runs them).
+function(granrheo_add_test_dir dir label)
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/test_*.cpp)
+  foreach(src ${sources})
+    get_filename_component(name ${src} NAME_WE)
+    set(target ${label}_${name})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+    # CLI tests run the real binary.
+    target_compile_definitions(${target} PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
+    add_dependencies(${target} granrheo)
+    set(labels ${label})
+    if(name MATCHES "_slow$")
+      list(APPEND labels slow)
+    endif()
+    gtest_discover_tests(${target}
+      TEST_PREFIX "${label}."
+      PROPERTIES LABELS "${labels}"
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
+endfunction()

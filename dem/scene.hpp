@@ -1,0 +1,61 @@
+#pragma once
+// Scene: the paper's dimensionless numbers and contact choices that define one
+// steady plane-shear experiment. Units: d = rho = P = 1 (2D: rho is mass per
+// area, stresses are forces per unit length). See README "2D conventions".
+//
+// The Scene is a plain value; `Validate()` names the first bad field.
+
+#include <cstdint>
+#include <string>
+
+namespace granrheo::dem {
+
+// Which normal force bounds the Coulomb friction |f_t| <= mu_p * f_n.
+enum class CoulombBase {
+  kRepulsive,  // f_n = k*delta + damping (adhesion excluded). Default.
+  kTotal,      // f_n = repulsive - f0 (clamped at 0): adhesion weakens friction.
+};
+
+struct Scene {
+  // --- Dimensionless control numbers (paper, Methods) ---
+  double I = 0.1;   // inertial number, I = gammadot d sqrt(rho/P)
+  double C = 0.0;   // cohesion number, C = f0/(P d)
+  double K = 1e-3;  // stiffness number, K = P/k (0 < K < 0.1)
+
+  // --- Grains ---
+  int grains = 10000;            // N >= 100
+  double polydispersity = 0.2;   // diameters uniform in [(1-p) d, (1+p) d]
+
+  // --- Contact law ---
+  double restitution = 0.5;      // normal e_n, exact per pair from reduced mass
+  double friction = 0.5;         // mu_p
+  double kt_over_k = 0.5;        // tangential stiffness k_t / k
+  CoulombBase coulomb_base = CoulombBase::kRepulsive;
+
+  // --- Integration ---
+  int steps_per_collision = 50;  // dt = t_c(lightest pair) / steps_per_collision
+
+  // --- Pressure control: hdot/h = gain * gammadot * (syy - P)/P, capped ---
+  double barostat_gain = 0.5;    // in units of gammadot (see README)
+  double barostat_max_rate = 0.1;  // cap on |hdot/h| in units of gammadot
+
+  std::uint64_t seed = 1;
+
+  // Empty when valid; otherwise "field: reason" for the first bad field.
+  std::string Validate() const;
+};
+
+// Dimensional parameters derived once from a Scene (d = rho = P = 1).
+struct PhysicalParameters {
+  double shear_rate;     // gammadot = I (with d = rho = P = 1)
+  double k_n;            // 1/K
+  double k_t;
+  double f0;             // C
+  double dt;
+  double collision_time; // t_c of the lightest pair
+  double d_min, d_max;
+};
+
+PhysicalParameters DeriveParameters(const Scene& scene);
+
+}  // namespace granrheo::dem

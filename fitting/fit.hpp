@@ -1,0 +1,102 @@
+#pragma once
+// Fit one of the paper's laws to points by (weighted) nonlinear least squares
+// with Ceres, and report estimates with standard errors, intervals and
+// diagnostics. This header is the contract between the numerical core
+// (fitting/fit.cpp, fitting/laws.hpp) and the dataset/comparison pipeline.
+//
+//   granrheo::fitting::LawData data;        // fill I, C, K, y, sigma
+//   auto summary = granrheo::fitting::FitLaw(Law::kMuD, data, {});
+//   std::cout << summary.FullReport();
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace granrheo::fitting {
+
+enum class Law {
+  kMuD,          // mu_d(I) = mu0 + (mu2 - mu0)/(1 + I0/I)            [mu0, mu2, I0]
+  kMuCohesive,   // mu = mu_d(I) g, g = 1 + b W/(1 + I1/I), W = C sqrt(K)/I
+                 //   staged: mu0, mu2, I0 fixed (FitOptions::fixed)   [b, I1]
+  kMuJoint,      // same law, all five free                           [mu0, mu2, I0, b, I1]
+  kPhi,          // phi = (phi0 - bphi I)(1 - cphi C)                  [phi0, bphi, cphi]
+  kF0,           // F0(C) = 1 + alphac C   (y = F at lowest I per C)   [alphac]
+  kQuasiStatic,  // mu(I_min, C) = a + s C                             [qs_a, qs_s]
+  kAcceleration, // A = aA I                                           [aA]
+  kKappa,        // F = F0 + kappa A at one C; aux = A, F0 fixed       [kappa]
+};
+
+std::string LawName(Law law);             // "mu_d", "mu", "mu_joint", "phi", ...
+std::vector<std::string> ParameterNames(Law law);
+
+// Points for one law. Inputs that a law does not use may be left empty.
+struct LawData {
+  std::vector<double> I, C, K;
+  std::vector<double> aux;    // extra input (kKappa: A)
+  std::vector<double> y;
+  std::vector<double> sigma;  // per-point standard error; empty => unweighted
+  std::string provenance;     // free text carried into reports
+};
+
+enum class LossKind { kTrivial, kHuber, kCauchy };
+
+struct FitOptions {
+  // false (default): covariance scaled by s^2 = chi^2/(n - p), as scipy
+  // curve_fit(absolute_sigma=False) and lmfit. true: sigma taken as absolute.
+  bool absolute_sigma = false;
+
+  LossKind loss = LossKind::kTrivial;  // one residual block per point
+  double loss_scale = 1.0;             // in units of the (weighted) residual
+
+  // Profile-likelihood intervals at `confidence` (F-test threshold on n - p).
+  bool profile_intervals = true;
+  double confidence = 0.95;
+
+  // Parameters held fixed at the given value (e.g. staged mu_d for kMuCohesive,
+  // F0 = {"F0": value} for kKappa).
+  std::map<std::string, double> fixed;
+
+  // Starting values; missing entries get the law's data-driven default.
+  std::map<std::string, double> initial;
+
+  int max_iterations = 500;
+};
+
+enum class IntervalMethod { kProfileLikelihood, kStudentT };
+
+struct ParameterEstimate {
+  std::string name;
+  double value = 0;
+  double se = 0;                 // sqrt of the (scaled) covariance diagonal
+  double ci_low = 0, ci_high = 0;
+  IntervalMethod ci_method = IntervalMethod::kStudentT;
+  bool at_bound = false;         // ended on a bound: se/ci not trustworthy
+};
+
+struct FitSummary {
+  Law law{};
+  std::string provenance;
+  int n = 0;                     // points
+  int p = 0;                     // free parameters
+  double chi2 = 0;               // sum of squared (weighted) residuals
+  double chi2_dof = 0;           // chi2 / (n - p)
+  bool converged = false;
+  bool identifiable = false;     // false: too few points / singular covariance
+  std::vector<ParameterEstimate> parameters;
+  Eigen::MatrixXd covariance;    // scaled unless absolute_sigma
+  Eigen::MatrixXd correlation;
+  std::vector<double> residuals; // (y - model)/sigma, or y - model unweighted
+  std::vector<std::string> warnings;  // bound hits, identifiability, ...
+
+  const ParameterEstimate* Find(const std::string& name) const;
+  std::string BriefReport() const;  // one line
+  std::string FullReport() const;   // estimates, correlation, chi2/dof, residuals
+};
+
+// Throws std::invalid_argument naming the problem for inconsistent inputs
+// (length mismatch, non-positive sigma, NaN).
+FitSummary FitLaw(Law law, const LawData& data, const FitOptions& options);
+
+}  // namespace granrheo::fitting
