@@ -1,0 +1,356 @@
+#include "dem/steady_state.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+namespace granrheo::dem {
+
+namespace {
+
+// Standard normal quantile by bisection on erfc: called a handful of times
+// per analysis, so simplicity beats a rational approximation.
+double NormalQuantile(double p) {
+  double lo = -40, hi = 40;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const double cdf = 0.5 * std::erfc(-mid / std::sqrt(2.0));
+    (cdf < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Chi-square quantile, Wilson-Hilferty: within ~1% of the exact value for
+// dof >= 1 at the tail probabilities used here.
+double ChiSquareQuantile(double p, int dof) {
+  const double z = NormalQuantile(p);
+  const double k = dof;
+  const double t = 1.0 - 2.0 / (9.0 * k) + z * std::sqrt(2.0 / (9.0 * k));
+  return k * t * t * t;
+}
+
+BlockingLevel LevelStats(const std::vector<double>& y, std::size_t block_size) {
+  BlockingLevel level;
+  level.block_size = block_size;
+  level.blocks = y.size();
+  const double m = static_cast<double>(y.size());
+  double mean = 0;
+  for (double v : y) mean += v;
+  mean /= m;
+  double ss = 0, lag = 0;
+  for (std::size_t j = 0; j < y.size(); ++j) {
+    const double d = y[j] - mean;
+    ss += d * d;
+    if (j + 1 < y.size()) lag += d * (y[j + 1] - mean);
+  }
+  level.se = std::sqrt(ss / (m * (m - 1)));
+  level.se_error = level.se / std::sqrt(2.0 * (m - 1));
+  level.lag1 = ss > 0 ? lag / ss : 0.0;
+  return level;
+}
+
+Estimate ToEstimate(const BlockAverage& b) {
+  Estimate e;
+  e.mean = b.mean;
+  e.se = b.se;
+  e.se_error = b.se_error;
+  e.effective_samples = b.effective_samples;
+  e.plateau_found = b.plateau_found;
+  return e;
+}
+
+std::vector<double> Extract(const std::vector<Sample>& s, std::size_t start, std::size_t end,
+                            double Sample::*field) {
+  std::vector<double> out;
+  out.reserve(end - start);
+  for (std::size_t i = start; i < end; ++i) out.push_back(s[i].*field);
+  return out;
+}
+
+// mu = mean(sxy)/mean(syy); its SE by the delta method: the block-averaged
+// SE of u_i = (sxy_i - mu syy_i) / mean(syy), whose mean is zero by
+// construction and whose fluctuations are the linearised ones of the ratio.
+Estimate RatioOfMeans(const std::vector<double>& num, const std::vector<double>& den,
+                      const BlockingOptions& blocking) {
+  double mn = 0, md = 0;
+  for (std::size_t i = 0; i < num.size(); ++i) {
+    mn += num[i];
+    md += den[i];
+  }
+  mn /= static_cast<double>(num.size());
+  md /= static_cast<double>(num.size());
+  if (!(md != 0)) throw std::invalid_argument("ratio of means: mean denominator (syy) is zero");
+  const double ratio = mn / md;
+  std::vector<double> u(num.size());
+  for (std::size_t i = 0; i < num.size(); ++i) u[i] = (num[i] - ratio * den[i]) / md;
+  const BlockAverage b = BlockAverageSeries(u, blocking);
+  Estimate e = ToEstimate(b);
+  e.mean = ratio;
+  return e;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- blocking
+
+std::string BlockAverage::Summary() const {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "%.6g +- %.2g (SE +- %.1g; n = %zu, n_eff = %.0f, tau = %.3g samples, "
+                "block %zu%s)",
+                mean, se, se_error, n, effective_samples, correlation_time, plateau_block_size,
+                plateau_found ? "" : ", NO PLATEAU: SE is a lower bound");
+  return buf;
+}
+
+BlockAverage BlockAverageSeries(std::span<const double> x, const BlockingOptions& options) {
+  if (options.min_blocks < 2)
+    throw std::invalid_argument("BlockingOptions::min_blocks must be >= 2");
+  if (!(options.significance > 0 && options.significance < 1))
+    throw std::invalid_argument("BlockingOptions::significance must be in (0, 1)");
+  const std::size_t need = 2 * static_cast<std::size_t>(options.min_blocks);
+  if (x.size() < need) {
+    throw std::invalid_argument("block averaging needs at least " + std::to_string(need) +
+                                " samples, got " + std::to_string(x.size()));
+  }
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x[i]))
+      throw std::invalid_argument("block averaging: sample " + std::to_string(i) + " is not finite");
+  }
+
+  BlockAverage out;
+  out.n = x.size();
+  const double n = static_cast<double>(x.size());
+  double mean = 0;
+  for (double v : x) mean += v;
+  mean /= n;
+  double ss = 0;
+  for (double v : x) ss += (v - mean) * (v - mean);
+  const double var = ss / (n - 1);
+  out.mean = mean;
+  out.naive_se = std::sqrt(var / n);
+
+  // Halve repeatedly (an odd trailing sample is dropped at each level).
+  std::vector<double> y(x.begin(), x.end());
+  std::size_t block = 1;
+  while (y.size() >= static_cast<std::size_t>(options.min_blocks)) {
+    out.levels.push_back(LevelStats(y, block));
+    std::vector<double> next(y.size() / 2);
+    for (std::size_t j = 0; j < next.size(); ++j) next[j] = 0.5 * (y[2 * j] + y[2 * j + 1]);
+    y.swap(next);
+    block *= 2;
+  }
+
+  const int L = static_cast<int>(out.levels.size());
+  int chosen = L - 1;
+  for (int j = 0; j < L; ++j) {
+    double M = 0;
+    for (int k = j; k < L; ++k) {
+      const auto& lv = out.levels[k];
+      M += static_cast<double>(lv.blocks) * lv.lag1 * lv.lag1;
+    }
+    if (M < ChiSquareQuantile(1.0 - options.significance, L - j)) {
+      chosen = j;
+      out.plateau_found = true;
+      break;
+    }
+  }
+  // The last level (m close to min_blocks) always has few degrees of freedom;
+  // a "plateau" found only there is not one.
+  if (out.plateau_found && chosen == L - 1 && L > 1) out.plateau_found = false;
+  // The test has little power just below the plateau (block-mean correlation
+  // ~ tau/b with few blocks), where the SE is still biased low: step up.
+  if (out.plateau_found) chosen = std::min(L - 1, chosen + std::max(0, options.safety_levels));
+
+  const auto& lv = out.levels[chosen];
+  out.se = lv.se;
+  out.se_error = lv.se_error;
+  out.plateau_block_size = lv.block_size;
+  out.effective_samples = out.se > 0 ? var / (out.se * out.se) : n;
+  out.correlation_time =
+      out.naive_se > 0 ? 0.5 * (out.se / out.naive_se) * (out.se / out.naive_se) : 0.5;
+  return out;
+}
+
+// ---------------------------------------------------------- steady state
+
+std::size_t MserTruncation(std::span<const double> x, const SteadyStateOptions& options) {
+  if (options.batch_size < 1) throw std::invalid_argument("SteadyStateOptions::batch_size must be >= 1");
+  if (!(options.max_truncation_fraction > 0 && options.max_truncation_fraction < 1))
+    throw std::invalid_argument("SteadyStateOptions::max_truncation_fraction must be in (0, 1)");
+  const std::size_t batch = static_cast<std::size_t>(options.batch_size);
+  const std::size_t B = x.size() / batch;
+  if (B < 4) {
+    throw std::invalid_argument("MSER needs at least 4 batches of " + std::to_string(batch) +
+                                " samples, got " + std::to_string(x.size()) + " samples");
+  }
+  // Batch means, centred on the overall mean to avoid cancellation below.
+  std::vector<double> z(B);
+  double centre = 0;
+  for (std::size_t j = 0; j < B; ++j) {
+    double s = 0;
+    for (std::size_t i = 0; i < batch; ++i) s += x[j * batch + i];
+    z[j] = s / static_cast<double>(batch);
+    centre += z[j];
+  }
+  centre /= static_cast<double>(B);
+  for (double& v : z) v -= centre;
+
+  // Suffix sums give every truncation in O(B).
+  std::vector<double> s1(B + 1, 0.0), s2(B + 1, 0.0);
+  for (std::size_t j = B; j-- > 0;) {
+    s1[j] = s1[j + 1] + z[j];
+    s2[j] = s2[j + 1] + z[j] * z[j];
+  }
+  const std::size_t dmax =
+      std::min(B - 2, static_cast<std::size_t>(options.max_truncation_fraction * static_cast<double>(B)));
+  std::size_t best = 0;
+  double best_value = 0;
+  for (std::size_t d = 0; d <= dmax; ++d) {
+    const double cnt = static_cast<double>(B - d);
+    const double ss = std::max(0.0, s2[d] - s1[d] * s1[d] / cnt);
+    const double value = ss / (cnt * cnt);
+    if (d == 0 || value < best_value) {
+      best = d;
+      best_value = value;
+    }
+  }
+  return best * batch;
+}
+
+SteadyStart DetectSteadyStart(std::span<const double> strain,
+                              const std::vector<std::span<const double>>& series,
+                              const SteadyStateOptions& options) {
+  SteadyStart out;
+  const std::size_t n = strain.size();
+  std::size_t index = n;
+  if (!(options.transient_safety_factor >= 1))
+    throw std::invalid_argument("SteadyStateOptions::transient_safety_factor must be >= 1");
+  std::size_t latest = 0;
+  for (const auto& s : series) {
+    if (s.size() != n) throw std::invalid_argument("DetectSteadyStart: series lengths differ from strain");
+    const std::size_t d = MserTruncation(s, options);
+    out.mser_index.push_back(d);
+    latest = std::max(latest, d);
+  }
+  // Strain is measured from the start of shear, where the transient starts.
+  const double detected = n ? strain[latest] * options.transient_safety_factor : 0.0;
+  const double wanted = std::max(detected, options.min_transient_strain);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (strain[i] >= wanted) {
+      index = i;
+      break;
+    }
+  }
+  out.index = index;
+  out.strain = index < n ? strain[index] : (n ? strain[n - 1] : 0.0);
+  return out;
+}
+
+SteadyStart DetectSteadyStart(const std::vector<Sample>& samples, const SteadyStateOptions& options) {
+  const std::size_t n = samples.size();
+  const auto strain = Extract(samples, 0, n, &Sample::strain);
+  const auto mu = Extract(samples, 0, n, &Sample::mu);
+  const auto syy = Extract(samples, 0, n, &Sample::syy);
+  const auto phi = Extract(samples, 0, n, &Sample::phi);
+  const auto Z = Extract(samples, 0, n, &Sample::Z);
+  return DetectSteadyStart(strain, {mu, syy, phi, Z}, options);
+}
+
+// ------------------------------------------------------------ measurements
+
+double MuRelativeSE(const std::vector<Sample>& samples, std::size_t start, std::size_t end,
+                    const BlockingOptions& blocking) {
+  const auto sxy = Extract(samples, start, end, &Sample::sxy);
+  const auto syy = Extract(samples, start, end, &Sample::syy);
+  const Estimate mu = RatioOfMeans(sxy, syy, blocking);
+  return mu.mean != 0 ? std::abs(mu.se / mu.mean) : INFINITY;
+}
+
+Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& samples,
+                                 std::size_t start, std::size_t end,
+                                 const BlockingOptions& blocking, const BandingOptions& banding) {
+  if (end > samples.size() || start >= end) {
+    throw std::invalid_argument("ComputeMeasurements: window [" + std::to_string(start) + ", " +
+                                std::to_string(end) + ") is empty or beyond the " +
+                                std::to_string(samples.size()) + " samples");
+  }
+  Measurements m;
+  m.I = scene.I;
+  m.C = scene.C;
+  m.K = scene.K;
+  m.W = scene.C * std::sqrt(scene.K) / scene.I;
+  m.grains = scene.grains;
+  m.seed = scene.seed;
+  m.samples = end - start;
+  m.start_strain = samples[start].strain;
+  m.window_strain = samples[end - 1].strain - samples[start].strain;
+
+  auto est = [&](double Sample::*field) {
+    return ToEstimate(BlockAverageSeries(Extract(samples, start, end, field), blocking));
+  };
+  m.mu = RatioOfMeans(Extract(samples, start, end, &Sample::sxy),
+                      Extract(samples, start, end, &Sample::syy), blocking);
+  m.mu_instantaneous = est(&Sample::mu);
+  m.sxx = est(&Sample::sxx);
+  m.syy = est(&Sample::syy);
+  m.sxy = est(&Sample::sxy);
+  m.syx = est(&Sample::syx);
+  m.syy_contact = est(&Sample::syy_contact);
+  m.sxy_contact = est(&Sample::sxy_contact);
+  m.phi = est(&Sample::phi);
+  m.Z = est(&Sample::Z);
+  m.nc = est(&Sample::nc);
+  m.F = est(&Sample::F);
+  m.corr = est(&Sample::corr);
+  m.alpha_l = est(&Sample::alpha_l);
+  m.beta = est(&Sample::beta);
+  m.A = est(&Sample::A);
+  m.A_magnitude = est(&Sample::A_magnitude);
+  m.kinetic_energy = est(&Sample::kinetic_energy);
+  m.height = est(&Sample::height);
+  m.max_overlap = est(&Sample::max_overlap);
+  m.identity_residual = est(&Sample::identity_residual);
+  m.identity_relative = m.sxy_contact.mean != 0
+                            ? std::abs(m.identity_residual.mean / m.sxy_contact.mean)
+                            : std::abs(m.identity_residual.mean);
+
+  // Velocity profile and banding.
+  const std::size_t bins = samples[start].velocity_profile.size();
+  bool uniform = bins > 0;
+  for (std::size_t i = start; i < end && uniform; ++i)
+    uniform = samples[i].velocity_profile.size() == bins;
+  if (bins > 0 && !uniform)
+    throw std::invalid_argument("ComputeMeasurements: velocity_profile length changes within the window");
+  if (uniform) {
+    m.profile_measured = true;
+    m.profile.resize(bins);
+    m.profile_se.resize(bins);
+    m.profile_deviation.resize(bins);
+    std::vector<double> series(end - start);
+    for (std::size_t b = 0; b < bins; ++b) {
+      for (std::size_t i = start; i < end; ++i) series[i - start] = samples[i].velocity_profile[b];
+      const BlockAverage ba = BlockAverageSeries(series, blocking);
+      m.profile[b] = ba.mean;
+      m.profile_se[b] = ba.se;
+    }
+    // Lees-Edwards fixes the slope (1 in these units); only the offset is fitted.
+    double offset = 0;
+    auto centre = [&](std::size_t b) { return (static_cast<double>(b) + 0.5) / static_cast<double>(bins) - 0.5; };
+    for (std::size_t b = 0; b < bins; ++b) offset += m.profile[b] - centre(b);
+    offset /= static_cast<double>(bins);
+    for (std::size_t b = 0; b < bins; ++b) {
+      const double dev = m.profile[b] - centre(b) - offset;
+      m.profile_deviation[b] = dev;
+      const double z = m.profile_se[b] > 0 ? std::abs(dev) / m.profile_se[b] : (dev != 0 ? INFINITY : 0.0);
+      m.profile_max_deviation = std::max(m.profile_max_deviation, std::abs(dev));
+      m.profile_max_z = std::max(m.profile_max_z, z);
+      if (std::abs(dev) > banding.max_deviation && z > banding.z_threshold) m.banded = true;
+    }
+  }
+  return m;
+}
+
+}  // namespace granrheo::dem

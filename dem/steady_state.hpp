@@ -1,0 +1,184 @@
+#pragma once
+// Steady-state statistics: from a sampled time series to means with honest
+// standard errors. Three pieces, each usable on its own:
+//
+//   BlockAverageSeries   Flyvbjerg-Petersen blocking; the plateau is chosen by
+//                        a chi-square test that the block means are
+//                        uncorrelated (see BlockingOptions).
+//   DetectSteadyStart    MSER truncation (White 1997) over several series,
+//                        with a minimum transient strain.
+//   ComputeMeasurements  every schema quantity of one run (mean, SE), the
+//                        mu = beta F identity and the banding flag.
+//
+// Pure functions of the samples: nothing here runs a simulation, so the
+// statistics can be tested on synthetic series. See dem/MEASUREMENTS.md.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dem/sample.hpp"
+#include "dem/scene.hpp"
+
+namespace granrheo::dem {
+
+// ---------------------------------------------------------------- blocking
+
+struct BlockingOptions {
+  // Fewest blocks a level may have and still be used. With m blocks the SE
+  // itself is uncertain by 1/sqrt(2(m-1)): 27% at m = 8.
+  int min_blocks = 8;
+  // Plateau test (after Jonsson 2018): at level j the statistic
+  // M_j = sum_{k >= j} m_k r_k^2, with r_k the lag-1 autocorrelation of the
+  // m_k block means at level k, is chi-square with (levels - j) degrees of
+  // freedom if the block means at all levels >= j are uncorrelated. The
+  // plateau is the first level j with M_j below the (1 - significance)
+  // quantile.
+  double significance = 0.01;
+  // Levels added above the first accepted one. Just below the true plateau
+  // the block means are correlated by ~tau/b, too little for the test to see
+  // with few blocks, yet the SE there is still biased low by ~tau/b. One
+  // level more costs a factor sqrt(2) in the SE's own uncertainty.
+  int safety_levels = 1;
+};
+
+struct BlockingLevel {
+  std::size_t block_size = 0;  // samples per block
+  std::size_t blocks = 0;      // number of block means m
+  double se = 0;               // sqrt(var(block means) / (m - 1))
+  double se_error = 0;         // se / sqrt(2 (m - 1))
+  double lag1 = 0;             // lag-1 autocorrelation of the block means
+};
+
+struct BlockAverage {
+  std::size_t n = 0;           // samples
+  double mean = 0;
+  double se = 0;               // standard error of the mean (plateau level)
+  double se_error = 0;         // uncertainty of `se`
+  double naive_se = 0;         // std / sqrt(n): valid only for independent samples
+  double effective_samples = 0;  // var / se^2 (= n for independent samples)
+  double correlation_time = 0;   // integrated autocorrelation time, samples:
+                                 // (se / naive_se)^2 / 2
+  std::size_t plateau_block_size = 1;
+  // false: no level passed the test (series too short for its correlation
+  // time); se is then taken at the largest usable block and is a lower bound.
+  bool plateau_found = false;
+  std::vector<BlockingLevel> levels;
+
+  std::string Summary() const;  // one line
+};
+
+// Throws std::invalid_argument for fewer than 2 * min_blocks samples or a
+// non-finite value (naming its index).
+BlockAverage BlockAverageSeries(std::span<const double> x,
+                                const BlockingOptions& options = {});
+
+// ---------------------------------------------------------- steady state
+
+struct SteadyStateOptions {
+  // Samples are grouped in batches of this many before MSER ("MSER-5").
+  int batch_size = 5;
+  // MSER only considers truncations up to this fraction of the series: the
+  // rule is unreliable near the end, where few samples remain.
+  double max_truncation_fraction = 0.5;
+  // Never average before this strain, whatever MSER says (the barostat and
+  // the initial profile need about one unit of strain).
+  double min_transient_strain = 1.0;
+  // The steady window starts at this multiple of the strain MSER detects.
+  // MSER minimises bias^2 + variance, so it cuts where the transient is still
+  // ~sqrt(2) batch SDs: the mean it keeps is biased by about one SE. For an
+  // exponential transient of amplitude A (in batch SDs) a factor f shrinks
+  // the remaining amplitude by another (sqrt(2)/A)^(f-1).
+  double transient_safety_factor = 2.0;
+};
+
+// MSER on one series: the first sample index to keep, i.e. the truncation d
+// (a multiple of batch_size) minimising sum_{j>d}(z_j - mean_{>d} z)^2/(B-d)^2
+// over the batch means z. Throws std::invalid_argument on too short a series.
+std::size_t MserTruncation(std::span<const double> x, const SteadyStateOptions& options = {});
+
+struct SteadyStart {
+  std::size_t index = 0;   // first sample of the steady window
+  double strain = 0;       // its strain
+  std::vector<std::size_t> mser_index;  // per series, before the minimum
+};
+
+// Steady state starts when every series has finished its transient: at
+// transient_safety_factor times the strain of the largest MSER truncation
+// over `series`, and not before min_transient_strain.
+// `strain[i]` is the strain of sample i; all series have its length.
+SteadyStart DetectSteadyStart(std::span<const double> strain,
+                              const std::vector<std::span<const double>>& series,
+                              const SteadyStateOptions& options = {});
+
+// Series used by default on a run: mu (instantaneous), syy, phi and Z.
+SteadyStart DetectSteadyStart(const std::vector<Sample>& samples,
+                              const SteadyStateOptions& options = {});
+
+// ------------------------------------------------------------ measurements
+
+struct Estimate {
+  double mean = 0;
+  double se = 0;
+  double se_error = 0;
+  double effective_samples = 0;
+  bool plateau_found = false;
+};
+
+struct BandingOptions {
+  // A flow is banded when, in some slab b of the time-averaged velocity
+  // profile u_b (units gammadot h), the deviation from the linear profile
+  // |u_b - y_b - c| (c: fitted offset, slope fixed to 1 by Lees-Edwards)
+  // exceeds BOTH `max_deviation` (absolute, a tenth of the velocity jump
+  // across the cell by default) AND `z_threshold` standard errors of u_b.
+  double max_deviation = 0.1;
+  double z_threshold = 4.0;
+};
+
+struct Measurements {
+  // Control numbers of the scene.
+  double I = 0, C = 0, K = 0, W = 0;  // W = C sqrt(K) / I
+  int grains = 0;
+  std::uint64_t seed = 0;
+
+  std::size_t samples = 0;     // samples in the steady window
+  double window_strain = 0;    // strain of the steady window
+  double start_strain = 0;     // strain at its first sample
+
+  // mu = mean(sxy) / mean(syy) (ratio of means, as the paper averages the
+  // stresses); SE by the delta method on block means.
+  Estimate mu;
+  Estimate mu_instantaneous;   // mean of the per-sample ratio, for comparison
+  Estimate sxx, syy, sxy, syx, syy_contact, sxy_contact;
+  Estimate phi, Z, nc;
+  Estimate F, corr, alpha_l, beta;
+  Estimate A, A_magnitude, kinetic_energy, height, max_overlap;
+
+  // mu = beta F: the per-sample residual sxy_contact - beta F averaged, and
+  // |mean residual| / |mean sxy_contact|.
+  Estimate identity_residual;
+  double identity_relative = 0;
+
+  // Time-averaged velocity profile (units gammadot h, slab centres
+  // y_b = (b + 1/2)/B - 1/2), its SE, and its deviation from the linear one.
+  std::vector<double> profile, profile_se, profile_deviation;
+  double profile_max_deviation = 0;   // max_b |deviation_b|
+  double profile_max_z = 0;           // max_b |deviation_b| / se_b
+  bool banded = false;
+  bool profile_measured = false;      // false when samples carry no profile
+};
+
+// Statistics of samples[start, end). Throws std::invalid_argument when the
+// window is too short for blocking (fewer than 2 * min_blocks samples).
+Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& samples,
+                                 std::size_t start, std::size_t end,
+                                 const BlockingOptions& blocking = {},
+                                 const BandingOptions& banding = {});
+
+// Relative SE of mu on samples[start, end) (cheap check for early stopping).
+double MuRelativeSE(const std::vector<Sample>& samples, std::size_t start, std::size_t end,
+                    const BlockingOptions& blocking = {});
+
+}  // namespace granrheo::dem
