@@ -1,0 +1,207 @@
+#include "dem/run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+namespace granrheo::dem {
+
+namespace {
+
+template <typename T>
+std::string Bad(const char* field, T value, const char* reason) {
+  std::ostringstream out;
+  out << field << " = " << value << ": " << reason;
+  return out.str();
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+std::string Pm(const char* name, const Estimate& e) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%-8s %.5g +- %.2g%s", name, e.mean, e.se,
+                e.plateau_found ? "" : " (no blocking plateau: SE is a lower bound)");
+  return buf;
+}
+
+}  // namespace
+
+std::string RunOptions::Validate() const {
+  if (!(sample_strain > 0) || !std::isfinite(sample_strain))
+    return Bad("sample_strain", sample_strain, "must be > 0");
+  if (!(window_strain > 0) || !std::isfinite(window_strain))
+    return Bad("window_strain", window_strain, "must be > 0");
+  // Blocking needs 2 * min_blocks samples in the window.
+  if (window_strain / sample_strain < 2.0 * blocking.min_blocks)
+    return Bad("window_strain", window_strain,
+               "holds too few samples for block averaging (need >= 2 * min_blocks samples)");
+  if (!(max_transient_strain >= 0) || !std::isfinite(max_transient_strain))
+    return Bad("max_transient_strain", max_transient_strain, "must be >= 0");
+  if (!(target_mu_rel_se >= 0) || !std::isfinite(target_mu_rel_se))
+    return Bad("target_mu_rel_se", target_mu_rel_se, "must be >= 0 (0 = off)");
+  if (!(min_window_strain > 0) || !std::isfinite(min_window_strain))
+    return Bad("min_window_strain", min_window_strain, "must be > 0");
+  if (!(check_strain > 0) || !std::isfinite(check_strain))
+    return Bad("check_strain", check_strain, "must be > 0");
+  if (profile_bins < 0) return Bad("profile_bins", profile_bins, "must be >= 0");
+  if (!(steady.min_transient_strain >= 0))
+    return Bad("steady.min_transient_strain", steady.min_transient_strain, "must be >= 0");
+  if (!(steady.transient_safety_factor >= 1))
+    return Bad("steady.transient_safety_factor", steady.transient_safety_factor, "must be >= 1");
+  return {};
+}
+
+void AnalyzeRun(RunResult& r) {
+  const auto& s = r.samples;
+  const auto& o = r.options;
+  r.steady = DetectSteadyStart(s, o.steady);
+  r.steady_index = std::min(r.steady.index, s.size() ? s.size() - 1 : 0);
+  r.steady_strain = s.empty() ? 0.0 : s[r.steady_index].strain;
+  const double window = s.empty() ? 0.0 : s.back().strain - r.steady_strain;
+  // Half a sample of slack: Advance() takes whole time steps.
+  const bool complete = window >= o.window_strain - 0.5 * o.sample_strain;
+  r.steady_state_reached = complete || r.stopped_on_target;
+  std::size_t start = r.steady_index;
+  // Never average fewer samples than blocking needs, even when not steady.
+  const std::size_t need = 2 * static_cast<std::size_t>(o.blocking.min_blocks);
+  if (s.size() - start < need) start = s.size() >= need ? s.size() - need : 0;
+  r.measurements = ComputeMeasurements(r.scene, s, start, s.size(), o.blocking, o.banding);
+
+  r.warnings.clear();
+  if (!r.steady_state_reached) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "steady state not reached within max_transient_strain = %g: averaged over "
+                  "strain %.3g instead of %g",
+                  o.max_transient_strain, r.measurements.window_strain, o.window_strain);
+    r.warnings.push_back(buf);
+  }
+  if (r.measurements.banded) r.warnings.push_back("velocity profile flagged as banded (inhomogeneous)");
+  if (!r.measurements.mu.plateau_found)
+    r.warnings.push_back("mu: block averaging found no plateau; its SE is a lower bound");
+}
+
+RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
+                         const RunOptions& run_options) {
+  if (const std::string bad = scene.Validate(); !bad.empty()) throw std::invalid_argument(bad);
+  if (const std::string bad = run_options.Validate(); !bad.empty()) throw std::invalid_argument(bad);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  RunResult r;
+  r.scene = scene;
+  r.options = run_options;
+  r.options.progress = nullptr;
+  r.simulation_options = simulation_options;
+  if (run_options.profile_bins > 0) r.simulation_options.profile_bins = run_options.profile_bins;
+  const RunOptions& o = r.options;
+
+  auto sim = std::make_shared<Simulation>(scene, r.simulation_options);
+  sim->Prepare();
+  r.prepare_seconds = Seconds(t0);
+  const auto t_shear = std::chrono::steady_clock::now();
+
+  const std::size_t expected =
+      static_cast<std::size_t>((o.window_strain + 2 * o.steady.min_transient_strain) / o.sample_strain) + 2;
+  r.samples.reserve(expected);
+  r.samples.push_back(sim->Observe());
+
+  const double cap = o.max_transient_strain + o.window_strain;
+  const double base_strain = r.samples.front().strain;  // 0 after Prepare()
+  double next_check = base_strain + o.check_strain;
+  double planned = base_strain + std::max(o.steady.min_transient_strain, 0.0) + o.window_strain;
+  double steady_strain = o.steady.min_transient_strain;
+  const std::size_t min_for_mser = 4 * static_cast<std::size_t>(std::max(1, o.steady.batch_size));
+
+  for (;;) {
+    sim->Advance(o.sample_strain);
+    r.samples.push_back(sim->Observe());
+    const double strain = r.samples.back().strain - base_strain;
+
+    const bool at_cap = strain >= cap - 0.5 * o.sample_strain;
+    if ((strain >= next_check || strain >= planned - 0.5 * o.sample_strain || at_cap) &&
+        r.samples.size() >= min_for_mser) {
+      next_check = strain + o.check_strain;
+      const SteadyStart st = DetectSteadyStart(r.samples, o.steady);
+      steady_strain = st.index < r.samples.size() ? r.samples[st.index].strain - base_strain : strain;
+      planned = std::min(cap, steady_strain + o.window_strain);
+      const double window = strain - steady_strain;
+      if (st.index < r.samples.size() && window >= o.window_strain - 0.5 * o.sample_strain) break;
+      if (o.target_mu_rel_se > 0 && window >= o.min_window_strain &&
+          r.samples.size() - st.index >= 2 * static_cast<std::size_t>(o.blocking.min_blocks) &&
+          MuRelativeSE(r.samples, st.index, r.samples.size(), o.blocking) <= o.target_mu_rel_se) {
+        r.stopped_on_target = true;
+        break;
+      }
+      if (at_cap) break;
+    }
+    if (run_options.progress) {
+      RunProgress p;
+      p.strain = strain;
+      p.planned_strain = planned;
+      p.steady_strain = steady_strain;
+      p.elapsed_seconds = Seconds(t0);
+      const double rate = strain / std::max(1e-9, Seconds(t_shear));
+      p.eta_seconds = strain > 0 ? (planned - strain) / rate : -1.0;
+      run_options.progress(p);
+    }
+  }
+
+  AnalyzeRun(r);
+  r.wall_seconds = Seconds(t0);
+  r.steps = sim->steps();
+  r.neighbour_rebuilds = sim->neighbour_rebuilds();
+  r.simulation = std::move(sim);
+  return r;
+}
+
+std::string RunResult::Summary() const {
+  const auto& m = measurements;
+  std::ostringstream out;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "steady shear: I = %g, C = %g, K = %g (W = %.3g), %d grains, seed %llu\n",
+                scene.I, scene.C, scene.K, m.W, scene.grains,
+                static_cast<unsigned long long>(scene.seed));
+  out << buf;
+  std::snprintf(buf, sizeof buf,
+                "steady from strain %.3g (MSER x %.3g, min %.3g); averaged %zu samples over strain %.3g%s%s\n",
+                steady_strain, options.steady.transient_safety_factor, options.steady.min_transient_strain,
+                m.samples, m.window_strain, stopped_on_target ? " (stopped: SE target met)" : "",
+                steady_state_reached ? "" : " (NOT STEADY)");
+  out << buf;
+  out << "  " << Pm("mu", m.mu) << "\n";
+  out << "  " << Pm("phi", m.phi) << "\n";
+  out << "  " << Pm("Z", m.Z) << "\n";
+  out << "  " << Pm("nc", m.nc) << "\n";
+  out << "  " << Pm("syy", m.syy) << "\n";
+  out << "  " << Pm("F", m.F) << "\n";
+  out << "  " << Pm("corr", m.corr) << "\n";
+  out << "  " << Pm("alpha_l", m.alpha_l) << "\n";
+  out << "  " << Pm("A", m.A) << "\n";
+  std::snprintf(buf, sizeof buf, "  mu = beta F: residual %.3g +- %.2g (relative %.2g)\n",
+                m.identity_residual.mean, m.identity_residual.se, m.identity_relative);
+  out << buf;
+  if (m.profile_measured) {
+    std::snprintf(buf, sizeof buf,
+                  "  velocity profile (%zu slabs): max deviation from linear %.3g (%.1f SE) -> %s\n",
+                  m.profile.size(), m.profile_max_deviation, m.profile_max_z,
+                  m.banded ? "BANDED" : "homogeneous");
+  } else {
+    std::snprintf(buf, sizeof buf, "  velocity profile: not measured (profile_bins = 0)\n");
+  }
+  out << buf;
+  if (wall_seconds > 0) {
+    std::snprintf(buf, sizeof buf, "  wall time %.1f s (preparation %.1f s), %lld steps, %lld neighbour rebuilds\n",
+                  wall_seconds, prepare_seconds, static_cast<long long>(steps),
+                  static_cast<long long>(neighbour_rebuilds));
+    out << buf;
+  }
+  for (const auto& w : warnings) out << "  warning: " << w << "\n";
+  return out.str();
+}
+
+}  // namespace granrheo::dem
