@@ -20,12 +20,31 @@ namespace H5 { class Group; }
 
 namespace granrheo::dem {
 
+class Engine;  // dem/engine.hpp
+
 struct SimulationOptions {
   int threads = 0;           // OpenMP threads; 0 = all cores
   int profile_bins = 0;      // velocity-profile slabs in Observe(); 0 = none
   double skin = 0.3;         // Verlet skin, in units of d (tuned by the bench)
   // Stop with SimulationError when a contact overlap exceeds this (units of d).
   double max_overlap = 0.1;
+
+  // Preparation (Prepare()): random sequential addition at prepare_loose_fraction
+  // in a cell of height prepare_final_fraction/prepare_loose_fraction times its
+  // width; affine compression in y at prepare_compression_rate (per unit time
+  // d sqrt(rho/P)) up to prepare_final_fraction; then shear under the barostat
+  // until the mean syy over a prepare_window strain window is within
+  // prepare_tolerance of P (after at least prepare_min_strain, at most
+  // prepare_max_strain). strain() is reset to 0 afterwards.
+  double prepare_loose_fraction = 0.4;
+  double prepare_final_fraction = 0.75;
+  double prepare_compression_rate = 0.5;
+  double prepare_min_strain = 0.5;
+  double prepare_max_strain = 20;
+  double prepare_window = 0.1;
+  double prepare_tolerance = 0.05;
+  // Spatial re-sort of the grains every this many neighbour-list rebuilds (0 = never).
+  int sort_every = 8;
 };
 
 // Thrown when the flow blows up (overlap beyond the limit, a NaN) or a scene
@@ -70,7 +89,14 @@ class Simulation {
     int n;
     const double *x, *y, *vx, *vy, *omega, *radius;
   };
+  // Positions are wrapped into [0,L) x [0,h) (vx consistently); arrays are in
+  // the engine's current (spatially sorted) order, see particle_ids().
   ParticleView particles() const;
+  const std::int32_t* particle_ids() const;  // original index of each grain in particles()
+
+  // The engine underneath, for tests and diagnostics (dem/engine.hpp).
+  const Engine& engine() const;
+  bool prepared() const;
 
  private:
   struct Impl;

@@ -1,0 +1,515 @@
+#include "dem/engine.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "dem/contact/law.hpp"
+#include "dem/h5util.hpp"
+#include "dem/simulation.hpp"
+
+namespace granrheo::dem {
+
+namespace {
+
+inline std::pair<std::size_t, std::size_t> Split(std::size_t n, int c, int chunks) {
+  return {n * c / chunks, n * (c + 1) / chunks};
+}
+
+}  // namespace
+
+Engine::Engine(const EngineConfig& config, ParticleArrays particles, LeesEdwardsBox box)
+    : config_(config), p_(std::move(particles)), box_(box) {
+  if (config_.threads < 1) config_.threads = 1;
+  const int n = p_.size();
+  if (n < 2) throw std::invalid_argument("Engine: need at least 2 grains");
+  if (!(config_.dt > 0)) throw std::invalid_argument("Engine: dt must be > 0");
+  if (!(config_.skin > 0)) throw std::invalid_argument("Engine: skin must be > 0");
+  // Fill any missing arrays (tests may pass only x, y, radius).
+  for (auto* v : {&p_.vx, &p_.vy, &p_.omega, &p_.fx, &p_.fy, &p_.torque})
+    if (static_cast<int>(v->size()) != n) v->assign(n, 0.0);
+  if (static_cast<int>(p_.id.size()) != n) {
+    p_.id.resize(n);
+    for (int i = 0; i < n; ++i) p_.id[i] = i;
+  }
+  if (static_cast<int>(p_.y.size()) != n || static_cast<int>(p_.radius.size()) != n)
+    throw std::invalid_argument("Engine: x, y and radius must have the same length");
+  InitMasses();
+  box_.shear_rate = config_.shear_rate;
+  config_.barostat_law.shear_rate = config_.shear_rate;
+  Refresh();
+}
+
+void Engine::InitMasses() {
+  const int n = p_.size();
+  p_.inv_mass.resize(n);
+  p_.inv_inertia.resize(n);
+  max_radius_ = 0;
+  for (int i = 0; i < n; ++i) {
+    const double r = p_.radius[i];
+    if (!(r > 0)) throw std::invalid_argument("Engine: radius must be > 0");
+    const double m = std::numbers::pi * r * r;  // rho = 1 (mass per area)
+    p_.inv_mass[i] = 1.0 / m;
+    p_.inv_inertia[i] = 2.0 / (m * r * r);
+    max_radius_ = std::max(max_radius_, r);
+  }
+}
+
+void Engine::SetShearRate(double shear_rate) {
+  config_.shear_rate = shear_rate;
+  box_.shear_rate = shear_rate;
+  config_.barostat_law.shear_rate = shear_rate;
+}
+
+void Engine::Refresh() {
+  Rebuild();
+  ForcesDispatch();
+}
+
+void Engine::SetupWorkspaces() {
+  const int T = std::max(1, config_.threads);
+  chunks_.resize(T);
+  const int n = p_.size();
+  for (int c = 0; c < T; ++c) {
+    Chunk& ch = chunks_[c];
+    std::tie(ch.p0, ch.p1) = Split(pairs_.size(), c, T);
+    const std::size_t m = ch.p1 - ch.p0;
+    for (auto* v : {&ch.dx, &ch.dy, &ch.dvx0, &ch.fx, &ch.fy, &ch.ti, &ch.tj}) v->resize(m);
+    ch.cand.resize(m);
+    if (c > 0) {
+      ch.bx.resize(n); ch.by.resize(n); ch.bt.resize(n);
+    }
+  }
+}
+
+void Engine::Rebuild() {
+  const int n = p_.size();
+  // 1. Remember the histories of touching pairs (non-touching ones are zero).
+  struct Kept { std::int32_t a, b; double s; };
+  std::vector<Kept> kept;
+  for (std::size_t q = 0; q < pairs_.size(); ++q)
+    if (pairs_.history[q] != 0.0) kept.push_back({pairs_.i[q], pairs_.j[q], pairs_.history[q]});
+
+  // 2. Wrap every grain back into the cell.
+  for (int i = 0; i < n; ++i) box_.Wrap(p_.x[i], p_.y[i], p_.vx[i]);
+
+  // 3. Spatial sort by cell, every sort_every rebuilds; histories follow.
+  if (config_.sort_every > 0 && rebuilds_ % config_.sort_every == 0) {
+    const CellGrid g = MakeCellGrid(box_, 2 * max_radius_ + config_.skin);
+    std::vector<int> cell(n);
+    CellIndices(g, n, p_.x.data(), p_.y.data(), cell.data());
+    std::vector<int> order(n);  // new -> old
+    for (int i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cell[a] < cell[b]; });
+    std::vector<int> new_index(n);
+    for (int k = 0; k < n; ++k) new_index[order[k]] = k;
+    auto permute = [&](auto& v) {
+      auto copy = v;
+      for (int k = 0; k < n; ++k) v[k] = copy[order[k]];
+    };
+    for (auto* v : {&p_.x, &p_.y, &p_.vx, &p_.vy, &p_.omega, &p_.radius, &p_.inv_mass,
+                    &p_.inv_inertia, &p_.fx, &p_.fy, &p_.torque})
+      permute(*v);
+    permute(p_.id);
+    for (auto& k : kept) {
+      k.a = new_index[k.a];
+      k.b = new_index[k.b];
+      if (k.a > k.b) std::swap(k.a, k.b);  // the scalar history is symmetric in (i, j)
+    }
+  }
+  std::sort(kept.begin(), kept.end(),
+            [](const Kept& l, const Kept& r) { return l.a != r.a ? l.a < r.a : l.b < r.b; });
+
+  // 4. New list.
+  BuildNeighbourPairs(box_, n, p_.x.data(), p_.y.data(), p_.radius.data(), max_radius_,
+                      config_.skin, config_.threads, pairs_);
+
+  // 5. Carry the histories over (both sequences are sorted by (i, j)).
+  std::size_t q = 0;
+  for (const Kept& k : kept) {
+    while (q < pairs_.size() &&
+           (pairs_.i[q] < k.a || (pairs_.i[q] == k.a && pairs_.j[q] < k.b)))
+      ++q;
+    if (q < pairs_.size() && pairs_.i[q] == k.a && pairs_.j[q] == k.b)
+      pairs_.history[q] = k.s;
+    else
+      ++lost_histories_;
+  }
+
+  x0_ = p_.x;
+  y0_ = p_.y;
+  h0_ = box_.h;
+  offset_since_ = 0;
+  ++rebuilds_;
+  SetupWorkspaces();
+}
+
+template <class F>
+void Engine::DispatchLaw(F&& f) const {
+  using namespace contact;
+  const HookeNormal normal{config_.k_n};
+  const auto damping = RestitutionDamping::Make(config_.restitution, config_.k_n);
+  const bool total = config_.coulomb_base == CoulombBase::kTotal;
+  const bool friction = config_.friction > 0 && config_.k_t > 0;
+  const auto fr = CoulombFriction::Make(config_.k_t, config_.friction);
+  // The one runtime -> template dispatch: adhesion on iff f0 > 0.
+  if (config_.f0 > 0) {
+    const ConstantAdhesion ad{config_.f0};
+    if (friction)
+      f(ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, ConstantAdhesion>{
+          normal, damping, fr, ad, total});
+    else
+      f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, ConstantAdhesion>{
+          normal, damping, {}, ad, total});
+  } else {
+    if (friction)
+      f(ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, NoAdhesion>{
+          normal, damping, fr, {}, total});
+    else
+      f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, NoAdhesion>{
+          normal, damping, {}, {}, total});
+  }
+}
+
+void Engine::ForcesDispatch() {
+  DispatchLaw([this](const auto& law) { ComputeForces(law); });
+}
+
+template <class Law>
+void Engine::ComputeForces(const Law& law) {
+  const int n = p_.size();
+  const int T = static_cast<int>(chunks_.size());
+  const double dt = config_.dt;
+  const LeesEdwardsBox box = box_;
+  const double vjump = box.shear_rate * box.h;
+  const double* __restrict x = p_.x.data();
+  const double* __restrict y = p_.y.data();
+  const double* __restrict vx = p_.vx.data();
+  const double* __restrict vy = p_.vy.data();
+  const double* __restrict w = p_.omega.data();
+  const double* __restrict r = p_.radius.data();
+  const double* __restrict im = p_.inv_mass.data();
+  const std::int32_t* __restrict pi = pairs_.i.data();
+  const std::int32_t* __restrict pj = pairs_.j.data();
+  const std::int8_t* __restrict psy = pairs_.sy.data();
+  double* __restrict hist = pairs_.history.data();
+
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+  for (int c = 0; c < T; ++c) {
+    Chunk& ch = chunks_[c];
+    double* __restrict bx = c == 0 ? p_.fx.data() : ch.bx.data();
+    double* __restrict by = c == 0 ? p_.fy.data() : ch.by.data();
+    double* __restrict bt = c == 0 ? p_.torque.data() : ch.bt.data();
+    std::fill(bx, bx + n, 0.0);
+    std::fill(by, by + n, 0.0);
+    std::fill(bt, bt + n, 0.0);
+
+    // Pass 1: pack touching pairs, branch-free; reset histories of separated pairs.
+    std::int32_t* __restrict cand = ch.cand.data();
+    double* __restrict cdx = ch.dx.data();
+    double* __restrict cdy = ch.dy.data();
+    double* __restrict cdv = ch.dvx0.data();
+    int nc = 0;
+    for (std::size_t q = ch.p0; q < ch.p1; ++q) {
+      const int i = pi[q], j = pj[q];
+      const double sy = psy[q];
+      double dx = x[i] - x[j] - sy * box.offset;
+      dx -= box.L * std::rint(dx / box.L);
+      const double dy = y[i] - y[j] - sy * box.h;
+      const double rr = r[i] + r[j];
+      const bool touch = dx * dx + dy * dy < rr * rr;
+      cand[nc] = static_cast<std::int32_t>(q);
+      cdx[nc] = dx;
+      cdy[nc] = dy;
+      cdv[nc] = sy * vjump;
+      nc += touch;
+      hist[q] = touch ? hist[q] : 0.0;
+    }
+    ch.ncontacts = nc;
+
+    // Pass 2: contact forces of the packed pairs.
+    double* __restrict cfx = ch.fx.data();
+    double* __restrict cfy = ch.fy.data();
+    double* __restrict cti = ch.ti.data();
+    double* __restrict ctj = ch.tj.data();
+    double syy = 0, maxd = 0;
+    for (int k = 0; k < nc; ++k) {
+      const int q = cand[k];
+      const int i = pi[q], j = pj[q];
+      const double dx = cdx[k], dy = cdy[k];
+      const double dist = std::sqrt(dx * dx + dy * dy);
+      const double inv = 1.0 / dist;
+      const double nx = dx * inv, ny = dy * inv;
+      const double delta = r[i] + r[j] - dist;
+      const double ai = r[i] - 0.5 * delta, aj = r[j] - 0.5 * delta;
+      const double dvx = vx[i] - vx[j] - cdv[k];
+      const double dvy = vy[i] - vy[j];
+      const double vn = dvx * nx + dvy * ny;
+      const double vt = -dvx * ny + dvy * nx - ai * w[i] - aj * w[j];
+      const double meff = 1.0 / (im[i] + im[j]);
+      const auto f = law.Evaluate(delta, vn, vt, meff, hist[q], dt);
+      hist[q] = f.s;
+      const double fx = f.fn * nx - f.ft * ny;
+      const double fy = f.fn * ny + f.ft * nx;
+      cfx[k] = fx;
+      cfy[k] = fy;
+      cti[k] = -ai * f.ft;
+      ctj[k] = -aj * f.ft;
+      syy += fy * dy;
+      maxd = std::max(maxd, delta);
+    }
+    ch.syy = syy;
+    ch.max_delta = maxd;
+
+    // Pass 3: scatter into this chunk's own buffer (no atomics; fixed order).
+    for (int k = 0; k < nc; ++k) {
+      const int q = cand[k];
+      const int i = pi[q], j = pj[q];
+      bx[i] += cfx[k]; by[i] += cfy[k]; bt[i] += cti[k];
+      bx[j] -= cfx[k]; by[j] -= cfy[k]; bt[j] += ctj[k];
+    }
+  }
+
+  if (T > 1) {
+    double* __restrict fx = p_.fx.data();
+    double* __restrict fy = p_.fy.data();
+    double* __restrict tq = p_.torque.data();
+#pragma omp parallel for num_threads(T) schedule(static)
+    for (int i = 0; i < n; ++i) {
+      for (int c = 1; c < T; ++c) {
+        fx[i] += chunks_[c].bx[i];
+        fy[i] += chunks_[c].by[i];
+        tq[i] += chunks_[c].bt[i];
+      }
+    }
+  }
+  double syy = 0, maxd = 0;
+  for (const Chunk& ch : chunks_) {
+    syy += ch.syy;
+    maxd = std::max(maxd, ch.max_delta);
+  }
+  syy_contact_ = syy / (box_.L * box_.h);
+  max_overlap_ = maxd;
+}
+
+void Engine::Step() {
+  const int n = p_.size();
+  const int T = static_cast<int>(chunks_.size());
+  const double dt = config_.dt, hdt = 0.5 * dt;
+  const double rate =
+      config_.barostat ? config_.barostat_law.Rate(barostat_syy()) : config_.fixed_height_rate;
+  const double s = std::exp(rate * dt);
+  const double doff = box_.shear_rate * box_.h * dt;
+  // Affine map since the rebuild: x' = x + a y, y' = sfac y.
+  const double a = (offset_since_ + doff) / h0_;
+  const double sfac = box_.h * s / h0_;
+
+  double* __restrict x = p_.x.data();
+  double* __restrict y = p_.y.data();
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vy = p_.vy.data();
+  double* __restrict w = p_.omega.data();
+  const double* __restrict fx = p_.fx.data();
+  const double* __restrict fy = p_.fy.data();
+  const double* __restrict tq = p_.torque.data();
+  const double* __restrict im = p_.inv_mass.data();
+  const double* __restrict iI = p_.inv_inertia.data();
+  const double* __restrict x0 = x0_.data();
+  const double* __restrict y0 = y0_.data();
+
+  std::vector<double> u2max(T, 0.0), u2sum(T, 0.0);
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+  for (int c = 0; c < T; ++c) {
+    const auto [i0, i1] = Split(n, c, T);
+    double m = 0, sum = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      vx[i] += hdt * fx[i] * im[i];
+      vy[i] += hdt * fy[i] * im[i];
+      w[i] += hdt * tq[i] * iI[i];
+      x[i] += vx[i] * dt;
+      y[i] = (y[i] + vy[i] * dt) * s;
+      const double ux = x[i] - x0[i] - a * y0[i];
+      const double uy = y[i] - sfac * y0[i];
+      const double u2 = ux * ux + uy * uy;
+      m = std::max(m, u2);
+      sum += u2;
+    }
+    u2max[c] = m;
+    u2sum[c] = sum;
+  }
+  double umax2 = 0, usum = 0;
+  for (int c = 0; c < T; ++c) {
+    umax2 = std::max(umax2, u2max[c]);
+    usum += u2sum[c];
+  }
+  box_.AdvanceOffset(dt);
+  offset_since_ += doff;
+  box_.h *= s;
+  strain_ += box_.shear_rate * dt;
+  time_ += dt;
+  ++steps_;
+  if (!std::isfinite(usum) || !std::isfinite(box_.h)) {
+    std::ostringstream out;
+    out << "flow blew up at step " << steps_ << " (time " << time_
+        << "): a grain position or the cell height is not finite (NaN)";
+    throw SimulationError(out.str());
+  }
+  umax2_ = umax2;
+  // A pair listed at distance < r_i + r_j + skin cannot come into contact
+  // unnoticed while 2 u_max + (|a| + |sfac - 1|) (2 r_max + skin) < skin.
+  const double drift = (std::abs(a) + std::abs(sfac - 1)) * (2 * max_radius_ + config_.skin);
+  if (2 * std::sqrt(umax2) + drift >= config_.skin) Rebuild();
+
+  ForcesDispatch();
+  if (max_overlap_ > config_.max_overlap) {
+    std::ostringstream out;
+    out << "flow blew up at step " << steps_ << " (time " << time_ << "): overlap "
+        << max_overlap_ << " exceeds max_overlap " << config_.max_overlap
+        << " (time step too large or grains too soft)";
+    throw SimulationError(out.str());
+  }
+
+  std::vector<double> kin(T, 0.0);
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+  for (int c = 0; c < T; ++c) {
+    const auto [i0, i1] = Split(n, c, T);
+    double k = 0;
+    for (std::size_t i = i0; i < i1; ++i) {
+      vx[i] += hdt * fx[i] * im[i];
+      vy[i] += hdt * fy[i] * im[i];
+      w[i] += hdt * tq[i] * iI[i];
+      k += vy[i] * vy[i] / im[i];
+    }
+    kin[c] = k;
+  }
+  double k = 0;
+  for (int c = 0; c < T; ++c) k += kin[c];
+  syy_kinetic_ = k / (box_.L * box_.h);
+}
+
+template <class Law>
+void Engine::ContactsImpl(const Law& law, ContactSnapshot& out) const {
+  const LeesEdwardsBox& box = box_;
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    const int i = pairs_.i[q], j = pairs_.j[q], sy = pairs_.sy[q];
+    const double dx = box.Dx(p_.x[i], p_.x[j], sy);
+    const double dy = box.Dy(p_.y[i], p_.y[j], sy);
+    const double rr = p_.radius[i] + p_.radius[j];
+    if (!(dx * dx + dy * dy < rr * rr)) continue;
+    const double dist = std::sqrt(dx * dx + dy * dy);
+    const double nx = dx / dist, ny = dy / dist;
+    const double delta = rr - dist;
+    const double ai = p_.radius[i] - 0.5 * delta, aj = p_.radius[j] - 0.5 * delta;
+    const double dvx = box.Dvx(p_.vx[i], p_.vx[j], sy);
+    const double dvy = p_.vy[i] - p_.vy[j];
+    const double vn = dvx * nx + dvy * ny;
+    const double vt = -dvx * ny + dvy * nx - ai * p_.omega[i] - aj * p_.omega[j];
+    const double meff = 1.0 / (p_.inv_mass[i] + p_.inv_mass[j]);
+    // History as stored after the last step: zero elongation increment here.
+    const auto f = law.Evaluate(delta, vn, vt, meff, pairs_.history[q], 0.0);
+    out.i.push_back(i);
+    out.j.push_back(j);
+    out.dx.push_back(dx);
+    out.dy.push_back(dy);
+    out.fx.push_back(f.fn * nx - f.ft * ny);
+    out.fy.push_back(f.fn * ny + f.ft * nx);
+    out.ai.push_back(ai);
+    out.aj.push_back(aj);
+    out.delta.push_back(delta);
+    out.fn.push_back(f.fn);
+    out.ft.push_back(f.ft);
+  }
+}
+
+ContactSnapshot Engine::Contacts() const {
+  ContactSnapshot out;
+  DispatchLaw([&](const auto& law) { ContactsImpl(law, out); });
+  return out;
+}
+
+void Engine::Save(H5::Group& g) const {
+  using namespace h5;
+  WriteVector(g, "x", p_.x);
+  WriteVector(g, "y", p_.y);
+  WriteVector(g, "vx", p_.vx);
+  WriteVector(g, "vy", p_.vy);
+  WriteVector(g, "omega", p_.omega);
+  WriteVector(g, "radius", p_.radius);
+  WriteVector(g, "fx", p_.fx);
+  WriteVector(g, "fy", p_.fy);
+  WriteVector(g, "torque", p_.torque);
+  WriteVector(g, "id", p_.id);
+  WriteVector(g, "pair_i", pairs_.i);
+  WriteVector(g, "pair_j", pairs_.j);
+  WriteVector(g, "pair_sy", pairs_.sy);
+  WriteVector(g, "pair_history", pairs_.history);
+  WriteVector(g, "x0", x0_);
+  WriteVector(g, "y0", y0_);
+  WriteScalar(g, "L", box_.L);
+  WriteScalar(g, "h", box_.h);
+  WriteScalar(g, "offset", box_.offset);
+  WriteScalar(g, "shear_rate", box_.shear_rate);
+  WriteScalar(g, "h0", h0_);
+  WriteScalar(g, "offset_since", offset_since_);
+  WriteScalar(g, "strain", strain_);
+  WriteScalar(g, "time", time_);
+  WriteScalar(g, "steps", steps_);
+  WriteScalar(g, "rebuilds", rebuilds_);
+  WriteScalar(g, "lost_histories", lost_histories_);
+  WriteScalar(g, "syy_contact", syy_contact_);
+  WriteScalar(g, "syy_kinetic", syy_kinetic_);
+  WriteScalar(g, "max_overlap", max_overlap_);
+  WriteScalar(g, "barostat", static_cast<std::int64_t>(config_.barostat));
+  WriteScalar(g, "fixed_height_rate", config_.fixed_height_rate);
+}
+
+void Engine::Load(const EngineConfig& config, const H5::Group& g) {
+  using namespace h5;
+  config_ = config;
+  if (config_.threads < 1) config_.threads = 1;
+  ParticleArrays p;
+  p.x = ReadVector<double>(g, "x");
+  p.y = ReadVector<double>(g, "y");
+  p.vx = ReadVector<double>(g, "vx");
+  p.vy = ReadVector<double>(g, "vy");
+  p.omega = ReadVector<double>(g, "omega");
+  p.radius = ReadVector<double>(g, "radius");
+  p.fx = ReadVector<double>(g, "fx");
+  p.fy = ReadVector<double>(g, "fy");
+  p.torque = ReadVector<double>(g, "torque");
+  p.id = ReadVector<std::int32_t>(g, "id");
+  const std::size_t n = p.x.size();
+  for (auto* v : {&p.y, &p.vx, &p.vy, &p.omega, &p.radius, &p.fx, &p.fy, &p.torque})
+    if (v->size() != n) throw std::runtime_error("checkpoint: particle arrays differ in length");
+  if (p.id.size() != n) throw std::runtime_error("checkpoint: id array has the wrong length");
+  p_ = std::move(p);
+  InitMasses();
+  pairs_.i = ReadVector<std::int32_t>(g, "pair_i");
+  pairs_.j = ReadVector<std::int32_t>(g, "pair_j");
+  pairs_.sy = ReadVector<std::int8_t>(g, "pair_sy");
+  pairs_.history = ReadVector<double>(g, "pair_history");
+  x0_ = ReadVector<double>(g, "x0");
+  y0_ = ReadVector<double>(g, "y0");
+  box_.L = ReadScalar<double>(g, "L");
+  box_.h = ReadScalar<double>(g, "h");
+  box_.offset = ReadScalar<double>(g, "offset");
+  SetShearRate(ReadScalar<double>(g, "shear_rate"));
+  h0_ = ReadScalar<double>(g, "h0");
+  offset_since_ = ReadScalar<double>(g, "offset_since");
+  strain_ = ReadScalar<double>(g, "strain");
+  time_ = ReadScalar<double>(g, "time");
+  steps_ = ReadScalar<std::int64_t>(g, "steps");
+  rebuilds_ = ReadScalar<std::int64_t>(g, "rebuilds");
+  lost_histories_ = ReadScalar<std::int64_t>(g, "lost_histories");
+  syy_contact_ = ReadScalar<double>(g, "syy_contact");
+  syy_kinetic_ = ReadScalar<double>(g, "syy_kinetic");
+  max_overlap_ = ReadScalar<double>(g, "max_overlap");
+  config_.barostat = ReadScalar<std::int64_t>(g, "barostat") != 0;
+  config_.fixed_height_rate = ReadScalar<double>(g, "fixed_height_rate");
+  SetupWorkspaces();
+}
+
+}  // namespace granrheo::dem

@@ -1,0 +1,137 @@
+#pragma once
+// Engine: the time stepper for an arbitrary set of disks in a Lees-Edwards
+// cell. Simulation drives it for the paper's scene; tests drive it directly
+// with two or three grains. Units are whatever the caller uses (Simulation:
+// d = rho = P = 1).
+//
+// One step (velocity Verlet with spin):
+//   1. v += F/m dt/2, omega += T/I dt/2
+//   2. r += v dt; LE offset += gammadot h dt
+//   3. h *= exp(rate dt), y *= exp(rate dt)   (barostat or fixed rate)
+//   4. rebuild the neighbour list if the displacement check demands it
+//   5. contact forces (two passes: pack touching pairs, then compute)
+//   6. v += F/m dt/2, omega += T/I dt/2
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dem/barostat.hpp"
+#include "dem/lees_edwards.hpp"
+#include "dem/neighbours.hpp"
+#include "dem/scene.hpp"
+#include "dem/state.hpp"
+
+namespace H5 { class Group; }
+
+namespace granrheo::dem {
+
+struct EngineConfig {
+  double k_n = 1000;           // normal stiffness
+  double k_t = 500;            // tangential stiffness
+  double friction = 0.5;       // mu_p
+  double restitution = 0.5;    // e_n, exact per pair
+  double f0 = 0;               // adhesion force; 0 selects the no-adhesion kernel
+  CoulombBase coulomb_base = CoulombBase::kRepulsive;
+  double shear_rate = 0;       // gammadot of the Lees-Edwards images
+  double dt = 1e-3;
+  double skin = 0.3;           // Verlet skin (absolute length)
+  int threads = 1;             // chunks = threads; results depend only on this
+  double max_overlap = 0.1;    // SimulationError when an overlap exceeds this (length)
+  int sort_every = 8;          // spatial re-sort every n rebuilds; 0 = never
+  // Height control: barostat when enabled, otherwise the fixed rate hdot/h.
+  bool barostat = false;
+  BarostatLaw barostat_law{};
+  double fixed_height_rate = 0;
+};
+
+// Per-contact data of the current configuration (diagnostics; Observe only).
+struct ContactSnapshot {
+  std::vector<int> i, j;
+  std::vector<double> dx, dy;      // r_i - r_j(image)
+  std::vector<double> fx, fy;      // force on i
+  std::vector<double> ai, aj;      // distance of the contact point from each centre
+  std::vector<double> delta;
+  std::vector<double> ft, fn;
+  std::size_t size() const { return i.size(); }
+};
+
+class Engine {
+ public:
+  Engine() = default;
+  // Particles need x, y, vx, vy, omega, radius (masses from rho = 1 unless set
+  // by the caller, see SetDensity). Computes the list and the first forces.
+  Engine(const EngineConfig& config, ParticleArrays particles, LeesEdwardsBox box);
+
+  void Step();
+  void Run(std::int64_t steps) { for (std::int64_t s = 0; s < steps; ++s) Step(); }
+
+  // After editing particles()/box() directly: rebuild and recompute forces.
+  void Refresh();
+  void SetShearRate(double shear_rate);
+  void SetBarostat(bool enabled) { config_.barostat = enabled; }
+  void SetFixedHeightRate(double rate) { config_.fixed_height_rate = rate; }
+  void ResetClock() { strain_ = 0; time_ = 0; }
+
+  const EngineConfig& config() const { return config_; }
+  const ParticleArrays& particles() const { return p_; }
+  ParticleArrays& mutable_particles() { return p_; }
+  const LeesEdwardsBox& box() const { return box_; }
+  LeesEdwardsBox& mutable_box() { return box_; }
+  const NeighbourPairs& pairs() const { return pairs_; }
+  int size() const { return p_.size(); }
+
+  double strain() const { return strain_; }
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+  // Touching pairs whose history could not be carried over a rebuild (must be 0).
+  std::int64_t lost_histories() const { return lost_histories_; }
+  // syy (contact + kinetic, positive in compression) seen by the barostat at the last step.
+  double barostat_syy() const { return syy_contact_ + syy_kinetic_; }
+  double last_max_overlap() const { return max_overlap_; }
+
+  // Recomputes every touching contact with the contact law (no history update).
+  ContactSnapshot Contacts() const;
+
+  void Save(H5::Group& group) const;
+  // Restores the whole state; the config (parameters) comes from the caller.
+  void Load(const EngineConfig& config, const H5::Group& group);
+
+  void Rebuild();
+
+ private:
+  template <class Law> void ComputeForces(const Law& law);
+  template <class Law> void ContactsImpl(const Law& law, ContactSnapshot& out) const;
+  template <class F> void DispatchLaw(F&& f) const;
+  void ForcesDispatch();
+  void SetupWorkspaces();
+  void InitMasses();
+
+  EngineConfig config_{};
+  ParticleArrays p_;
+  LeesEdwardsBox box_{};
+  NeighbourPairs pairs_;
+  double max_radius_ = 0;
+
+  double strain_ = 0, time_ = 0;
+  std::int64_t steps_ = 0, rebuilds_ = 0, lost_histories_ = 0;
+  double syy_contact_ = 0, syy_kinetic_ = 0, max_overlap_ = 0;
+
+  // Reference for the displacement check: positions, height and offset drift since the rebuild.
+  std::vector<double> x0_, y0_;
+  double h0_ = 1, offset_since_ = 0;
+  double umax2_ = 0;
+
+  struct Chunk {
+    std::size_t p0 = 0, p1 = 0;  // neighbour-pair range
+    std::vector<std::int32_t> cand;
+    std::vector<double> dx, dy, dvx0, fx, fy, ti, tj;
+    std::vector<double> bx, by, bt;  // per-particle buffers (chunk 0 uses p_.fx ...)
+    double syy = 0, max_delta = 0, kin = 0;
+    int ncontacts = 0;
+  };
+  std::vector<Chunk> chunks_;
+};
+
+}  // namespace granrheo::dem
