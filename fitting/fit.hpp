@@ -8,6 +8,8 @@
 //   auto summary = granrheo::fitting::FitLaw(Law::kMuD, data, {});
 //   std::cout << summary.FullReport();
 
+#include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -62,6 +64,21 @@ struct FitOptions {
   std::map<std::string, double> initial;
 
   int max_iterations = 500;
+
+  // --- additions (fitcore) ---
+  // Bounds by parameter name; they override the law's defaults (I0 >= 0,
+  // I1 >= 0). A parameter that ends on a bound is flagged (at_bound).
+  std::map<std::string, double> lower_bounds, upper_bounds;
+
+  // Solve and compute the covariance in equilibrated parameters (each column
+  // of the Jacobian scaled to unit norm), so that DENSE_SVD does not refuse
+  // badly scaled problems. false is for testing the SPARSE_QR fallback.
+  bool scale_parameters = true;
+
+  // Ceres convergence tolerances (tight: the NIST checks need 6+ digits).
+  double function_tolerance = 1e-15;
+  double gradient_tolerance = 1e-15;
+  double parameter_tolerance = 1e-13;
 };
 
 enum class IntervalMethod { kProfileLikelihood, kStudentT };
@@ -73,6 +90,8 @@ struct ParameterEstimate {
   double ci_low = 0, ci_high = 0;
   IntervalMethod ci_method = IntervalMethod::kStudentT;
   bool at_bound = false;         // ended on a bound: se/ci not trustworthy
+  // --- additions (fitcore) ---
+  double t_low = 0, t_high = 0;  // Student-t interval (always computed)
 };
 
 struct FitSummary {
@@ -90,6 +109,16 @@ struct FitSummary {
   std::vector<double> residuals; // (y - model)/sigma, or y - model unweighted
   std::vector<std::string> warnings;  // bound hits, identifiability, ...
 
+  // --- additions (fitcore) ---
+  std::string model;             // LawName(law), or the generic Model's name
+  bool weighted = false;         // sigma given: residuals are (y - model)/sigma
+  std::map<std::string, double> fixed;  // parameters held fixed, with values
+  double s2 = 1;                 // covariance scale applied (chi2/(n-p) or 1)
+  double objective = 0;          // 2 * Ceres cost (= chi2 with trivial loss)
+  int iterations = 0;
+  std::string covariance_method; // "DENSE_SVD", "SPARSE_QR" or "none"
+  std::string solver_message;    // Ceres's termination message
+
   const ParameterEstimate* Find(const std::string& name) const;
   std::string BriefReport() const;  // one line
   std::string FullReport() const;   // estimates, correlation, chi2/dof, residuals
@@ -98,5 +127,40 @@ struct FitSummary {
 // Throws std::invalid_argument naming the problem for inconsistent inputs
 // (length mismatch, non-positive sigma, NaN).
 FitSummary FitLaw(Law law, const LawData& data, const FitOptions& options);
+
+// --- additions (fitcore) ---
+
+// Inputs of one point, as a model sees them (unused ones are 0).
+struct ModelPoint {
+  double I = 0, C = 0, K = 0, aux = 0;
+};
+
+// A model y = f(theta; x) for the generic engine that FitLaw uses too. The
+// paper's laws are built by MakeModel<Functor>() in fitting/laws.hpp (Ceres
+// autodiff); tests use it for the NIST StRD models (x passed in I).
+struct Model {
+  std::string name;
+  std::vector<std::string> parameter_names;
+  // Per-parameter bounds; empty means unbounded. +-infinity for "none".
+  std::vector<double> lower, upper;
+  // Returns f(theta; x); fills df/dtheta (size p) when grad is not null.
+  std::function<double(const double* theta, const ModelPoint& x, double* grad)> eval;
+};
+
+// Fits `model` from `initial` (one value per parameter; options.initial and
+// options.fixed override by name). Validates lengths, NaN and sigma only.
+FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& options,
+                    const std::vector<double>& initial);
+
+// The law as a generic Model (all its parameters, including those FitLaw
+// requires fixed), and FitLaw's data-driven starting values for it.
+Model LawModel(Law law);
+std::vector<double> DefaultInitial(Law law, const LawData& data);
+
+// FitLaw's input checks (lengths, NaN, sigma > 0, the law's domain); throws
+// std::invalid_argument naming the point index and field.
+void ValidateLawData(Law law, const LawData& data);
+
+std::string IntervalMethodName(IntervalMethod m);  // "profile", "student-t"
 
 }  // namespace granrheo::fitting
