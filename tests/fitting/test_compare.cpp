@@ -1,0 +1,343 @@
+// Comparison table: z and verdict thresholds, missing-SE handling, the three
+// renderings, and the JSON contract (parsed back with a small checker here).
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <variant>
+
+#include "fitting/compare.hpp"
+
+namespace fs = std::filesystem;
+using namespace granrheo::fitting;
+
+namespace {
+
+// ---- a minimal JSON reader, enough to check the contract ----
+struct Json;
+using JsonPtr = std::shared_ptr<Json>;
+struct Json {
+  enum Kind { kNull, kBool, kNum, kStr, kArr, kObj } kind = kNull;
+  bool b = false;
+  double num = 0;
+  std::string str;
+  std::vector<JsonPtr> arr;
+  std::map<std::string, JsonPtr> obj;
+  std::vector<std::string> keys;  // in order
+};
+
+class Parser {
+ public:
+  explicit Parser(const std::string& s) : s_(s) {}
+  JsonPtr Parse() {
+    auto v = Value();
+    Ws();
+    if (i_ != s_.size()) throw std::runtime_error("trailing characters at " + std::to_string(i_));
+    return v;
+  }
+
+ private:
+  void Ws() {
+    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
+  }
+  void Expect(char c) {
+    Ws();
+    if (i_ >= s_.size() || s_[i_] != c)
+      throw std::runtime_error(std::string("expected '") + c + "' at " + std::to_string(i_));
+    ++i_;
+  }
+  std::string Str() {
+    Expect('"');
+    std::string o;
+    while (i_ < s_.size() && s_[i_] != '"') {
+      if (s_[i_] == '\\') {
+        ++i_;
+        const char e = s_[i_];
+        if (e == 'n') o += '\n';
+        else if (e == 't') o += '\t';
+        else if (e == 'r') o += '\r';
+        else if (e == 'u') { o += '?'; i_ += 4; }
+        else o += e;
+        ++i_;
+      } else {
+        o += s_[i_++];
+      }
+    }
+    Expect('"');
+    return o;
+  }
+  JsonPtr Value() {
+    Ws();
+    auto v = std::make_shared<Json>();
+    if (i_ >= s_.size()) throw std::runtime_error("unexpected end");
+    const char c = s_[i_];
+    if (c == '{') {
+      v->kind = Json::kObj;
+      ++i_;
+      Ws();
+      if (s_[i_] == '}') { ++i_; return v; }
+      for (;;) {
+        const std::string k = Str();
+        Expect(':');
+        if (v->obj.count(k)) throw std::runtime_error("duplicate key " + k);
+        v->obj[k] = Value();
+        v->keys.push_back(k);
+        Ws();
+        if (s_[i_] == ',') { ++i_; continue; }
+        Expect('}');
+        return v;
+      }
+    }
+    if (c == '[') {
+      v->kind = Json::kArr;
+      ++i_;
+      Ws();
+      if (s_[i_] == ']') { ++i_; return v; }
+      for (;;) {
+        v->arr.push_back(Value());
+        Ws();
+        if (s_[i_] == ',') { ++i_; continue; }
+        Expect(']');
+        return v;
+      }
+    }
+    if (c == '"') { v->kind = Json::kStr; v->str = Str(); return v; }
+    if (s_.compare(i_, 4, "null") == 0) { i_ += 4; return v; }
+    if (s_.compare(i_, 4, "true") == 0) { i_ += 4; v->kind = Json::kBool; v->b = true; return v; }
+    if (s_.compare(i_, 5, "false") == 0) { i_ += 5; v->kind = Json::kBool; return v; }
+    std::size_t used = 0;
+    v->num = std::stod(s_.substr(i_), &used);  // throws on garbage (e.g. nan)
+    const std::string tok = s_.substr(i_, used);
+    if (tok.find_first_of("nNiI") != std::string::npos) throw std::runtime_error("not JSON: " + tok);
+    v->kind = Json::kNum;
+    i_ += used;
+    return v;
+  }
+  const std::string& s_;
+  std::size_t i_ = 0;
+};
+
+ParameterEstimate Est(const std::string& name, double value, double se,
+                      IntervalMethod m = IntervalMethod::kProfileLikelihood) {
+  ParameterEstimate e;
+  e.name = name;
+  e.value = value;
+  e.se = se;
+  e.ci_low = value - 2 * se;
+  e.ci_high = value + 2.5 * se;
+  e.ci_method = m;
+  return e;
+}
+
+LawFit MakeFit(const std::string& law, std::vector<ParameterEstimate> ps, int n = 10) {
+  LawFit f;
+  f.law = law;
+  f.summary.n = n;
+  f.summary.p = static_cast<int>(ps.size());
+  f.summary.chi2 = 1.7 * (n - f.summary.p);
+  f.summary.chi2_dof = 1.7;
+  f.summary.converged = true;
+  f.summary.identifiable = true;
+  f.summary.parameters = std::move(ps);
+  f.summary.provenance = "test data";
+  return f;
+}
+
+PaperConstants Paper() {
+  PaperConstants p;
+  p.path = "made-up-paper.csv";
+  p.constants = {{"x", 1.0, 0.3, "L", "Eq. 1", ""},
+                 {"y", 2.0, std::nullopt, "L", "Fig. 2", ""},
+                 {"k", 5.0, 0.4, "L", "Eq. 3", ""}};
+  return p;
+}
+
+const ParameterComparison& Row(const ComparisonTable& t, const std::string& name) {
+  for (const auto& r : t.parameters)
+    if (r.name == name) return r;
+  throw std::runtime_error("no row " + name);
+}
+
+}  // namespace
+
+TEST(Compare, VerdictThresholds) {
+  EXPECT_EQ(VerdictForZ(0.0), "agrees");
+  EXPECT_EQ(VerdictForZ(2.0), "agrees");
+  EXPECT_EQ(VerdictForZ(-2.0), "agrees");
+  EXPECT_EQ(VerdictForZ(2.0001), "tension");
+  EXPECT_EQ(VerdictForZ(-3.0), "tension");
+  EXPECT_EQ(VerdictForZ(3.0001), "disagrees");
+  EXPECT_EQ(VerdictForZ(-40), "disagrees");
+  EXPECT_EQ(VerdictForZ(NAN), "not identifiable");
+  ComparisonOptions o;
+  o.agree_z = 1;
+  o.tension_z = 1.5;
+  EXPECT_EQ(VerdictForZ(1.2, o), "tension");
+  EXPECT_EQ(VerdictForZ(1.6, o), "disagrees");
+}
+
+TEST(Compare, ZUsesTheCombinedStandardError) {
+  // x: fitted 1.8 +- 0.4 vs paper 1.0 +- 0.3: z = 0.8/0.5 = 1.6.
+  const auto t = Compare({MakeFit("L", {Est("x", 1.8, 0.4)})}, Paper(), {}, "prov");
+  const auto& r = Row(t, "x");
+  ASSERT_TRUE(r.z.has_value());
+  EXPECT_NEAR(*r.diff, 0.8, 1e-12);
+  EXPECT_NEAR(*r.z, 0.8 / std::sqrt(0.4 * 0.4 + 0.3 * 0.3), 1e-12);
+  EXPECT_EQ(r.verdict, "agrees");
+  // 2.35 +- 0.4: z = 1.35/0.5 = 2.7 -> tension; 2.6: 3.2 -> disagrees.
+  EXPECT_EQ(Row(Compare({MakeFit("L", {Est("x", 2.35, 0.4)})}, Paper(), {}), "x").verdict, "tension");
+  EXPECT_EQ(Row(Compare({MakeFit("L", {Est("x", 2.6, 0.4)})}, Paper(), {}), "x").verdict, "disagrees");
+  EXPECT_EQ(Row(Compare({MakeFit("L", {Est("x", -0.6, 0.4)})}, Paper(), {}), "x").verdict, "disagrees");
+}
+
+TEST(Compare, MissingNumbersGetNamedVerdictsNotSilentZ) {
+  auto bound = Est("k", 5.1, 0.1);
+  bound.at_bound = true;
+  const auto t = Compare(
+      {MakeFit("L", {Est("y", 2.5, 0.1), Est("unknown", 3.0, 0.1), Est("x", 1.0, NAN), bound})},
+      Paper(), {});
+  EXPECT_EQ(Row(t, "y").verdict, "no paper SE");
+  EXPECT_FALSE(Row(t, "y").z.has_value());
+  EXPECT_NEAR(*Row(t, "y").diff, 0.5, 1e-12);
+  EXPECT_EQ(Row(t, "unknown").verdict, "no paper value");
+  EXPECT_FALSE(Row(t, "unknown").paper.has_value());
+  EXPECT_EQ(Row(t, "x").verdict, "not identifiable");
+  EXPECT_FALSE(Row(t, "x").z.has_value());
+  EXPECT_EQ(Row(t, "k").verdict, "at bound");
+  EXPECT_FALSE(Row(t, "k").z.has_value());
+
+  ComparisonOptions zero;
+  zero.missing_paper_se = MissingPaperSe::kTreatAsZero;
+  const auto t2 = Compare({MakeFit("L", {Est("y", 2.5, 0.1)})}, Paper(), zero);
+  EXPECT_NEAR(*Row(t2, "y").z, 5.0, 1e-9);
+  EXPECT_EQ(Row(t2, "y").verdict, "disagrees");
+
+  auto unid = MakeFit("L", {Est("x", 1.1, 0.1)});
+  unid.summary.identifiable = false;
+  EXPECT_EQ(Row(Compare({unid}, Paper(), {}), "x").verdict, "not identifiable");
+  auto nc = MakeFit("L", {Est("x", 1.1, 0.1)});
+  nc.summary.converged = false;
+  EXPECT_EQ(Row(Compare({nc}, Paper(), {}), "x").verdict, "not converged");
+}
+
+TEST(Compare, SuffixAndFixedParameters) {
+  auto f = MakeFit("kappa_C5", {Est("kappa", 0.2, 0.01), Est("F0", 2.0, 0.0)});
+  f.param_suffix = "_C5";
+  f.fixed = {"F0"};
+  const auto t = Compare({f}, Paper(), {});
+  ASSERT_EQ(t.parameters.size(), 1u);
+  EXPECT_EQ(t.parameters[0].name, "kappa_C5");
+  EXPECT_EQ(t.parameters[0].law, "kappa_C5");
+}
+
+TEST(Compare, MarkdownAndCsvCarryPaperValuesFitsAndProvenance) {
+  const auto t = Compare({MakeFit("L", {Est("x", 1.8, 0.4), Est("y", 2.5, 0.1)}, 12)}, Paper(), {},
+                         "runs.csv (csv, 12 rows)");
+  const std::string md = t.Markdown();
+  EXPECT_NE(md.find("| L | x | 1.8 ± 0.4 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("1 ± 0.3"), std::string::npos) << md;  // paper beside fitted
+  EXPECT_NE(md.find("agrees"), std::string::npos);
+  EXPECT_NE(md.find("no paper SE"), std::string::npos);
+  EXPECT_NE(md.find("| L | 12 | 2 | 1.7 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("runs.csv (csv, 12 rows)"), std::string::npos);
+  const std::string csv = t.Csv();
+  std::istringstream in(csv);
+  std::string line;
+  std::vector<std::string> data;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') data.push_back(line);
+  ASSERT_EQ(data.size(), 3u);  // header + 2 rows
+  EXPECT_EQ(data[0].rfind("name,law,value,se,ci_low,ci_high,ci_method,paper,paper_se,diff,z,verdict",
+                          0), 0u);
+  EXPECT_EQ(data[1].rfind("x,L,1.8,0.4,", 0), 0u) << data[1];
+  EXPECT_NE(csv.find("# data: runs.csv"), std::string::npos);
+}
+
+TEST(Compare, JsonFollowsTheContract) {
+  auto bound = Est("k", 5.1, 0.1, IntervalMethod::kStudentT);
+  bound.at_bound = true;
+  auto f1 = MakeFit("L", {Est("x", 1.8, 0.4), Est("y", 2.5, 0.1)}, 12);
+  f1.summary.warnings = {"a \"quoted\" warning\nwith newline"};
+  auto f2 = MakeFit("M", {bound, Est("nan", NAN, NAN)}, 2);  // n == p: chi2/dof null
+  const auto t = Compare({f1, f2}, Paper(), {}, "prov \\ with backslash");
+  const std::string text = t.Json();
+  JsonPtr root;
+  ASSERT_NO_THROW(root = Parser(text).Parse()) << text;
+  ASSERT_EQ(root->kind, Json::kObj);
+  ASSERT_TRUE(root->obj.count("parameters"));
+  ASSERT_TRUE(root->obj.count("fits"));
+  const auto& ps = root->obj["parameters"]->arr;
+  ASSERT_EQ(ps.size(), 4u);
+  for (const auto& p : ps) {
+    ASSERT_EQ(p->kind, Json::kObj);
+    for (const char* k : {"name", "value", "se", "ci95", "paper", "paper_se", "z", "verdict", "law"})
+      EXPECT_TRUE(p->obj.count(k)) << k;
+    EXPECT_EQ(p->obj["name"]->kind, Json::kStr);
+    EXPECT_EQ(p->obj["verdict"]->kind, Json::kStr);
+    const auto ci = p->obj["ci95"];
+    EXPECT_TRUE(ci->kind == Json::kNull || (ci->kind == Json::kArr && ci->arr.size() == 2));
+  }
+  const auto& x = ps[0]->obj;
+  EXPECT_EQ(x.at("name")->str, "x");
+  EXPECT_EQ(x.at("law")->str, "L");
+  EXPECT_DOUBLE_EQ(x.at("value")->num, 1.8);
+  EXPECT_DOUBLE_EQ(x.at("se")->num, 0.4);
+  EXPECT_DOUBLE_EQ(x.at("ci95")->arr[0]->num, 1.8 - 0.8);
+  EXPECT_DOUBLE_EQ(x.at("ci95")->arr[1]->num, 1.8 + 1.0);
+  EXPECT_DOUBLE_EQ(x.at("paper")->num, 1.0);
+  EXPECT_DOUBLE_EQ(x.at("paper_se")->num, 0.3);
+  EXPECT_NEAR(x.at("z")->num, 1.6, 1e-12);
+  EXPECT_EQ(x.at("verdict")->str, "agrees");
+  // Missing numbers are null, never a number.
+  const auto& y = ps[1]->obj;
+  EXPECT_EQ(y.at("paper_se")->kind, Json::kNull);
+  EXPECT_EQ(y.at("z")->kind, Json::kNull);
+  const auto& k = ps[2]->obj;
+  EXPECT_EQ(k.at("verdict")->str, "at bound");
+  EXPECT_EQ(k.at("z")->kind, Json::kNull);
+  const auto& nn = ps[3]->obj;
+  EXPECT_EQ(nn.at("value")->kind, Json::kNull);
+  EXPECT_EQ(nn.at("se")->kind, Json::kNull);
+  EXPECT_EQ(nn.at("ci95")->kind, Json::kNull);
+  EXPECT_EQ(nn.at("paper")->kind, Json::kNull);
+
+  const auto& fits = root->obj["fits"]->arr;
+  ASSERT_EQ(fits.size(), 2u);
+  for (const auto& f : fits)
+    for (const char* key : {"law", "n", "chi2_dof"}) EXPECT_TRUE(f->obj.count(key)) << key;
+  EXPECT_EQ(fits[0]->obj["law"]->str, "L");
+  EXPECT_DOUBLE_EQ(fits[0]->obj["n"]->num, 12);
+  EXPECT_DOUBLE_EQ(fits[0]->obj["chi2_dof"]->num, 1.7);
+  EXPECT_EQ(fits[0]->obj["warnings"]->arr[0]->str, "a \"quoted\" warning\nwith newline");
+  EXPECT_EQ(fits[1]->obj["chi2_dof"]->kind, Json::kNull);
+  EXPECT_EQ(root->obj["provenance"]->str, "prov \\ with backslash");
+}
+
+TEST(Compare, FilesAreWrittenCompletelyAndWithoutTemporaries) {
+  const fs::path dir = fs::temp_directory_path() / "granrheo_compare_test_out" / "nested";
+  fs::remove_all(dir.parent_path());
+  const auto t = Compare({MakeFit("L", {Est("x", 1.8, 0.4)})}, Paper(), {}, "prov");
+  WriteComparisonFiles(t, dir.string());
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(slurp(dir / "comparison.md"), t.Markdown());
+  EXPECT_EQ(slurp(dir / "comparison.csv"), t.Csv());
+  EXPECT_EQ(slurp(dir / "comparison.json"), t.Json());
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    ++n;
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+  }
+  EXPECT_EQ(n, 3);
+  // An output "directory" that is a file: error, not a partial write.
+  const fs::path file = dir / "comparison.md";
+  EXPECT_THROW(WriteComparisonFiles(t, (file / "sub").string()), std::runtime_error);
+  fs::remove_all(dir.parent_path());
+}
