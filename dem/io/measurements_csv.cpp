@@ -1,0 +1,140 @@
+#include "dem/io/measurements_csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "dem/io/atomic_file.hpp"
+
+namespace granrheo::dem::io {
+
+namespace {
+
+std::string Format(double v, bool integer) {
+  if (integer) {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, static_cast<long long>(std::llround(v)));
+    return std::string(buf, r.ptr);
+  }
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip form
+  return std::string(buf, r.ptr);
+}
+
+std::vector<std::string> SplitCsvLine(std::string line) {
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+}  // namespace
+
+bool IsIntegerColumn(std::string_view name) {
+  return name == "grains" || name == "seed" || name == "banded";
+}
+
+std::array<double, kMeasurementColumnCount> MeasurementValues(const Measurements& m) {
+  std::array<double, kMeasurementColumnCount> v{};
+  for (std::size_t i = 0; i < kMeasurementColumnCount; ++i) {
+    const std::string_view c = kMeasurementColumns[i].name;
+    double x;
+    if (c == "I") x = m.I;
+    else if (c == "C") x = m.C;
+    else if (c == "K") x = m.K;
+    else if (c == "W") x = m.W;
+    else if (c == "mu") x = m.mu.mean;
+    else if (c == "mu_se") x = m.mu.se;
+    else if (c == "phi") x = m.phi.mean;
+    else if (c == "phi_se") x = m.phi.se;
+    else if (c == "Z") x = m.Z.mean;
+    else if (c == "Z_se") x = m.Z.se;
+    else if (c == "nc") x = m.nc.mean;
+    else if (c == "nc_se") x = m.nc.se;
+    else if (c == "F") x = m.F.mean;
+    else if (c == "F_se") x = m.F.se;
+    else if (c == "corr") x = m.corr.mean;
+    else if (c == "alpha_l") x = m.alpha_l.mean;
+    else if (c == "A") x = m.A.mean;
+    else if (c == "A_se") x = m.A.se;
+    else if (c == "syy") x = m.syy.mean;
+    else if (c == "syy_se") x = m.syy.se;
+    else if (c == "grains") x = m.grains;
+    else if (c == "strain") x = m.window_strain;
+    else if (c == "seed") x = static_cast<double>(m.seed);
+    else if (c == "banded") x = m.banded ? 1.0 : 0.0;
+    else throw std::logic_error("measurement schema column '" + std::string(c) + "' has no value");
+    v[i] = x;
+  }
+  return v;
+}
+
+std::string MeasurementsCsvHeader() {
+  std::string h;
+  for (std::size_t i = 0; i < kMeasurementColumnCount; ++i) {
+    if (i) h += ',';
+    h += kMeasurementColumns[i].name;
+  }
+  return h;
+}
+
+std::string MeasurementsCsvRow(const Measurements& m) {
+  const auto v = MeasurementValues(m);
+  std::string row;
+  for (std::size_t i = 0; i < kMeasurementColumnCount; ++i) {
+    if (i) row += ',';
+    const std::string_view name = kMeasurementColumns[i].name;
+    // The seed is exact as an integer even beyond 2^53.
+    row += name == "seed" ? std::to_string(m.seed) : Format(v[i], IsIntegerColumn(name));
+  }
+  return row;
+}
+
+void AppendMeasurementsCsv(const std::filesystem::path& path, const Measurements& m) {
+  const std::string where = "measurements CSV '" + path.string() + "'";
+  std::string content;
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error(where + ": cannot open for reading");
+    std::ostringstream all;
+    all << in.rdbuf();
+    content = all.str();
+  }
+  if (!content.empty()) {
+    const std::string first = content.substr(0, content.find('\n'));
+    const auto have = SplitCsvLine(first);
+    const auto want = SplitCsvLine(MeasurementsCsvHeader());
+    for (std::size_t i = 0; i < std::max(have.size(), want.size()); ++i) {
+      const std::string h = i < have.size() ? have[i] : "<missing>";
+      const std::string w = i < want.size() ? want[i] : "<none>";
+      if (h != w) {
+        throw std::runtime_error(where + ": header does not match the measurements schema (column " +
+                                 std::to_string(i + 1) + " is '" + h + "', expected '" + w +
+                                 "'); refusing to append");
+      }
+    }
+    if (content.back() != '\n') content += '\n';
+  } else {
+    content = MeasurementsCsvHeader() + "\n";
+  }
+  content += MeasurementsCsvRow(m) + "\n";
+
+  AtomicFile out(path);
+  {
+    std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error(where + ": cannot create '" + out.temp_path().string() + "'");
+    f << content;
+    f.flush();
+    if (!f) throw std::runtime_error(where + ": write failed");
+  }
+  out.Commit();
+}
+
+}  // namespace granrheo::dem::io

@@ -1,0 +1,59 @@
+#pragma once
+// The HDF5 run file: everything needed to trace, re-analyse and resume a run.
+//
+//   /                 attributes: format ("granrheo-run"), format_version,
+//                     granrheo_version, git_describe, created_utc, command_line
+//   /scene            attributes: every Scene field, plus derived parameters
+//                     (shear_rate, k_n, k_t, f0, dt, collision_time, d_min, d_max)
+//   /run              attributes: every RunOptions / SimulationOptions field, and
+//                     steady_index, steady_strain, steady_state_reached,
+//                     stopped_on_target, wall_seconds, prepare_seconds, steps,
+//                     neighbour_rebuilds, warnings (newline-separated)
+//   /timeseries       one 1-D dataset per scalar Sample field (strain, time, sxx,
+//                     ...), and velocity_profile (samples x bins) when measured
+//   /steady           attributes: samples, window_strain, start_strain,
+//                     identity_relative, banded, profile_*; one subgroup per
+//                     quantity (mu, phi, Z, ...) with attributes mean, se,
+//                     se_error, effective_samples, plateau_found; datasets
+//                     profile, profile_se, profile_deviation when measured
+//   /measurements     one 1-D dataset per schema column (length 1), as
+//                     fitting/measurement_schema.hpp lays out
+//   /state            the final Simulation::Save(), when a state writer is given
+//
+// Written to a temp file beside `path` and renamed: a failure leaves no file.
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "dem/run.hpp"
+
+namespace H5 { class Group; }
+
+namespace granrheo::dem::io {
+
+struct RunFileOptions {
+  std::string command_line;  // recorded as a root attribute
+  // Writes the final particle state into /state (e.g. Simulation::Save).
+  // Empty: no /state group.
+  std::function<void(H5::Group&)> save_state;
+};
+
+// Throws std::runtime_error naming the file on any failure (no file is left).
+void WriteRunFile(const std::filesystem::path& path, const RunResult& result,
+                  const RunFileOptions& options = {});
+
+// Readers (for tests and tools). Throw std::runtime_error naming file and object.
+std::map<std::string, std::vector<double>> ReadMeasurementsGroup(const std::filesystem::path& path);
+std::vector<double> ReadTimeSeries(const std::filesystem::path& path, const std::string& field);
+double ReadAttribute(const std::filesystem::path& path, const std::string& object,
+                     const std::string& attribute);
+std::string ReadStringAttribute(const std::filesystem::path& path, const std::string& object,
+                                const std::string& attribute);
+
+// Names of the scalar Sample fields written under /timeseries.
+std::vector<std::string> TimeSeriesFields();
+
+}  // namespace granrheo::dem::io

@@ -1,0 +1,316 @@
+// Measurements CSV and HDF5 run file: layout, round trips, and no partial files.
+#include <unistd.h>
+
+#include <H5Cpp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "dem/io/measurements_csv.hpp"
+#include "dem/io/run_file.hpp"
+#include "dem/steady_state.hpp"
+#include "fitting/measurement_schema.hpp"
+#include "granrheo/version.hpp"
+
+namespace fs = std::filesystem;
+namespace gd = granrheo::dem;
+namespace io = granrheo::dem::io;
+
+namespace {
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() /
+            ("granrheo_test_io_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+  // Every entry of the directory (to spot stray temp files).
+  std::vector<std::string> Entries() const {
+    std::vector<std::string> out;
+    for (const auto& e : fs::directory_iterator(path_)) out.push_back(e.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  fs::path path_;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> Split(const std::string& line, char sep = ',') {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, sep)) out.push_back(cell);
+  return out;
+}
+
+std::vector<gd::Sample> Samples(std::size_t n, std::size_t bins, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g;
+  std::vector<gd::Sample> s(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& x = s[i];
+    x.strain = 0.01 * double(i);
+    x.time = x.strain / 0.1;
+    x.syy = 1 + 0.05 * g(rng);
+    x.sxy = 0.4 + 0.03 * g(rng);
+    x.sxx = 1.01 + 0.05 * g(rng);
+    x.syx = x.sxy;
+    x.mu = x.sxy / x.syy;
+    x.phi = 0.77 + 0.005 * g(rng);
+    x.Z = 3.1 + 0.05 * g(rng);
+    x.nc = 2.4 + 0.05 * g(rng);
+    x.F = 1.2 + 0.05 * g(rng);
+    x.corr = 0.25;
+    x.alpha_l = 0.71;
+    x.beta = x.nc * x.alpha_l * x.corr;
+    x.sxy_contact = 0.95 * x.sxy;
+    x.identity_residual = x.sxy_contact - x.beta * x.F;
+    x.A = 1.0 + 0.1 * g(rng);
+    x.height = 40 + g(rng);
+    x.width = 40;
+    x.velocity_profile.resize(bins);
+    for (std::size_t b = 0; b < bins; ++b) x.velocity_profile[b] = (b + 0.5) / bins - 0.5 + 0.01 * g(rng);
+  }
+  return s;
+}
+
+gd::Measurements SomeMeasurements(std::uint64_t seed = 7) {
+  gd::Scene scene;
+  scene.I = 0.03;
+  scene.C = 2.5;
+  scene.K = 1e-4;
+  scene.grains = 2000;
+  scene.seed = seed;
+  const auto s = Samples(600, 8, seed);
+  return gd::ComputeMeasurements(scene, s, 100, s.size());
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------- CSV
+
+TEST(MeasurementsCsv, HeaderIsTheSchema) {
+  const auto cols = Split(io::MeasurementsCsvHeader());
+  ASSERT_EQ(cols.size(), granrheo::kMeasurementColumns.size());
+  for (std::size_t i = 0; i < cols.size(); ++i) EXPECT_EQ(cols[i], granrheo::kMeasurementColumns[i].name);
+  // The literal list, independently of the schema header.
+  EXPECT_EQ(io::MeasurementsCsvHeader(),
+            "I,C,K,W,mu,mu_se,phi,phi_se,Z,Z_se,nc,nc_se,F,F_se,corr,alpha_l,A,A_se,syy,syy_se,"
+            "grains,strain,seed,banded");
+}
+
+TEST(MeasurementsCsv, CreatesThenAppendsAndRoundTrips) {
+  TempDir dir;
+  const fs::path csv = dir.path() / "m.csv";
+  const auto m1 = SomeMeasurements(7);
+  auto m2 = SomeMeasurements(8);
+  m2.banded = true;
+  io::AppendMeasurementsCsv(csv, m1);
+  io::AppendMeasurementsCsv(csv, m2);
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"m.csv"});  // no temp file left
+
+  std::istringstream in(Slurp(csv));
+  std::string header, row1, row2, extra;
+  std::getline(in, header);
+  std::getline(in, row1);
+  std::getline(in, row2);
+  EXPECT_FALSE(std::getline(in, extra));
+  EXPECT_EQ(header, io::MeasurementsCsvHeader());
+  const auto names = Split(header);
+  const auto v1 = Split(row1), v2 = Split(row2);
+  ASSERT_EQ(v1.size(), names.size());
+  ASSERT_EQ(v2.size(), names.size());
+  auto col = [&](const std::vector<std::string>& row, const std::string& name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return std::strtod(row[it - names.begin()].c_str(), nullptr);
+  };
+  // Exact round trip (shortest representation), values from the Measurements.
+  EXPECT_EQ(col(v1, "mu"), m1.mu.mean);
+  EXPECT_EQ(col(v1, "mu_se"), m1.mu.se);
+  EXPECT_EQ(col(v1, "phi"), m1.phi.mean);
+  EXPECT_EQ(col(v1, "Z_se"), m1.Z.se);
+  EXPECT_EQ(col(v1, "I"), 0.03);
+  EXPECT_EQ(col(v1, "W"), 2.5 * std::sqrt(1e-4) / 0.03);
+  EXPECT_EQ(col(v1, "strain"), m1.window_strain);
+  EXPECT_EQ(v1[std::find(names.begin(), names.end(), "grains") - names.begin()], "2000");
+  EXPECT_EQ(v1[std::find(names.begin(), names.end(), "seed") - names.begin()], "7");
+  EXPECT_EQ(col(v1, "banded"), 0);
+  EXPECT_EQ(col(v2, "banded"), 1);
+  EXPECT_EQ(col(v2, "seed"), 8);
+}
+
+TEST(MeasurementsCsv, RefusesForeignHeaderAndLeavesFileUntouched) {
+  TempDir dir;
+  const fs::path csv = dir.path() / "other.csv";
+  const std::string foreign = "I,C,K,mu\n0.1,0,0.001,0.4\n";
+  { std::ofstream(csv) << foreign; }
+  try {
+    io::AppendMeasurementsCsv(csv, SomeMeasurements());
+    FAIL() << "append to a foreign CSV must throw";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("other.csv"), std::string::npos) << what;
+    EXPECT_NE(what.find("'mu'"), std::string::npos) << what;  // first mismatching column
+  }
+  EXPECT_EQ(Slurp(csv), foreign);
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"other.csv"});
+}
+
+TEST(MeasurementsCsv, EmptyFileGetsHeaderAndMissingNewlineIsRepaired) {
+  TempDir dir;
+  const fs::path empty = dir.path() / "empty.csv";
+  { std::ofstream{empty}; }
+  io::AppendMeasurementsCsv(empty, SomeMeasurements());
+  EXPECT_EQ(Split(Slurp(empty), '\n').size(), 2u);
+
+  const fs::path noeol = dir.path() / "noeol.csv";
+  { std::ofstream(noeol) << io::MeasurementsCsvHeader() << "\n" << io::MeasurementsCsvRow(SomeMeasurements()); }
+  io::AppendMeasurementsCsv(noeol, SomeMeasurements(9));
+  const auto lines = Split(Slurp(noeol), '\n');
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(Split(lines[2]).size(), granrheo::kMeasurementColumns.size());
+}
+
+TEST(MeasurementsCsv, MissingDirectoryIsAClearError) {
+  TempDir dir;
+  const fs::path csv = dir.path() / "no" / "such" / "m.csv";
+  try {
+    io::AppendMeasurementsCsv(csv, SomeMeasurements());
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("m.csv"), std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(csv));
+}
+
+// ------------------------------------------------------------------ HDF5
+
+namespace {
+
+gd::RunResult SomeResult() {
+  gd::RunResult r;
+  r.scene.I = 0.1;
+  r.scene.C = 1.5;
+  r.scene.K = 1e-3;
+  r.scene.grains = 500;
+  r.scene.seed = 42;
+  r.samples = Samples(400, 6, 3);
+  r.steady_index = 50;
+  r.steady_strain = r.samples[50].strain;
+  r.steady_state_reached = true;
+  r.measurements = gd::ComputeMeasurements(r.scene, r.samples, 50, r.samples.size());
+  r.warnings = {"first", "second"};
+  return r;
+}
+
+}  // namespace
+
+TEST(RunFile, LayoutAndRoundTrip) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  const auto r = SomeResult();
+  io::RunFileOptions opt;
+  opt.command_line = "granrheo simulate --I 0.1";
+  opt.save_state = [](H5::Group& g) {
+    const double v[3] = {1, 2, 3};
+    hsize_t dims[1] = {3};
+    g.createDataSet("x", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, dims)).write(v, H5::PredType::NATIVE_DOUBLE);
+  };
+  io::WriteRunFile(h5, r, opt);
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"run.h5"});
+
+  // /measurements: every schema column, length 1, equal to the row values.
+  const auto meas = io::ReadMeasurementsGroup(h5);
+  const auto values = io::MeasurementValues(r.measurements);
+  ASSERT_EQ(meas.size(), granrheo::kMeasurementColumns.size());
+  for (std::size_t i = 0; i < granrheo::kMeasurementColumns.size(); ++i) {
+    const std::string name(granrheo::kMeasurementColumns[i].name);
+    ASSERT_TRUE(meas.count(name)) << name;
+    ASSERT_EQ(meas.at(name).size(), 1u) << name;
+    EXPECT_EQ(meas.at(name)[0], values[i]) << name;
+  }
+  EXPECT_EQ(meas.at("seed")[0], 42);
+  EXPECT_EQ(meas.at("grains")[0], 500);
+
+  // Time series, one dataset per field, the whole series.
+  for (const auto& f : io::TimeSeriesFields()) EXPECT_EQ(io::ReadTimeSeries(h5, f).size(), r.samples.size()) << f;
+  const auto mu = io::ReadTimeSeries(h5, "mu");
+  for (std::size_t i = 0; i < mu.size(); ++i) ASSERT_EQ(mu[i], r.samples[i].mu);
+
+  // Parameters, version, steady-state estimates, state.
+  EXPECT_EQ(io::ReadAttribute(h5, "/scene", "I"), 0.1);
+  EXPECT_EQ(io::ReadAttribute(h5, "/scene", "C"), 1.5);
+  EXPECT_EQ(io::ReadAttribute(h5, "/scene", "dt"), gd::DeriveParameters(r.scene).dt);
+  EXPECT_EQ(io::ReadAttribute(h5, "/run", "window_strain"), r.options.window_strain);
+  EXPECT_EQ(io::ReadAttribute(h5, "/run", "steady_index"), 50);
+  EXPECT_EQ(io::ReadStringAttribute(h5, "/run", "warnings"), "first\nsecond");
+  EXPECT_EQ(io::ReadStringAttribute(h5, "/", "granrheo_version"), granrheo::kVersion);
+  EXPECT_EQ(io::ReadStringAttribute(h5, "/", "git_describe"), granrheo::kGitDescribe);
+  EXPECT_EQ(io::ReadStringAttribute(h5, "/", "command_line"), opt.command_line);
+  EXPECT_EQ(io::ReadAttribute(h5, "/steady/mu", "mean"), r.measurements.mu.mean);
+  EXPECT_EQ(io::ReadAttribute(h5, "/steady/mu", "se"), r.measurements.mu.se);
+  EXPECT_EQ(io::ReadAttribute(h5, "/steady/phi", "se"), r.measurements.phi.se);
+
+  H5::H5File file(h5.string(), H5F_ACC_RDONLY);
+  double x[3] = {};
+  file.openDataSet("/state/x").read(x, H5::PredType::NATIVE_DOUBLE);
+  EXPECT_EQ(x[2], 3);
+  hsize_t dims[2] = {};
+  file.openDataSet("/timeseries/velocity_profile").getSpace().getSimpleExtentDims(dims);
+  EXPECT_EQ(dims[0], r.samples.size());
+  EXPECT_EQ(dims[1], 6u);
+}
+
+TEST(RunFile, FailureLeavesNoFile) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  io::RunFileOptions opt;
+  opt.save_state = [](H5::Group&) { throw std::runtime_error("state writer failed"); };
+  try {
+    io::WriteRunFile(h5, SomeResult(), opt);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("run.h5"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("state writer failed"), std::string::npos);
+  }
+  EXPECT_TRUE(dir.Entries().empty());
+
+  // An existing file survives a failed rewrite untouched.
+  io::WriteRunFile(h5, SomeResult(), {});
+  const std::string before = Slurp(h5);
+  EXPECT_THROW(io::WriteRunFile(h5, SomeResult(), opt), std::runtime_error);
+  EXPECT_EQ(Slurp(h5), before);
+  EXPECT_EQ(dir.Entries(), std::vector<std::string>{"run.h5"});
+}
+
+TEST(RunFile, UnwritableDirectoryIsAClearError) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "missing" / "run.h5";
+  try {
+    io::WriteRunFile(h5, SomeResult(), {});
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("run.h5"), std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(h5));
+}
