@@ -72,6 +72,9 @@ void Engine::Refresh() {
 void Engine::SetupWorkspaces() {
   const int T = std::max(1, config_.threads);
   chunks_.resize(T);
+  u2max_.assign(T, 0.0);
+  u2sum_.assign(T, 0.0);
+  kin_.assign(T, 0.0);
   const int n = p_.size();
   for (int c = 0; c < T; ++c) {
     Chunk& ch = chunks_[c];
@@ -156,7 +159,7 @@ void Engine::DispatchLaw(F&& f) const {
   const bool friction = config_.friction > 0 && config_.k_t > 0;
   const auto fr = CoulombFriction::Make(config_.k_t, config_.friction);
   // The one runtime -> template dispatch: adhesion on iff f0 > 0.
-  if (config_.f0 > 0) {
+  if (config_.f0 > 0 || config_.force_adhesion_kernel) {
     const ConstantAdhesion ad{config_.f0};
     if (friction)
       f(ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, ConstantAdhesion>{
@@ -176,6 +179,19 @@ void Engine::DispatchLaw(F&& f) const {
 
 void Engine::ForcesDispatch() {
   DispatchLaw([this](const auto& law) { ComputeForces(law); });
+  if (!ext_fx_.empty()) {
+    for (int i = 0; i < p_.size(); ++i) {
+      p_.fx[i] += ext_fx_[p_.id[i]];
+      p_.fy[i] += ext_fy_[p_.id[i]];
+    }
+  }
+}
+
+void Engine::SetExternalForces(std::vector<double> fx, std::vector<double> fy) {
+  if (!fx.empty() && (static_cast<int>(fx.size()) != p_.size() || fy.size() != fx.size()))
+    throw std::invalid_argument("Engine::SetExternalForces: need one force per grain");
+  ext_fx_ = std::move(fx);
+  ext_fy_ = std::move(fy);
 }
 
 template <class Law>
@@ -320,7 +336,8 @@ void Engine::Step() {
   const double* __restrict x0 = x0_.data();
   const double* __restrict y0 = y0_.data();
 
-  std::vector<double> u2max(T, 0.0), u2sum(T, 0.0);
+  std::vector<double>& u2max = u2max_;
+  std::vector<double>& u2sum = u2sum_;
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int c = 0; c < T; ++c) {
     const auto [i0, i1] = Split(n, c, T);
@@ -372,7 +389,7 @@ void Engine::Step() {
     throw SimulationError(out.str());
   }
 
-  std::vector<double> kin(T, 0.0);
+  std::vector<double>& kin = kin_;
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int c = 0; c < T; ++c) {
     const auto [i0, i1] = Split(n, c, T);

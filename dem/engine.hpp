@@ -43,6 +43,8 @@ struct EngineConfig {
   bool barostat = false;
   BarostatLaw barostat_law{};
   double fixed_height_rate = 0;
+  // Tests: run the adhesive kernel even when f0 == 0 (must match the plain one).
+  bool force_adhesion_kernel = false;
 };
 
 // Per-contact data of the current configuration (diagnostics; Observe only).
@@ -72,6 +74,9 @@ class Engine {
   void SetBarostat(bool enabled) { config_.barostat = enabled; }
   void SetFixedHeightRate(double rate) { config_.fixed_height_rate = rate; }
   void ResetClock() { strain_ = 0; time_ = 0; }
+  // Constant external force per grain, indexed by grain id (tests: pulling
+  // and pressing pairs). Empty vectors switch it off.
+  void SetExternalForces(std::vector<double> fx, std::vector<double> fy);
 
   const EngineConfig& config() const { return config_; }
   const ParticleArrays& particles() const { return p_; }
@@ -132,6 +137,8 @@ class Engine {
     int ncontacts = 0;
   };
   std::vector<Chunk> chunks_;
+  std::vector<double> ext_fx_, ext_fy_;
+  std::vector<double> u2max_, u2sum_, kin_;  // per-chunk partial reductions
 };
 
 }  // namespace granrheo::dem
