@@ -553,6 +553,11 @@ std::vector<double> DefaultInitial(Law law, const LawData& data) {
   return StartFor(law, Prepare(data), {});
 }
 
+std::vector<double> DefaultInitial(Law law, const LawData& data,
+                                   const std::map<std::string, double>& fixed) {
+  return StartFor(law, Prepare(data), fixed);
+}
+
 FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o,
                     const std::vector<double>& initial) {
   const int P = static_cast<int>(model.parameter_names.size());

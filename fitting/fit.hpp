@@ -156,6 +156,9 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
 // requires fixed), and FitLaw's data-driven starting values for it.
 Model LawModel(Law law);
 std::vector<double> DefaultInitial(Law law, const LawData& data);
+// Same, given the fixed values (the staged mu start uses the fixed mu_d).
+std::vector<double> DefaultInitial(Law law, const LawData& data,
+                                   const std::map<std::string, double>& fixed);
 
 // FitLaw's input checks (lengths, NaN, sigma > 0, the law's domain); throws
 // std::invalid_argument naming the point index and field.
