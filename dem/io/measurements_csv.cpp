@@ -96,30 +96,46 @@ std::string MeasurementsCsvRow(const Measurements& m) {
   return row;
 }
 
+namespace {
+
+// Reads `path` (empty string when absent) and checks its header; returns the
+// refusal reason or empty.
+std::string ReadAndCheck(const std::filesystem::path& path, std::string& content) {
+  const std::string where = "measurements CSV '" + path.string() + "'";
+  content.clear();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return {};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return where + ": cannot open for reading";
+  std::ostringstream all;
+  all << in.rdbuf();
+  content = all.str();
+  if (content.empty()) return {};
+  const auto have = SplitCsvLine(content.substr(0, content.find('\n')));
+  const auto want = SplitCsvLine(MeasurementsCsvHeader());
+  for (std::size_t i = 0; i < std::max(have.size(), want.size()); ++i) {
+    const std::string h = i < have.size() ? have[i] : "<missing>";
+    const std::string w = i < want.size() ? want[i] : "<none>";
+    if (h != w) {
+      return where + ": header does not match the measurements schema (column " + std::to_string(i + 1) +
+             " is '" + h + "', expected '" + w + "'); refusing to append";
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string CheckMeasurementsCsv(const std::filesystem::path& path) {
+  std::string content;
+  return ReadAndCheck(path, content);
+}
+
 void AppendMeasurementsCsv(const std::filesystem::path& path, const Measurements& m) {
   const std::string where = "measurements CSV '" + path.string() + "'";
   std::string content;
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec)) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(where + ": cannot open for reading");
-    std::ostringstream all;
-    all << in.rdbuf();
-    content = all.str();
-  }
+  if (const std::string bad = ReadAndCheck(path, content); !bad.empty()) throw std::runtime_error(bad);
   if (!content.empty()) {
-    const std::string first = content.substr(0, content.find('\n'));
-    const auto have = SplitCsvLine(first);
-    const auto want = SplitCsvLine(MeasurementsCsvHeader());
-    for (std::size_t i = 0; i < std::max(have.size(), want.size()); ++i) {
-      const std::string h = i < have.size() ? have[i] : "<missing>";
-      const std::string w = i < want.size() ? want[i] : "<none>";
-      if (h != w) {
-        throw std::runtime_error(where + ": header does not match the measurements schema (column " +
-                                 std::to_string(i + 1) + " is '" + h + "', expected '" + w +
-                                 "'); refusing to append");
-      }
-    }
     if (content.back() != '\n') content += '\n';
   } else {
     content = MeasurementsCsvHeader() + "\n";

@@ -30,6 +30,10 @@ std::array<double, kMeasurementColumnCount> MeasurementValues(const Measurements
 std::string MeasurementsCsvHeader();                 // "I,C,K,...,banded" (no newline)
 std::string MeasurementsCsvRow(const Measurements& m);  // shortest round-trip decimals
 
+// Empty when `path` is absent, empty, or starts with the schema header;
+// otherwise why an append would be refused (to check before a long run).
+std::string CheckMeasurementsCsv(const std::filesystem::path& path);
+
 // Throws std::runtime_error naming the file (and the first mismatching column
 // for a foreign header, or the I/O failure).
 void AppendMeasurementsCsv(const std::filesystem::path& path, const Measurements& m);

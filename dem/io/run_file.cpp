@@ -163,6 +163,14 @@ void WriteRun(H5::Group g, const RunResult& r) {
   AttrInt(g, "simulation.profile_bins", so.profile_bins);
   Attr(g, "simulation.skin", so.skin);
   Attr(g, "simulation.max_overlap", so.max_overlap);
+  Attr(g, "simulation.prepare_loose_fraction", so.prepare_loose_fraction);
+  Attr(g, "simulation.prepare_final_fraction", so.prepare_final_fraction);
+  Attr(g, "simulation.prepare_compression_rate", so.prepare_compression_rate);
+  Attr(g, "simulation.prepare_min_strain", so.prepare_min_strain);
+  Attr(g, "simulation.prepare_max_strain", so.prepare_max_strain);
+  Attr(g, "simulation.prepare_window", so.prepare_window);
+  Attr(g, "simulation.prepare_tolerance", so.prepare_tolerance);
+  AttrInt(g, "simulation.sort_every", so.sort_every);
 
   AttrInt(g, "steady_index", static_cast<long long>(r.steady_index));
   Attr(g, "steady_strain", r.steady_strain);
