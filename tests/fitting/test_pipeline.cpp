@@ -1,0 +1,295 @@
+// Pipeline end to end on synthetic datasets with known constants (the truth
+// is the generator's input; derived truths are computed here from the laws),
+// plus the law-selection rules.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "fitting/paper.hpp"
+#include "fitting/pipeline.hpp"
+#include "fitting/synthetic.hpp"
+
+using namespace granrheo::fitting;
+
+namespace {
+
+SyntheticOptions PaperSynthetic(std::uint64_t seed) {
+  const auto paper = ReadPaperConstants(DefaultPaperConstantsPath());
+  const auto sampling = ReadPaperSampling(SamplingPathFor(DefaultPaperConstantsPath()));
+  auto o = SyntheticOptions::FromPaper(paper, sampling);
+  o.seed = seed;
+  return o;
+}
+
+const LawFit& FitNamed(const PipelineResult& r, const std::string& law) {
+  for (const auto& f : r.fits)
+    if (f.law == law) return f;
+  throw std::runtime_error("no fit " + law);
+}
+
+void ExpectRecovered(const LawFit& f, const std::string& name, double truth) {
+  const auto* e = f.summary.Find(name);
+  ASSERT_NE(e, nullptr) << f.law << " has no " << name;
+  ASSERT_TRUE(std::isfinite(e->se) && e->se > 0) << name;
+  EXPECT_LE(std::fabs(e->value - truth), 3 * e->se)
+      << f.law << "." << name << " = " << e->value << " +- " << e->se << ", truth " << truth;
+  // The interval the table reports must be a real interval around the value.
+  EXPECT_LT(e->ci_low, e->value) << name;
+  EXPECT_GT(e->ci_high, e->value) << name;
+}
+
+double MuD(const SyntheticOptions& o, double I) {
+  return o.truth.at("mu0") + (o.truth.at("mu2") - o.truth.at("mu0")) / (1 + o.truth.at("I0") / I);
+}
+
+}  // namespace
+
+TEST(Pipeline, StagedRecoversEveryConstantWithin3SE) {
+  // Fixed seeds: a 3-SE check fails by chance ~0.3% of the time per
+  // parameter; calibration over many seeds is the coverage test's job.
+  for (std::uint64_t seed : {1u, 2u, 4u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const auto so = PaperSynthetic(seed);
+    const Dataset ds = MakeSyntheticDataset(so);
+    // The generator's sigma is exact, so the SEs are taken as absolute here:
+    // then "within 3 SE" is a 99.7% statement for every fit, however small
+    // (a scaled s^2 on 5 dof would make it a Student-t one).
+    PipelineOptions po;
+    po.fit.absolute_sigma = true;
+    const PipelineResult r = RunPipeline(ds, po);
+    const std::vector<std::string> expect_laws = {"mu_d", "mu", "phi", "F0", "quasi_static",
+                                                  "acceleration", "kappa"};
+    EXPECT_EQ(r.laws, expect_laws);
+    for (const char* n : {"mu0", "mu2", "I0"}) ExpectRecovered(FitNamed(r, "mu_d"), n, so.truth.at(n));
+    for (const char* n : {"b", "I1"}) ExpectRecovered(FitNamed(r, "mu"), n, so.truth.at(n));
+    for (const char* n : {"phi0", "bphi", "cphi"}) ExpectRecovered(FitNamed(r, "phi"), n, so.truth.at(n));
+    ExpectRecovered(FitNamed(r, "acceleration"), "aA", so.truth.at("aA"));
+    // F0 is read at the lowest I, where the generator's F = F0(C) + kappa A
+    // exceeds F0 by kappa aA I_min: the paper's approximation. The estimator's
+    // target is the weighted least-squares slope of the noise-free
+    // F(I_min, C) - 1 on C, computed here; it differs from alphac by that bias.
+    const double Imin = so.I.front(), K = so.K;
+    const double kap = so.truth.at("kappa"), aA = so.truth.at("aA"), ac = so.truth.at("alphac");
+    auto F_true = [&](double C, double I) { return 1 + ac * C + kap * aA * I; };
+    double swc = 0, swcc = 0;
+    for (double c : so.C) {
+      const double w = 1 / std::pow(so.rel_noise_F * F_true(c, Imin), 2);
+      swc += w * c * (F_true(c, Imin) - 1);
+      swcc += w * c * c;
+    }
+    const double alphac_target = swc / swcc;
+    EXPECT_GT(alphac_target, ac);  // the bias is real and positive when kappa > 0
+    ExpectRecovered(FitNamed(r, "F0"), "alphac", alphac_target);
+    // Fig. 2b's line is exact for the law at fixed I and K.
+    const double a = MuD(so, Imin);
+    const double s = a * so.truth.at("b") * std::sqrt(K) / (Imin + so.truth.at("I1"));
+    ExpectRecovered(FitNamed(r, "quasi_static"), "qs_a", a);
+    ExpectRecovered(FitNamed(r, "quasi_static"), "qs_s", s);
+    // kappa at C with F0 = 1 + alphac_target C fixed: its target is the
+    // weighted slope of F_true - F0 on A through the origin.
+    int kappas = 0;
+    for (double c : so.C) {
+      double swa = 0, swaa = 0;
+      for (double I : so.I) {
+        const double A = aA * I, w = 1 / std::pow(so.rel_noise_F * F_true(c, I), 2);
+        swa += w * A * (F_true(c, I) - (1 + alphac_target * c));
+        swaa += w * A * A;
+      }
+      char name[32];
+      std::snprintf(name, sizeof name, "kappa_C%g", c);
+      ExpectRecovered(FitNamed(r, name), "kappa", swa / swaa);
+      ++kappas;
+    }
+    EXPECT_EQ(kappas, static_cast<int>(so.C.size()));
+    // Point counts follow the selection rules.
+    const std::size_t nI = so.I.size(), nC = so.C.size();
+    EXPECT_EQ(FitNamed(r, "mu_d").summary.n, static_cast<int>(nI));
+    EXPECT_EQ(FitNamed(r, "mu").summary.n, static_cast<int>(ds.rows() - nI));
+    EXPECT_EQ(FitNamed(r, "phi").summary.n, static_cast<int>(ds.rows()));
+    EXPECT_EQ(FitNamed(r, "F0").summary.n, static_cast<int>(nC));
+    EXPECT_EQ(FitNamed(r, "acceleration").summary.n, static_cast<int>(nI * nC));
+  }
+}
+
+TEST(Pipeline, JointRecoversAllFiveWithin3SE) {
+  for (std::uint64_t seed : {4u, 5u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const auto so = PaperSynthetic(seed);
+    PipelineOptions po;
+    po.mode = MuMode::kJoint;
+    po.laws = {"mu_d", "mu"};
+    po.fit.absolute_sigma = true;
+    const PipelineResult r = RunPipeline(MakeSyntheticDataset(so), po);
+    ASSERT_EQ(r.laws, std::vector<std::string>{"mu_joint"});
+    ASSERT_EQ(r.fits.size(), 1u);
+    for (const char* n : {"mu0", "mu2", "I0", "b", "I1"})
+      ExpectRecovered(r.fits[0], n, so.truth.at(n));
+  }
+}
+
+TEST(Pipeline, StagedPropagationWidensOnlyTheErrors) {
+  const Dataset ds = MakeSyntheticDataset(PaperSynthetic(1));
+  PipelineOptions on, off;
+  on.laws = off.laws = {"mu", "F0", "kappa"};
+  off.propagate_upstream = false;
+  const auto ron = RunPipeline(ds, on), roff = RunPipeline(ds, off);
+  for (const char* law : {"mu", "kappa_C4", "kappa_C10"}) {
+    const auto& a = FitNamed(ron, law).summary;
+    const auto& b = FitNamed(roff, law).summary;
+    ASSERT_EQ(a.parameters.size(), b.parameters.size());
+    for (std::size_t i = 0; i < a.parameters.size(); ++i) {
+      EXPECT_EQ(a.parameters[i].value, b.parameters[i].value) << law;
+      EXPECT_GT(a.parameters[i].se, b.parameters[i].se) << law;
+      EXPECT_LT(a.parameters[i].ci_low, b.parameters[i].ci_low) << law;
+      EXPECT_GT(a.parameters[i].ci_high, b.parameters[i].ci_high) << law;
+    }
+  }
+  // kappa at C: F = F0 + kappa A with F0 = 1 + alphac C fixed, so by hand
+  // d kappa/d alphac = -C sum(w A)/sum(w A^2) (weighted least squares through
+  // a fixed intercept); the added variance is that squared times SE(alphac)^2.
+  const auto& f0 = FitNamed(ron, "F0").summary;
+  const double se_a = f0.Find("alphac")->se;
+  const double c = 4;
+  double swA = 0, swAA = 0;
+  for (std::size_t r = 0; r < ds.rows(); ++r) {
+    if (ds.Column("C")[r] != c || ds.Column("K")[r] != 1e-3) continue;
+    const double A = ds.Column("A")[r], w = 1 / std::pow(ds.Column("F_se")[r], 2);
+    swA += w * A;
+    swAA += w * A * A;
+  }
+  const double dk = -c * swA / swAA;
+  const double se_on = FitNamed(ron, "kappa_C4").summary.parameters[0].se;
+  const double se_off = FitNamed(roff, "kappa_C4").summary.parameters[0].se;
+  EXPECT_NEAR(se_on * se_on - se_off * se_off, dk * dk * se_a * se_a, 1e-3 * dk * dk * se_a * se_a);
+}
+
+TEST(Pipeline, UnweightedWithoutSeColumns) {
+  auto so = PaperSynthetic(7);
+  so.write_se = false;
+  PipelineOptions po;
+  po.laws = {"mu_d", "phi"};
+  const PipelineResult r = RunPipeline(MakeSyntheticDataset(so), po);
+  for (const auto& f : r.fits) EXPECT_FALSE(f.summary.weighted) << f.law;
+  for (const char* n : {"mu0", "mu2", "I0"}) ExpectRecovered(FitNamed(r, "mu_d"), n, so.truth.at(n));
+}
+
+TEST(Pipeline, LawResolution) {
+  const Dataset ds = MakeSyntheticDataset(PaperSynthetic(1));
+  PipelineOptions po;
+  po.laws = {"g"};
+  EXPECT_EQ(ResolveLaws(ds, po), (std::vector<std::string>{"mu_d", "mu"}));  // staged pulls mu_d
+  po.laws = {"phi", "mu_d", "phi"};
+  EXPECT_EQ(ResolveLaws(ds, po), (std::vector<std::string>{"mu_d", "phi"}));
+  po.laws = {"mu_joint", "phi"};
+  EXPECT_EQ(ResolveLaws(ds, po), (std::vector<std::string>{"mu_joint", "phi"}));
+  po.laws = {"mu_d"};
+  po.mode = MuMode::kJoint;
+  EXPECT_EQ(ResolveLaws(ds, po), (std::vector<std::string>{"mu_d"}));
+  po.laws = {"bogus"};
+  EXPECT_THROW(ResolveLaws(ds, po), std::invalid_argument);
+
+  // Extras only where their columns exist.
+  Dataset no_A = ds;
+  no_A.columns.erase("A");
+  for (auto& f : no_A.files) f.columns.erase(std::find(f.columns.begin(), f.columns.end(), "A"));
+  EXPECT_EQ(ResolveLaws(no_A, {}),
+            (std::vector<std::string>{"mu_d", "mu", "phi", "F0", "quasi_static"}));
+}
+
+TEST(Pipeline, BadDatasetStopsBeforeAnyFit) {
+  Dataset ds = MakeSyntheticDataset(PaperSynthetic(1));
+  ds.columns["phi"][5] = 1.5;
+  PipelineOptions po;
+  po.laws = {"mu_d", "phi"};
+  try {
+    RunPipeline(ds, po);
+    FAIL() << "expected DatasetError";
+  } catch (const DatasetError& e) {
+    EXPECT_EQ(e.column(), "phi");
+    EXPECT_EQ(e.line(), ds.row_line[5]);
+  }
+  po.laws = {"mu_d"};  // phi unused: fine
+  EXPECT_NO_THROW(RunPipeline(ds, po));
+  // Default laws need phi: a dataset without it is rejected naming the column.
+  Dataset no_phi = MakeSyntheticDataset(PaperSynthetic(1));
+  no_phi.columns.erase("phi");
+  for (auto& f : no_phi.files) f.columns.erase(std::find(f.columns.begin(), f.columns.end(), "phi"));
+  try {
+    RunPipeline(no_phi, {});
+    FAIL() << "expected DatasetError";
+  } catch (const DatasetError& e) {
+    EXPECT_EQ(e.column(), "phi");
+  }
+}
+
+TEST(Pipeline, SelectionOptions) {
+  const auto so = PaperSynthetic(2);
+  Dataset ds = MakeSyntheticDataset(so);
+  const std::size_t nI = so.I.size();
+  PipelineOptions po;
+  po.laws = {"mu_d", "mu"};
+  po.mu_d_cmax = 1.0;  // C in {0, 1}
+  po.cohesive_cmin = 1.0;
+  auto r = RunPipeline(ds, po);
+  std::size_t n_le1 = 0, n_gt1 = 0;
+  for (double c : ds.Column("C")) (c <= 1.0 ? n_le1 : n_gt1)++;
+  EXPECT_EQ(FitNamed(r, "mu_d").summary.n, static_cast<int>(n_le1));
+  EXPECT_EQ(FitNamed(r, "mu").summary.n, static_cast<int>(n_gt1));
+  // Staged mu holds mu_d's values fixed.
+  const auto& mu = FitNamed(r, "mu");
+  EXPECT_EQ(mu.summary.fixed.at("I0"), FitNamed(r, "mu_d").summary.Find("I0")->value);
+
+  // drop_banded removes flagged rows before every fit.
+  ds.columns["banded"][0] = 1;  // a C = 0 row
+  ds.columns["banded"][1] = 1;
+  PipelineOptions pb;
+  pb.laws = {"mu_d"};
+  pb.drop_banded = true;
+  EXPECT_EQ(RunPipeline(ds, pb).fits[0].summary.n, static_cast<int>(nI - 2));
+  pb.drop_banded = false;
+  EXPECT_EQ(RunPipeline(ds, pb).fits[0].summary.n, static_cast<int>(nI));
+
+  // F0 / quasi_static: one point per C at the figure K; a C whose lowest I is
+  // not the dataset's lowest is skipped.
+  Dataset sparse = MakeSyntheticDataset(so);
+  for (std::size_t r0 = 0; r0 < sparse.rows(); ++r0)
+    if (sparse.Column("C")[r0] == 10 && sparse.Column("I")[r0] == so.I.front())
+      sparse.columns["I"][r0] = so.I.front() * 1.5;  // C = 10 now starts higher
+  PipelineOptions pf;
+  pf.laws = {"F0", "quasi_static"};
+  const auto rf = RunPipeline(sparse, pf);
+  EXPECT_EQ(FitNamed(rf, "F0").summary.n, static_cast<int>(so.C.size() - 1));
+  pf.quasi_static_imax = so.I.front() * 2;
+  EXPECT_EQ(FitNamed(RunPipeline(sparse, pf), "F0").summary.n, static_cast<int>(so.C.size()));
+  pf.figure_K = 1e-4;  // only cohesive C were run there
+  EXPECT_EQ(FitNamed(RunPipeline(sparse, pf), "F0").summary.n, static_cast<int>(so.C.size() - 1));
+}
+
+TEST(Pipeline, KappaF0Choices) {
+  const auto so = PaperSynthetic(3);
+  const Dataset ds = MakeSyntheticDataset(so);
+  PipelineOptions po;
+  po.laws = {"F0", "kappa"};
+  const auto rl = RunPipeline(ds, po);
+  const double alphac = FitNamed(rl, "F0").summary.Find("alphac")->value;
+  EXPECT_NEAR(FitNamed(rl, "kappa_C4").summary.fixed.at("F0"), 1 + alphac * 4, 1e-12);
+  po.kappa_f0 = KappaF0::kMeasured;
+  const auto rm = RunPipeline(ds, po);
+  double f_low = NAN;
+  for (std::size_t r = 0; r < ds.rows(); ++r)
+    if (ds.Column("C")[r] == 4 && ds.Column("K")[r] == so.K && ds.Column("I")[r] == so.I.front())
+      f_low = ds.Column("F")[r];
+  EXPECT_EQ(FitNamed(rm, "kappa_C4").summary.fixed.at("F0"), f_low);
+}
+
+TEST(Pipeline, TooFewPointsIsReportedNotHidden) {
+  auto so = PaperSynthetic(1);
+  so.I = {so.I.front(), so.I.back()};  // 2 points at C = 0 for a 3-parameter law
+  PipelineOptions po;
+  po.laws = {"mu_d"};
+  const auto r = RunPipeline(MakeSyntheticDataset(so), po);
+  ASSERT_EQ(r.fits.size(), 1u);
+  EXPECT_FALSE(r.fits[0].summary.identifiable);
+  EXPECT_FALSE(r.fits[0].summary.warnings.empty());
+}
