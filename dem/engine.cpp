@@ -72,8 +72,7 @@ void Engine::Refresh() {
 void Engine::SetupWorkspaces() {
   const int T = std::max(1, config_.threads);
   chunks_.resize(T);
-  u2max_.assign(T, 0.0);
-  u2sum_.assign(T, 0.0);
+  u2max_.assign(6 * T, 0.0);
   kin_.assign(T, 0.0);
   const int n = p_.size();
   for (int c = 0; c < T; ++c) {
@@ -336,31 +335,42 @@ void Engine::Step() {
   const double* __restrict x0 = x0_.data();
   const double* __restrict y0 = y0_.data();
 
-  std::vector<double>& u2max = u2max_;
-  std::vector<double>& u2sum = u2sum_;
+  // Per chunk: max |u|^2, sum |u|^2 (NaN check) and the ranges of u_x, u_y.
+  std::vector<double>& part = u2max_;
+  const double yc = 0.5 * h0_;  // shear reference at mid-height, where the mean flow is ~0
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int c = 0; c < T; ++c) {
     const auto [i0, i1] = Split(n, c, T);
     double m = 0, sum = 0;
+    double uxlo = 1e300, uxhi = -1e300, uylo = 1e300, uyhi = -1e300;
     for (std::size_t i = i0; i < i1; ++i) {
       vx[i] += hdt * fx[i] * im[i];
       vy[i] += hdt * fy[i] * im[i];
       w[i] += hdt * tq[i] * iI[i];
       x[i] += vx[i] * dt;
       y[i] = (y[i] + vy[i] * dt) * s;
-      const double ux = x[i] - x0[i] - a * y0[i];
+      const double ux = x[i] - x0[i] - a * (y0[i] - yc);
       const double uy = y[i] - sfac * y0[i];
       const double u2 = ux * ux + uy * uy;
       m = std::max(m, u2);
       sum += u2;
+      uxlo = std::min(uxlo, ux);
+      uxhi = std::max(uxhi, ux);
+      uylo = std::min(uylo, uy);
+      uyhi = std::max(uyhi, uy);
     }
-    u2max[c] = m;
-    u2sum[c] = sum;
+    double* out = &part[6 * c];
+    out[0] = m; out[1] = sum; out[2] = uxlo; out[3] = uxhi; out[4] = uylo; out[5] = uyhi;
   }
-  double umax2 = 0, usum = 0;
+  double umax2 = 0, usum = 0, uxlo = 1e300, uxhi = -1e300, uylo = 1e300, uyhi = -1e300;
   for (int c = 0; c < T; ++c) {
-    umax2 = std::max(umax2, u2max[c]);
-    usum += u2sum[c];
+    const double* in = &part[6 * c];
+    umax2 = std::max(umax2, in[0]);
+    usum += in[1];
+    uxlo = std::min(uxlo, in[2]);
+    uxhi = std::max(uxhi, in[3]);
+    uylo = std::min(uylo, in[4]);
+    uyhi = std::max(uyhi, in[5]);
   }
   box_.AdvanceOffset(dt);
   offset_since_ += doff;
@@ -375,10 +385,15 @@ void Engine::Step() {
     throw SimulationError(out.str());
   }
   umax2_ = umax2;
-  // A pair listed at distance < r_i + r_j + skin cannot come into contact
-  // unnoticed while 2 u_max + (|a| + |sfac - 1|) (2 r_max + skin) < skin.
+  // Non-affine displacements u_i = r_i - A r_i(rebuild) change any pair's
+  // separation by at most min(2 u_max, range of u) (translation invariant);
+  // the affine part changes a listed pair's separation by at most
+  // (|a| + |sfac - 1|) times its listed length. A pair listed at distance
+  // < r_i + r_j + skin cannot come into contact unnoticed while the sum < skin.
+  const double relative =
+      std::min(2 * std::sqrt(umax2), std::hypot(uxhi - uxlo, uyhi - uylo));
   const double drift = (std::abs(a) + std::abs(sfac - 1)) * (2 * max_radius_ + config_.skin);
-  if (2 * std::sqrt(umax2) + drift >= config_.skin) Rebuild();
+  if (relative + drift >= config_.skin) Rebuild();
 
   ForcesDispatch();
   if (max_overlap_ > config_.max_overlap) {

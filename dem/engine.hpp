@@ -138,7 +138,7 @@ class Engine {
   };
   std::vector<Chunk> chunks_;
   std::vector<double> ext_fx_, ext_fy_;
-  std::vector<double> u2max_, u2sum_, kin_;  // per-chunk partial reductions
+  std::vector<double> u2max_, kin_;  // per-chunk partial reductions
 };
 
 }  // namespace granrheo::dem
