@@ -1,9 +1,238 @@
-// Placeholder until the subcommand lands.
+// granrheo fit: measurements (CSV/HDF5) or a synthetic dataset -> the paper's
+// laws -> comparison table with the paper's constants (stdout, and
+// DIR/comparison.{md,csv,json} with --out). --paper-audit cross-checks the
+// paper's own constants. Exit codes: 0 ok, 1 runtime failure, 2 bad input
+// (the message names the flag, or the file, line and column). Nothing is
+// written unless every fit ran; each file is written complete or not at all.
+#include <glog/logging.h>
+
+#include <boost/program_options.hpp>
+#include <filesystem>
 #include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "app/commands.hpp"
+#include "fitting/compare.hpp"
+#include "fitting/dataset.hpp"
+#include "fitting/paper.hpp"
+#include "fitting/paper_audit.hpp"
+#include "fitting/pipeline.hpp"
+#include "fitting/synthetic.hpp"
 
-int granrheo::app::RunFit(int, char**) {
-  std::cerr << "granrheo fit: not implemented yet\n";
-  return 1;
+namespace po = boost::program_options;
+namespace gf = granrheo::fitting;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kName = "granrheo fit";
+
+int BadInput(const std::string& message) {
+  std::cerr << kName << ": " << message << "\n(see '" << kName << " --help')\n";
+  return 2;
+}
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto b = item.find_first_not_of(' ');
+    if (b == std::string::npos) continue;
+    out.push_back(item.substr(b, item.find_last_not_of(' ') - b + 1));
+  }
+  return out;
+}
+
+}  // namespace
+
+int granrheo::app::RunFit(int argc, char** argv) {
+  std::vector<std::string> data;
+  std::string laws, mode = "staged", out_dir, loss = "trivial", paper_path, kappa_f0 = "law";
+  std::string paper_se_missing = "none", write_synthetic;
+  double loss_scale = 1, mu_d_cmax = 0, cohesive_cmin = 0, figure_k = 0, qs_imax = 0, noise = 1;
+  unsigned long long seed = 0;
+  po::options_description opts(
+      "usage: granrheo fit (--data FILE... | --synthetic SEED | --paper-audit) [options]\n\n"
+      "Fits mu_d, mu (g), phi, F0 and the extras quasi_static, acceleration, kappa to\n"
+      "measurements and prints a table beside the paper's constants.\n\noptions");
+  opts.add_options()
+      ("help,h", "show this help")
+      ("data", po::value(&data)->composing(),
+       "measurements file, CSV or HDF5 (.h5); repeat to concatenate")
+      ("laws", po::value(&laws),
+       "comma list of mu_d, mu (or g), mu_joint, phi, F0, quasi_static, acceleration, kappa "
+       "(default: mu_d,mu,phi,F0 plus the extras whose columns exist)")
+      ("mode", po::value(&mode)->default_value(mode),
+       "staged (mu_d fixed from the C = 0 fit, the paper's way) or joint (all five together)")
+      ("out", po::value(&out_dir),
+       "write DIR/comparison.md, .csv, .json (atomically); without it, stdout only")
+      ("absolute-sigma", "take the *_se columns as absolute (default: covariance scaled by chi2/dof)")
+      ("loss", po::value(&loss)->default_value(loss), "trivial, huber or cauchy (one block per point)")
+      ("loss-scale", po::value(&loss_scale)->default_value(loss_scale),
+       "robust loss scale, in units of the weighted residual")
+      ("no-profile", "skip profile-likelihood intervals (Student-t only)")
+      ("mu-d-cmax", po::value(&mu_d_cmax)->default_value(mu_d_cmax), "mu_d uses points with C <= this")
+      ("cohesive-cmin", po::value(&cohesive_cmin)->default_value(cohesive_cmin),
+       "staged mu uses points with C > this")
+      ("figure-k", po::value(&figure_k),
+       "K of the figure-level fits F0, quasi_static, acceleration, kappa (default: the K with most rows)")
+      ("qs-imax", po::value(&qs_imax),
+       "lowest I of a C counts as quasi-static if <= this (default: the lowest I in the data)")
+      ("kappa-f0", po::value(&kappa_f0)->default_value(kappa_f0),
+       "F0(C) in F = F0 + kappa A: law (1 + alphac C, fitted) or measured (F at the lowest I)")
+      ("no-propagate", "staged fits: SEs conditional on upstream values (no delta-method propagation)")
+      ("drop-banded", "drop rows with banded != 0 before fitting")
+      ("paper-se-missing", po::value(&paper_se_missing)->default_value(paper_se_missing),
+       "paper value without SE: none (verdict 'no paper SE') or zero (z from the fitted SE)")
+      ("paper", po::value(&paper_path)->default_value(gf::DefaultPaperConstantsPath()),
+       "paper constants CSV (sampling.csv is read from the same directory)")
+      ("paper-audit", "print cross-checks of the paper's own constants")
+      ("synthetic", po::value(&seed),
+       "fit a synthetic dataset from the paper's constants and sampling with this seed")
+      ("synthetic-noise", po::value(&noise)->default_value(noise),
+       "multiplies the synthetic relative noise (mu 1%, phi 0.2%, F 1%, A 1%)")
+      ("write-synthetic", po::value(&write_synthetic), "also write the synthetic dataset as CSV")
+      ("verbose,v", "print each fit's full report (estimates, correlation, chi2/dof, residuals)");
+
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(argc, argv).options(opts).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    return BadInput(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  const bool verbose = vm.count("verbose") > 0;
+  // Ceres logs benign solver terminations through glog; the summaries carry them.
+  if (!verbose) FLAGS_minloglevel = 3;
+
+  const bool audit = vm.count("paper-audit") > 0, synthetic = vm.count("synthetic") > 0;
+  if (data.empty() && !synthetic && !audit) return BadInput("give --data FILE, --synthetic SEED or --paper-audit");
+  if (!data.empty() && synthetic) return BadInput("--data and --synthetic are exclusive");
+  if (vm.count("write-synthetic") && !synthetic) return BadInput("--write-synthetic needs --synthetic SEED");
+
+  gf::PipelineOptions popt;
+  if (vm.count("laws")) {
+    popt.laws = SplitList(laws);
+    if (popt.laws.empty()) return BadInput("--laws: empty list");
+  }
+  if (mode == "staged") popt.mode = gf::MuMode::kStaged;
+  else if (mode == "joint") popt.mode = gf::MuMode::kJoint;
+  else return BadInput("--mode: '" + mode + "' is not staged or joint");
+  if (loss == "trivial") popt.fit.loss = gf::LossKind::kTrivial;
+  else if (loss == "huber") popt.fit.loss = gf::LossKind::kHuber;
+  else if (loss == "cauchy") popt.fit.loss = gf::LossKind::kCauchy;
+  else return BadInput("--loss: '" + loss + "' is not trivial, huber or cauchy");
+  if (!(loss_scale > 0)) return BadInput("--loss-scale: must be > 0");
+  popt.fit.loss_scale = loss_scale;
+  popt.fit.absolute_sigma = vm.count("absolute-sigma") > 0;
+  popt.fit.profile_intervals = vm.count("no-profile") == 0;
+  if (!(mu_d_cmax >= 0)) return BadInput("--mu-d-cmax: must be >= 0");
+  if (!(cohesive_cmin >= 0)) return BadInput("--cohesive-cmin: must be >= 0");
+  popt.mu_d_cmax = mu_d_cmax;
+  popt.cohesive_cmin = cohesive_cmin;
+  if (vm.count("figure-k")) {
+    if (!(figure_k > 0)) return BadInput("--figure-k: must be > 0");
+    popt.figure_K = figure_k;
+  }
+  if (vm.count("qs-imax")) {
+    if (!(qs_imax > 0)) return BadInput("--qs-imax: must be > 0");
+    popt.quasi_static_imax = qs_imax;
+  }
+  if (kappa_f0 == "law") popt.kappa_f0 = gf::KappaF0::kLaw;
+  else if (kappa_f0 == "measured") popt.kappa_f0 = gf::KappaF0::kMeasured;
+  else return BadInput("--kappa-f0: '" + kappa_f0 + "' is not law or measured");
+  popt.propagate_upstream = vm.count("no-propagate") == 0;
+  popt.drop_banded = vm.count("drop-banded") > 0;
+  gf::ComparisonOptions copt;
+  if (paper_se_missing == "none") copt.missing_paper_se = gf::MissingPaperSe::kNoVerdict;
+  else if (paper_se_missing == "zero") copt.missing_paper_se = gf::MissingPaperSe::kTreatAsZero;
+  else return BadInput("--paper-se-missing: '" + paper_se_missing + "' is not none or zero");
+  if (!(noise > 0)) return BadInput("--synthetic-noise: must be > 0");
+  if (!out_dir.empty()) {
+    std::error_code ec;
+    if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+      return BadInput("--out: '" + out_dir + "' exists and is not a directory");
+  }
+
+  gf::PaperConstants paper;
+  gf::PaperSampling sampling;
+  try {
+    paper = gf::ReadPaperConstants(paper_path);
+    sampling = gf::ReadPaperSampling(gf::SamplingPathFor(paper_path));
+  } catch (const std::exception& e) {
+    return BadInput(std::string("--paper: ") + e.what());
+  }
+
+  if (audit) {
+    try {
+      std::cout << gf::AuditPaper(paper, sampling).Report();
+    } catch (const std::exception& e) {
+      return BadInput(std::string("--paper: ") + e.what());
+    }
+    if (data.empty() && !synthetic) return 0;
+  }
+
+  gf::Dataset ds;
+  try {
+    if (synthetic) {
+      auto so = gf::SyntheticOptions::FromPaper(paper, sampling);
+      so.seed = seed;
+      so.rel_noise_mu *= noise;
+      so.rel_noise_phi *= noise;
+      so.rel_noise_F *= noise;
+      so.rel_noise_A *= noise;
+      ds = gf::MakeSyntheticDataset(so);
+      std::cout << "Synthetic dataset: " << so.Describe() << "\n  true constants:";
+      for (const auto& [k, v] : so.truth) std::cout << " " << k << "=" << v;
+      std::cout << "\n\n";
+    } else {
+      ds = gf::ReadDatasets(data);
+    }
+  } catch (const gf::DatasetError& e) {
+    return BadInput(e.what());
+  } catch (const std::out_of_range& e) {
+    return BadInput(std::string("--paper: ") + e.what());
+  }
+
+  gf::PipelineResult result;
+  try {
+    result = gf::RunPipeline(ds, popt);
+  } catch (const gf::DatasetError& e) {
+    return BadInput(e.what());
+  } catch (const std::invalid_argument& e) {
+    return BadInput(std::string("--laws: ") + e.what());
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": fit failed: " << e.what() << "\n";
+    return 1;
+  }
+
+  if (verbose) {
+    for (const auto& f : result.fits) {
+      std::cout << f.summary.FullReport();
+      for (const auto& n : f.notes) std::cout << "  note: " << n << "\n";
+      std::cout << "\n";
+    }
+  }
+  gf::ComparisonTable table = gf::Compare(result.fits, paper, copt, result.provenance);
+  table.notes = result.notes;
+  std::cout << table.Markdown();
+
+  try {
+    if (!write_synthetic.empty()) gf::WriteCsv(ds, write_synthetic);
+    if (!out_dir.empty()) {
+      gf::WriteComparisonFiles(table, out_dir);
+      std::cout << "\nWrote " << (fs::path(out_dir) / "comparison.{md,csv,json}").string() << "\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
 }

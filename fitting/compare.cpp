@@ -99,7 +99,7 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
     rec.identifiable = s.identifiable;
     rec.provenance = s.provenance;
     rec.warnings = s.warnings;
-    rec.warnings.insert(rec.warnings.end(), f.notes.begin(), f.notes.end());
+    rec.notes = f.notes;
     t.fits.push_back(rec);
 
     for (const auto& e : s.parameters) {
@@ -162,17 +162,25 @@ std::string ComparisonTable::Markdown() const {
       << Num(r.se) << " | " << ci << " | " << pap << " | " << Num(r.diff, "%+.3g") << " | "
       << Num(r.z, "%+.2f") << " | " << r.verdict << " |\n";
   }
-  o << "\n| fit | n | p | chi2/dof | converged | identifiable | warnings |\n";
-  o << "|---|---|---|---|---|---|---|\n";
-  for (const auto& f : fits) {
+  auto join = [](const std::vector<std::string>& v) {
     std::string w;
-    for (std::size_t k = 0; k < f.warnings.size(); ++k) {
+    for (std::size_t k = 0; k < v.size(); ++k) {
       if (k) w += "; ";
-      w += f.warnings[k];
+      w += v[k];
     }
+    return w.empty() ? std::string("-") : w;
+  };
+  o << "\n| fit | n | p | chi2/dof | converged | identifiable | data | warnings | notes |\n";
+  o << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& f : fits) {
     o << "| " << Cell(f.law) << " | " << f.n << " | " << f.p << " | " << Num(f.chi2_dof) << " | "
       << (f.converged ? "yes" : "no") << " | " << (f.identifiable ? "yes" : "no") << " | "
-      << Cell(w.empty() ? "-" : w) << " |\n";
+      << Cell(f.provenance.empty() ? "-" : f.provenance) << " | " << Cell(join(f.warnings))
+      << " | " << Cell(join(f.notes)) << " |\n";
+  }
+  if (!notes.empty()) {
+    o << "\nNotes:\n";
+    for (const auto& n : notes) o << "- " << n << "\n";
   }
   o << "\nz = (fitted - paper) / sqrt(SE^2 + paper SE^2); agrees |z| <= 2, tension |z| <= 3, "
        "disagrees beyond.\n";
@@ -220,9 +228,13 @@ std::string ComparisonTable::Json() const {
       << ", \"identifiable\": " << (f.identifiable ? "true" : "false") << ", \"warnings\": [";
     for (std::size_t w = 0; w < f.warnings.size(); ++w)
       o << (w ? ", " : "") << JsonStr(f.warnings[w]);
-    o << "]}";
+    o << "], \"notes\": [";
+    for (std::size_t w = 0; w < f.notes.size(); ++w) o << (w ? ", " : "") << JsonStr(f.notes[w]);
+    o << "], \"provenance\": " << JsonStr(f.provenance) << "}";
   }
-  o << "\n  ],\n  \"provenance\": " << JsonStr(provenance) << ",\n  \"paper_file\": "
+  o << "\n  ],\n  \"notes\": [";
+  for (std::size_t k = 0; k < notes.size(); ++k) o << (k ? ", " : "") << JsonStr(notes[k]);
+  o << "],\n  \"provenance\": " << JsonStr(provenance) << ",\n  \"paper_file\": "
     << JsonStr(paper_path) << "\n}\n";
   return o.str();
 }

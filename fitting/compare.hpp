@@ -60,7 +60,8 @@ struct FitRecord {
   std::optional<double> chi2_dof;  // null when n <= p
   bool converged = false, identifiable = false;
   std::string provenance;
-  std::vector<std::string> warnings;  // from the fit and the selection notes
+  std::vector<std::string> warnings;  // from the fit (bounds, identifiability, ...)
+  std::vector<std::string> notes;     // how the points were selected
 };
 
 struct ComparisonTable {
@@ -68,6 +69,7 @@ struct ComparisonTable {
   std::vector<FitRecord> fits;
   std::string provenance;  // the data
   std::string paper_path;
+  std::vector<std::string> notes;  // dataset-level selection notes (pipeline)
 
   std::string Markdown() const;
   std::string Csv() const;

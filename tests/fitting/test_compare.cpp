@@ -243,7 +243,7 @@ TEST(Compare, MarkdownAndCsvCarryPaperValuesFitsAndProvenance) {
   EXPECT_NE(md.find("1 ± 0.3"), std::string::npos) << md;  // paper beside fitted
   EXPECT_NE(md.find("agrees"), std::string::npos);
   EXPECT_NE(md.find("no paper SE"), std::string::npos);
-  EXPECT_NE(md.find("| L | 12 | 2 | 1.7 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| L | 12 | 2 | 1.7 | yes | yes | test data |"), std::string::npos) << md;
   EXPECT_NE(md.find("runs.csv (csv, 12 rows)"), std::string::npos);
   const std::string csv = t.Csv();
   std::istringstream in(csv);
