@@ -15,6 +15,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "app/commands.hpp"
 #include "dem/io/measurements_csv.hpp"
@@ -170,7 +171,17 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
 
   po::variables_map vm;
   try {
-    po::store(po::command_line_parser(argc, argv).options(all).run(), vm);
+    // Positional words are collected only to be refused by name below.
+    po::options_description hidden;
+    hidden.add_options()("positional", po::value<std::vector<std::string>>());
+    po::options_description cli;
+    cli.add(all).add(hidden);
+    po::positional_options_description positional;
+    positional.add("positional", -1);
+    po::store(po::command_line_parser(argc, argv).options(cli).positional(positional).run(), vm);
+    if (vm.count("positional"))
+      return BadInput("unexpected argument '" + vm["positional"].as<std::vector<std::string>>().front() +
+                      "' (options start with --)");
     if (vm.count("help")) {
       std::cout << "usage: granrheo simulate [options]\n\n"
                    "Steady plane shear of cohesive disks (Lees-Edwards, prescribed shear rate and\n"

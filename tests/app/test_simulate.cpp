@@ -1,0 +1,208 @@
+// `granrheo simulate` through the real binary: bad input exits 2 naming the
+// flag and leaves no file; flags override the INI file; a blow-up exits 1.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <H5Cpp.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Simulate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("granrheo_test_simulate_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "work");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Runs the binary with `args` (already shell-safe), in dir_/work.
+  Result Run(const std::string& args) {
+    const std::string cmd = "cd '" + (dir_ / "work").string() + "' && '" GRANRHEO_BINARY "' simulate " + args +
+                            " >'" + (dir_ / "stdout").string() + "' 2>'" + (dir_ / "stderr").string() + "'";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = Slurp(dir_ / "stdout");
+    r.err = Slurp(dir_ / "stderr");
+    return r;
+  }
+
+  // Files the run left in its working directory.
+  std::vector<std::string> Left() const {
+    std::vector<std::string> out;
+    for (const auto& e : fs::directory_iterator(dir_ / "work")) out.push_back(e.path().filename().string());
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+  fs::path Write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / "work" / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  fs::path dir_;
+};
+
+// Every bad-input case: exit 2, the message names the flag, nothing written.
+struct BadCase {
+  const char* args;
+  const char* must_mention;
+};
+
+const BadCase kBadCases[] = {
+    {"--I 0", "--I"},
+    {"--I -0.1", "--I"},
+    {"--I abc", "--I"},
+    {"--C -1", "--C"},
+    {"--K 0", "--K"},
+    {"--K 0.1", "--K"},
+    {"--K -1e-3", "--K"},
+    {"--grains 99", "--grains"},
+    {"--no-such-flag 3", "no-such-flag"},
+    {"--coulomb-base sideways", "--coulomb-base"},
+    {"--strain 0", "--strain"},
+    {"--strain 0.05", "--strain"},  // too few samples for block averaging
+    {"--sample-strain -1", "--sample-strain"},
+    {"--target-se -0.1", "--target-se"},
+    {"--steps-per-collision 5", "--steps-per-collision"},
+    {"--threads -2", "--threads"},
+    {"--config missing.ini", "--config"},
+    {"--out nodir/run.h5", "--out"},
+    {"--csv nodir/m.csv", "--csv"},
+    {"stray_positional", "stray_positional"},
+};
+
+TEST_F(Simulate, BadInputExitsTwoNamingTheFlagAndWritesNothing) {
+  for (const auto& c : kBadCases) {
+    SCOPED_TRACE(c.args);
+    // Outputs requested unless the case is about them; nothing else added, so
+    // no flag is given twice (that would be an error of its own).
+    std::string args = c.args;
+    if (args.find("--out") == std::string::npos) args += " --out run.h5";
+    if (args.find("--csv") == std::string::npos) args += " --csv m.csv";
+    if (args.find("--grains") == std::string::npos) args += " --grains 200";
+    if (args.find("--strain") == std::string::npos) args += " --strain 1";
+    const Result r = Run(args);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find(c.must_mention), std::string::npos) << r.err;
+    EXPECT_TRUE(Left().empty());
+  }
+}
+
+TEST_F(Simulate, ForeignCsvIsRefusedBeforeRunningAndKeptIntact) {
+  const std::string foreign = "a,b,c\n1,2,3\n";
+  Write("m.csv", foreign);
+  const Result r = Run("--grains 200 --strain 1 --out run.h5 --csv m.csv");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--csv"), std::string::npos) << r.err;
+  EXPECT_EQ(Slurp(dir_ / "work" / "m.csv"), foreign);
+  EXPECT_EQ(Left(), std::vector<std::string>{"m.csv"});
+}
+
+TEST_F(Simulate, ConfigFileErrorsNameTheKey) {
+  Write("unknown.ini", "I = 0.1\nbogus_key = 3\n");
+  Result r = Run("--config unknown.ini --out run.h5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bogus_key"), std::string::npos) << r.err;
+
+  Write("bad.ini", "K = 0.5\n");
+  r = Run("--config bad.ini --out run.h5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--K"), std::string::npos) << r.err;
+  EXPECT_EQ(Left(), (std::vector<std::string>{"bad.ini", "unknown.ini"}));
+}
+
+// Flags win over the file: the file's bad I is overridden by --I, so the
+// error reported is the file's next bad value (K), not I; and when the flag
+// fixes K too, the error is the flag's own bad grains.
+TEST_F(Simulate, FlagsOverrideConfig) {
+  Write("c.ini", "I = -1\nK = 0.5\ngrains = 300\n");
+  Result r = Run("--config c.ini --I 0.1 --out run.h5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--K"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("--I"), std::string::npos) << r.err;
+  r = Run("--config c.ini --I 0.1 --K 1e-3 --grains 50 --out run.h5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--grains"), std::string::npos) << r.err;
+}
+
+TEST_F(Simulate, BlowUpExitsOneWithNoOutput) {
+  // An overlap limit below the mean overlap (~K d) must stop the flow at once.
+  const Result r = Run("--grains 200 --strain 1 --max-overlap 1e-7 --out run.h5 --csv m.csv");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("failed"), std::string::npos) << r.err;
+  EXPECT_TRUE(Left().empty());
+}
+
+TEST_F(Simulate, HelpNamesThePaperValues) {
+  const Result r = Run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("10000"), std::string::npos);
+  EXPECT_NE(r.out.find("PAPER: 15"), std::string::npos);
+}
+
+// A short real run from a config file plus flags: files appear, the scene in
+// the HDF5 file is the merged one, and the CSV row matches /measurements.
+TEST_F(Simulate, ShortRunWritesBothFiles) {
+  Write("c.ini", "# short run\ngrains = 200\nstrain = 1\nI = 0.2\nseed = 5\n");
+  const Result r = Run("--config c.ini --I 0.3 --threads 1 --min-transient-strain 0.5 --out run.h5 --csv m.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("mu "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("phi"), std::string::npos) << r.out;
+  EXPECT_TRUE(r.err.empty()) << r.err;  // stderr is not a terminal: no progress
+  EXPECT_EQ(Left(), (std::vector<std::string>{"c.ini", "m.csv", "run.h5"}));
+
+  H5::H5File f((dir_ / "work" / "run.h5").string(), H5F_ACC_RDONLY);
+  double I = 0, mu = 0;
+  std::int64_t grains = 0;
+  f.openGroup("/scene").openAttribute("I").read(H5::PredType::NATIVE_DOUBLE, &I);
+  f.openGroup("/scene").openAttribute("grains").read(H5::PredType::NATIVE_INT64, &grains);
+  f.openDataSet("/measurements/mu").read(&mu, H5::PredType::NATIVE_DOUBLE);
+  EXPECT_EQ(I, 0.3);      // flag
+  EXPECT_EQ(grains, 200); // file
+  EXPECT_GT(f.openGroup("/state").getNumObjs(), 0u);
+
+  std::istringstream csv(Slurp(dir_ / "work" / "m.csv"));
+  std::string header, row;
+  std::getline(csv, header);
+  std::getline(csv, row);
+  std::vector<std::string> names, values;
+  std::string cell;
+  for (std::istringstream h(header); std::getline(h, cell, ',');) names.push_back(cell);
+  for (std::istringstream v(row); std::getline(v, cell, ',');) values.push_back(cell);
+  ASSERT_EQ(names.size(), values.size());
+  const auto at = [&](const std::string& n) { return values[std::find(names.begin(), names.end(), n) - names.begin()]; };
+  EXPECT_EQ(std::strtod(at("mu").c_str(), nullptr), mu);
+  EXPECT_EQ(at("seed"), "5");
+  EXPECT_EQ(at("grains"), "200");
+}
+
+}  // namespace
