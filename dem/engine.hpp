@@ -79,6 +79,8 @@ class Engine {
   void SetExternalForces(std::vector<double> fx, std::vector<double> fy);
 
   const EngineConfig& config() const { return config_; }
+  // Tests: change parameters in place (call Refresh() afterwards).
+  EngineConfig& mutable_config() { return config_; }
   const ParticleArrays& particles() const { return p_; }
   ParticleArrays& mutable_particles() { return p_; }
   const LeesEdwardsBox& box() const { return box_; }
