@@ -93,6 +93,9 @@ PaperAudit AuditPaper(const PaperConstants& paper, const PaperSampling& sampling
       x["I0"] += 2 * *paper.Get("I0").se;
       c.details.push_back("I0 + 2 SE = " + F(x["I0"]) + ": mu_d(" + F(Iq) + ") = " + F(f(x)));
     }
+    c.details.push_back("mu0 (the I -> 0 limit of Eq. (eq:mud)) = " + F(v["mu0"]) +
+                        ": Fig. 2b's intercept " + F(v["qs_a"]) + " lies between mu0 and mu_d(" +
+                        F(Iq) + ")");
     const double I_at = v["I0"] / ((v["mu2"] - v["mu0"]) / (v["qs_a"] - v["mu0"]) - 1);
     c.details.push_back("I at which Eq. (eq:mud) gives " + F(v["qs_a"]) + ": " + F(I_at) +
                         " (below the paper's lowest I = " + F(rI.min) + ")");
@@ -139,10 +142,9 @@ PaperAudit AuditPaper(const PaperConstants& paper, const PaperSampling& sampling
     c.quoted_source = "ratio of the text's K^1/2 = " + F(v["sqrtK_text"]) + " and I1 = " +
                       F(v["I1_text"]);
     Finish(c);
-    c.details.push_back("distance from unity: the ratio is " + F(c.computed, "%.3f") + ", i.e. 1/" +
-                        F(1 / c.computed, "%.2f") + "; the regime line C = W is then really C = " +
-                        F(c.computed, "%.2f") + " C, i.e. W = C sqrt(K)/I1 differs from C by " +
-                        F(100 * (c.computed - 1), "%+.0f") + "%");
+    c.details.push_back("distance from unity: the ratio is " + F(c.computed, "%.3f") + " = 1/" +
+                        F(1 / c.computed, "%.2f") + ", so at the transition I = I1, W = " +
+                        F(c.computed, "%.2f") + " C rather than W = C (the text's C = W line)");
     audit.checks.push_back(c);
   }
 

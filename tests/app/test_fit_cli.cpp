@@ -1,0 +1,197 @@
+// granrheo fit, run as the real binary: exit codes, the table with the paper's
+// values beside the fitted ones, the files written by --out, and bad inputs
+// (exit 2, message naming flag or file/line/column, no output files).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "fitting/dataset.hpp"
+#include "fitting/paper.hpp"
+#include "fitting/synthetic.hpp"
+
+namespace fs = std::filesystem;
+using namespace granrheo::fitting;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+class FitCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           (std::string("granrheo_fit_cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result Run(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(GRANRHEO_BINARY) + " fit " + args + " >" + out.string() +
+                            " 2>" + err.string();
+    const int status = std::system(cmd.c_str());
+    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+
+  // A synthetic dataset from the paper's constants, as CSV.
+  std::string SyntheticCsv(std::uint64_t seed) {
+    auto o = SyntheticOptions::FromPaper(ReadPaperConstants(DefaultPaperConstantsPath()),
+                                         ReadPaperSampling(SamplingPathFor(DefaultPaperConstantsPath())));
+    o.seed = seed;
+    const std::string p = (dir_ / "synthetic.csv").string();
+    WriteCsv(MakeSyntheticDataset(o), p);
+    return p;
+  }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    const auto p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+
+  fs::path dir_;
+};
+
+std::string G4(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+// Number after "key": in a JSON object that starts at `from`.
+double JsonNumberAfter(const std::string& json, const std::string& key, std::size_t from) {
+  const auto k = json.find("\"" + key + "\":", from);
+  if (k == std::string::npos) return NAN;
+  return std::strtod(json.c_str() + k + key.size() + 3, nullptr);
+}
+
+}  // namespace
+
+TEST_F(FitCli, SyntheticCsvPrintsTableWithPaperValuesAndWritesFiles) {
+  const std::string csv = SyntheticCsv(3);
+  const fs::path out = dir_ / "out";
+  // The generator's sigma is exact: absolute sigma makes "within 3 SE" below a
+  // 99.7% statement.
+  const Result r = Run("--data " + csv + " --absolute-sigma --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto paper = ReadPaperConstants(DefaultPaperConstantsPath());
+  for (const char* name : {"mu0", "mu2", "I0", "b", "I1", "phi0", "bphi", "cphi", "alphac"}) {
+    // "| law | name | fitted ± se | CI | paper ± paper_se |" on one line.
+    const auto& c = paper.Get(name);
+    const std::string row = " | " + std::string(name) + " | ";
+    const auto at = r.out.find(row);
+    ASSERT_NE(at, std::string::npos) << name << "\n" << r.out;
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_NE(line.find(G4(c.value) + " ± " + G4(*c.se)), std::string::npos) << line;
+  }
+  EXPECT_NE(r.out.find(csv), std::string::npos) << "provenance missing";
+  for (const char* f : {"comparison.md", "comparison.csv", "comparison.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_EQ(Slurp(out / "comparison.md").find("## Fitted constants"), 0u);
+  const std::string json = Slurp(out / "comparison.json");
+  for (const char* name : {"mu0", "mu2", "I0", "b", "I1", "phi0", "bphi", "cphi", "alphac", "qs_a",
+                           "qs_s", "aA", "kappa_C2"})
+    EXPECT_NE(json.find("\"name\": \"" + std::string(name) + "\""), std::string::npos) << name;
+  // The JSON's mu0 is the fitted value: within 3 of its SEs of the truth.
+  const auto at = json.find("\"name\": \"mu0\"");
+  const double v = JsonNumberAfter(json, "value", at), se = JsonNumberAfter(json, "se", at);
+  ASSERT_TRUE(std::isfinite(v) && se > 0) << json;
+  EXPECT_LE(std::fabs(v - paper.Value("mu0")), 3 * se);
+  EXPECT_NE(json.find("\"fits\": ["), std::string::npos);
+  EXPECT_NE(json.find("\"law\": \"mu_d\", \"n\": 10"), std::string::npos) << json;
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+}
+
+TEST_F(FitCli, SyntheticFlagRunsTheDemoAndJointModeNamesItsFit) {
+  const Result r = Run("--synthetic 1 --laws mu_d,mu,phi,F0");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("Synthetic dataset"), std::string::npos);
+  EXPECT_NE(r.out.find("| mu_d | mu0 |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("agrees"), std::string::npos);
+  const fs::path out = dir_ / "joint";
+  const Result j = Run("--synthetic 2 --mode joint --laws mu --out " + out.string() + " --verbose");
+  ASSERT_EQ(j.code, 0) << j.err;
+  EXPECT_NE(Slurp(out / "comparison.json").find("\"law\": \"mu_joint\""), std::string::npos);
+  EXPECT_NE(j.out.find("| mu_joint | I0 |"), std::string::npos) << j.out;
+  EXPECT_NE(j.out.find("residuals"), std::string::npos) << "--verbose prints FullReport";
+  EXPECT_NE(j.out.find("correlation"), std::string::npos) << j.out;
+}
+
+TEST_F(FitCli, BadRowExitsTwoNamingFileLineColumnAndWritesNothing) {
+  const std::string bad = Write("bad.csv",
+                                "# comment\nI,C,K,mu,mu_se\n0.01,0,1e-3,0.30,0.01\n"
+                                "0.02,0,1e-3,0.31,0.01\n0.05,0,1e-3,nan,0.01\n");
+  const fs::path out = dir_ / "out";
+  const Result r = Run("--data " + bad + " --laws mu_d --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find(bad + ":5"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'mu'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "no output on bad input";
+  EXPECT_EQ(r.out.find("| mu_d |"), std::string::npos) << "the fit must not run";
+}
+
+TEST_F(FitCli, MoreBadInputsExitTwoWithNamedCause) {
+  const std::string good = SyntheticCsv(1);
+  const std::string no_phi = Write("no_phi.csv", "I,C,K,mu\n0.01,0,1e-3,0.3\n0.02,0,1e-3,0.31\n");
+  const std::string zero_se = Write("zero_se.csv", "I,C,K,mu,mu_se\n0.01,0,1e-3,0.3,0\n");
+  const std::string neg_c = Write("neg_c.csv", "I,C,K,mu\n0.01,-1,1e-3,0.3\n");
+  const std::string garbage_h5 = Write("garbage.h5", "not hdf5\n");
+  const fs::path out = dir_ / "out";
+  struct Case {
+    std::string args, expect1, expect2;
+  };
+  const std::vector<Case> cases = {
+      {"--data " + no_phi, no_phi, "'phi'"},  // default laws need phi
+      {"--data " + zero_se + " --laws mu_d", zero_se + ":2", "'mu_se'"},
+      {"--data " + neg_c + " --laws mu_d", neg_c + ":2", "'C'"},
+      {"--data " + garbage_h5, garbage_h5, "HDF5"},
+      {"--data " + (dir_ / "missing.csv").string(), "missing.csv", "cannot open"},
+      {"--data " + good + " --data " + no_phi + " --laws phi", no_phi, "'phi'"},
+      {"--data " + good + " --mode sideways", "--mode", "sideways"},
+      {"--data " + good + " --laws mu_d,bogus", "--laws", "bogus"},
+      {"--data " + good + " --loss l1", "--loss", "l1"},
+      {"--data " + good + " --paper " + (dir_ / "nope.csv").string(), "--paper", "nope.csv"},
+      {"--data " + good + " --synthetic 3", "--synthetic", "exclusive"},
+      {"", "--data", "--synthetic"},
+      {"--data " + good + " --no-such-flag", "no-such-flag", ""},
+  };
+  for (const auto& c : cases) {
+    const Result r = Run(c.args + " --out " + out.string());
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.expect1), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.expect2), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+}
+
+TEST_F(FitCli, PaperAuditPrintsTheCrossChecks) {
+  const Result r = Run("--paper-audit");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto c = ReadPaperConstants(DefaultPaperConstantsPath());
+  const double I = c.Value("I_qs");
+  const double mud = c.Value("mu0") + (c.Value("mu2") - c.Value("mu0")) / (1 + c.Value("I0") / I);
+  EXPECT_NE(r.out.find("computed  " + G4(mud)), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("quoted    " + G4(c.Value("qs_a"))), std::string::npos) << r.out;
+  const double ratio = std::sqrt(c.Value("K_fig")) / c.Value("I1");
+  EXPECT_NE(r.out.find("computed  " + G4(ratio)), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mismatch"), std::string::npos);
+}
