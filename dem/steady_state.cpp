@@ -236,7 +236,14 @@ SteadyStart DetectSteadyStart(std::span<const double> strain,
     latest = std::max(latest, d);
   }
   // Strain is measured from the start of shear, where the transient starts.
-  const double detected = n ? strain[latest] * options.transient_safety_factor : 0.0;
+  // The factor never pushes the start past max_truncation_fraction of the
+  // series: on a stationary series MSER cuts noise at random, and doubling
+  // that could discard almost everything.
+  double detected = 0;
+  if (n) {
+    const double cap = strain[0] + options.max_truncation_fraction * (strain[n - 1] - strain[0]);
+    detected = std::max(strain[latest], std::min(strain[latest] * options.transient_safety_factor, cap));
+  }
   const double wanted = std::max(detected, options.min_transient_strain);
   for (std::size_t i = 0; i < n; ++i) {
     if (strain[i] >= wanted) {

@@ -107,7 +107,8 @@ struct SteadyStart {
 
 // Steady state starts when every series has finished its transient: at
 // transient_safety_factor times the strain of the largest MSER truncation
-// over `series`, and not before min_transient_strain.
+// over `series` (but the factor alone never moves it past
+// max_truncation_fraction of the series), and not before min_transient_strain.
 // `strain[i]` is the strain of sample i; all series have its length.
 SteadyStart DetectSteadyStart(std::span<const double> strain,
                               const std::vector<std::span<const double>>& series,

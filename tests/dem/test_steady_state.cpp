@@ -210,8 +210,25 @@ TEST(SteadyState, StationarySeriesKeepsMostData) {
   EXPECT_GT(kept / 40, 0.75);
 }
 
+TEST(SteadyState, SafetyFactorNeverDiscardsMoreThanHalf) {
+  // Stationary series: whatever MSER cuts, the safety factor may not push the
+  // start beyond max_truncation_fraction (1/2) of the series.
+  const std::size_t n = 1000;
+  std::vector<double> strain(n);
+  for (std::size_t i = 0; i < n; ++i) strain[i] = 0.01 * double(i);
+  gd::SteadyStateOptions opt;
+  opt.min_transient_strain = 0;
+  opt.transient_safety_factor = 4;
+  for (int seed = 0; seed < 40; ++seed) {
+    const auto x = Ar1(n, 0.9, 700 + seed);
+    const auto st = gd::DetectSteadyStart(strain, {x}, opt);
+    EXPECT_LE(st.strain, 0.5 * strain.back() + 0.01);
+    EXPECT_GE(st.index, st.mser_index[0]);
+  }
+}
+
 TEST(SteadyState, StartIsLatestSeriesAndRespectsMinimum) {
-  const std::size_t n = 2000;
+  const std::size_t n = 3000;  // long enough that 2x the slow cut stays below half
   const double ds = 0.01;
   std::vector<double> strain(n);
   for (std::size_t i = 0; i < n; ++i) strain[i] = ds * double(i);

@@ -1,0 +1,167 @@
+// The run driver on the real engine, small and short: stopping rules, that
+// the measurements are the statistics of the reported window, and that the
+// run file round-trips including a loadable final state.
+#include <unistd.h>
+
+#include <H5Cpp.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "dem/io/measurements_csv.hpp"
+#include "dem/io/run_file.hpp"
+#include "dem/run.hpp"
+
+namespace fs = std::filesystem;
+namespace gd = granrheo::dem;
+
+namespace {
+
+gd::Scene SmallScene() {
+  gd::Scene s;
+  s.grains = 200;
+  s.I = 0.3;  // fewest steps per unit strain
+  s.seed = 3;
+  return s;
+}
+
+gd::SimulationOptions OneThread() {
+  gd::SimulationOptions o;
+  o.threads = 1;
+  return o;
+}
+
+gd::RunOptions Short() {
+  gd::RunOptions o;
+  o.window_strain = 1.5;
+  o.steady.min_transient_strain = 0.5;
+  o.max_transient_strain = 5;
+  return o;
+}
+
+}  // namespace
+
+TEST(Run, WindowAndMeasurementsAreConsistent) {
+  std::vector<gd::RunProgress> progress;
+  auto opt = Short();
+  opt.progress = [&](const gd::RunProgress& p) { progress.push_back(p); };
+  const auto r = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+
+  ASSERT_GT(r.samples.size(), 100u);
+  EXPECT_EQ(r.samples.front().strain, 0.0);
+  // Samples every sample_strain, up to one time step of strain (dt * gammadot).
+  const double step_strain = gd::DeriveParameters(r.scene).dt * r.scene.I;
+  for (std::size_t i = 1; i < r.samples.size(); ++i)
+    ASSERT_NEAR(r.samples[i].strain - r.samples[i - 1].strain, opt.sample_strain, 1.01 * step_strain) << i;
+
+  // Stopping rule: the window is complete, and no longer than one check.
+  EXPECT_TRUE(r.steady_state_reached);
+  EXPECT_FALSE(r.stopped_on_target);
+  EXPECT_GE(r.steady_strain, opt.steady.min_transient_strain - step_strain);
+  const double window = r.samples.back().strain - r.steady_strain;
+  EXPECT_GE(window, opt.window_strain - 0.5 * opt.sample_strain);
+  EXPECT_LE(window, opt.window_strain + opt.check_strain + opt.sample_strain);
+
+  // The steady start is what the detector says about the final series, and
+  // the measurements are the statistics of exactly that window.
+  EXPECT_EQ(r.steady_index, gd::DetectSteadyStart(r.samples, opt.steady).index);
+  const auto m = gd::ComputeMeasurements(r.scene, r.samples, r.steady_index, r.samples.size(),
+                                         opt.blocking, opt.banding);
+  EXPECT_EQ(r.measurements.mu.mean, m.mu.mean);
+  EXPECT_EQ(r.measurements.mu.se, m.mu.se);
+  EXPECT_EQ(r.measurements.phi.mean, m.phi.mean);
+  // mu is the ratio of the mean stresses (brute force).
+  double sxy = 0, syy = 0;
+  for (std::size_t i = r.steady_index; i < r.samples.size(); ++i) {
+    sxy += r.samples[i].sxy;
+    syy += r.samples[i].syy;
+  }
+  EXPECT_NEAR(r.measurements.mu.mean, sxy / syy, 1e-12);
+  EXPECT_EQ(r.measurements.samples, r.samples.size() - r.steady_index);
+  EXPECT_TRUE(r.measurements.profile_measured);
+  EXPECT_EQ(r.measurements.profile.size(), static_cast<std::size_t>(opt.profile_bins));
+  EXPECT_EQ(r.simulation_options.profile_bins, opt.profile_bins);
+
+  // Progress: after every sample but the initial one and the final one
+  // (the run ends at that check), with monotone strain.
+  ASSERT_EQ(progress.size(), r.samples.size() - 2);
+  for (std::size_t i = 1; i < progress.size(); ++i) EXPECT_GT(progress[i].strain, progress[i - 1].strain);
+
+  EXPECT_NE(r.Summary().find("mu"), std::string::npos);
+  ASSERT_TRUE(r.simulation);
+  EXPECT_EQ(r.steps, r.simulation->steps());
+}
+
+TEST(Run, StopsEarlyWhenTheErrorTargetIsMet) {
+  auto opt = Short();
+  opt.window_strain = 50;        // would be long
+  opt.min_window_strain = 0.5;
+  opt.target_mu_rel_se = 0.5;    // met as soon as the minimum window is
+  const auto r = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+  EXPECT_TRUE(r.stopped_on_target);
+  EXPECT_TRUE(r.steady_state_reached);
+  const double window = r.samples.back().strain - r.steady_strain;
+  EXPECT_GE(window, opt.min_window_strain);
+  EXPECT_LT(window, opt.min_window_strain + opt.check_strain + 0.05);
+  EXPECT_LE(r.measurements.mu.se / r.measurements.mu.mean, 0.5);
+}
+
+TEST(Run, CapFlagsARunThatNeverReachedSteadyState) {
+  auto opt = Short();
+  opt.steady.min_transient_strain = 3;  // steady start forced beyond the cap
+  opt.max_transient_strain = 0.5;
+  opt.window_strain = 1;
+  const auto r = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+  EXPECT_FALSE(r.steady_state_reached);
+  EXPECT_NEAR(r.samples.back().strain, 1.5, 0.02);
+  ASSERT_FALSE(r.warnings.empty());
+  EXPECT_NE(r.warnings.front().find("not reached"), std::string::npos);
+  EXPECT_NE(r.Summary().find("NOT STEADY"), std::string::npos);
+}
+
+TEST(Run, BadOptionsNameTheField) {
+  auto opt = Short();
+  opt.sample_strain = 0;
+  try {
+    gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sample_strain"), std::string::npos);
+  }
+  auto scene = SmallScene();
+  scene.K = 0.2;
+  EXPECT_THROW(gd::RunSteadyShear(scene, OneThread(), Short()), std::invalid_argument);
+}
+
+TEST(Run, RunFileHoldsTheFinalStateAndTheRow) {
+  const auto r = gd::RunSteadyShear(SmallScene(), OneThread(), Short());
+  const fs::path dir = fs::temp_directory_path() / ("granrheo_test_run_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path h5 = dir / "run.h5", csv = dir / "m.csv";
+  granrheo::dem::io::RunFileOptions fo;
+  fo.save_state = [&](H5::Group& g) { r.simulation->Save(g); };
+  granrheo::dem::io::WriteRunFile(h5, r, fo);
+  granrheo::dem::io::AppendMeasurementsCsv(csv, r.measurements);
+
+  const auto meas = granrheo::dem::io::ReadMeasurementsGroup(h5);
+  EXPECT_EQ(meas.at("mu")[0], r.measurements.mu.mean);
+  EXPECT_EQ(meas.at("phi_se")[0], r.measurements.phi.se);
+  EXPECT_EQ(granrheo::dem::io::ReadTimeSeries(h5, "syy").size(), r.samples.size());
+
+  // /state loads into a fresh simulation with the same particles.
+  gd::Simulation loaded(r.scene, r.simulation_options);
+  {
+    H5::H5File f(h5.string(), H5F_ACC_RDONLY);
+    loaded.Load(f.openGroup("/state"));
+  }
+  const auto a = r.simulation->particles(), b = loaded.particles();
+  ASSERT_EQ(a.n, b.n);
+  for (int i = 0; i < a.n; ++i) {
+    ASSERT_EQ(a.x[i], b.x[i]) << i;
+    ASSERT_EQ(a.vy[i], b.vy[i]) << i;
+  }
+  EXPECT_EQ(loaded.strain(), r.simulation->strain());
+  fs::remove_all(dir);
+}
