@@ -170,6 +170,15 @@ SolveResult Solve(const Model& model, const Points& pts, const std::vector<doubl
   res.objective = 2.0 * summary.final_cost;
   res.converged = summary.termination_type == ceres::CONVERGENCE;
   res.usable = summary.IsSolutionUsable() && std::isfinite(res.objective);
+  // A start that is already the minimum to rounding (warm-started profile
+  // refits of linear laws) gives no model decrease, which Ceres counts as
+  // invalid steps and reports as FAILURE. The point is still the minimum.
+  if (summary.termination_type == ceres::FAILURE && std::isfinite(summary.final_cost) &&
+      summary.final_cost <= summary.initial_cost &&
+      summary.message.find("invalid steps") != std::string::npos && !summary.iterations.empty() &&
+      summary.iterations.back().gradient_max_norm <= 1e-8 * std::max(1.0, summary.initial_cost)) {
+    res.converged = res.usable = true;
+  }
   res.iterations = static_cast<int>(summary.iterations.size());
   res.message = summary.message;
   return res;
@@ -725,10 +734,12 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
         if (f != j) others.push_back(f);
       std::vector<double> warm = theta;
       bool lower_min = false;
+      std::string refit_message;
       ProfileObjective objective = [&](double v, bool* ok) {
         warm[j] = v;
         const SolveResult r = Solve(model, pts, warm, others, lower, upper, o);
         *ok = r.usable;
+        if (!r.usable) refit_message = r.message;
         if (r.usable) warm = r.theta;
         if (r.usable && r.objective < s.objective - 1e-9 * std::max(1.0, s.objective)) lower_min = true;
         return r.objective;
@@ -752,7 +763,8 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
         }
       } else {
         s.warnings.push_back("profile interval of " + e.name + " failed (" +
-                             (lo.ok ? hi.note : lo.note) + "); Student-t on " + Fmt(dof) +
+                             (lo.ok ? hi.note : lo.note) +
+                             (refit_message.empty() ? "" : ": " + refit_message) + "); Student-t on " + Fmt(dof) +
                              " dof used instead");
       }
     }
