@@ -3,7 +3,9 @@
 #include <H5Cpp.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -85,12 +87,24 @@ void Simulation::Prepare() {
   cfg.shear_rate = 0;
   s.engine = Engine(cfg, std::move(pk.particles), box);
 
-  // Phase A: affine compression of the loose gas, no shear.
+  // Phase A: affine compression of the loose gas, no shear. The rate backs
+  // off as syy approaches P, so jammed clusters are never squeezed hard.
   const double dt = s.params.dt;
-  const auto steps_a = static_cast<std::int64_t>(std::ceil(
-      std::log(o.prepare_final_fraction / o.prepare_loose_fraction) / (o.prepare_compression_rate * dt)));
-  s.engine.SetFixedHeightRate(-o.prepare_compression_rate);
-  s.engine.Run(steps_a);
+  const double nominal = std::log(o.prepare_final_fraction / o.prepare_loose_fraction) /
+                         (o.prepare_compression_rate * dt);
+  const auto max_steps_a = static_cast<std::int64_t>(std::ceil(4 * nominal));
+  const double grain_area = [&] {
+    double a = 0;
+    for (double r : s.engine.particles().radius) a += std::numbers::pi * r * r;
+    return a;
+  }();
+  for (std::int64_t k = 0; k < max_steps_a; ++k) {
+    const double phi = grain_area / (s.engine.box().L * s.engine.box().h);
+    if (phi >= o.prepare_final_fraction) break;
+    const double room = std::clamp(1.0 - s.engine.barostat_syy(), 0.0, 1.0);  // P = 1
+    s.engine.SetFixedHeightRate(-o.prepare_compression_rate * room);
+    s.engine.Step();
+  }
   s.engine.SetFixedHeightRate(0);
 
   // Phase B: linear velocity profile, shear under the barostat until syy ~ P.
