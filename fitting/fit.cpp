@@ -835,7 +835,11 @@ std::string FitSummary::FullReport() const {
   for (const auto& e : parameters) {
     out << "  " << std::setw(10) << e.name << std::setw(16) << Fmt(e.value, 8) << std::setw(14)
         << Fmt(e.se, 4) << "[" << Fmt(e.ci_low) << ", " << Fmt(e.ci_high) << "] "
-        << IntervalMethodName(e.ci_method) << (e.at_bound ? "  AT BOUND" : "") << "\n";
+        << IntervalMethodName(e.ci_method) << (e.at_bound ? "  AT BOUND" : "");
+    if (e.ci_method == IntervalMethod::kProfileLikelihood) {
+      out << "  (student-t [" << Fmt(e.t_low) << ", " << Fmt(e.t_high) << "])";
+    }
+    out << "\n";
   }
   out << std::right;
   if (p > 1) {
