@@ -36,8 +36,11 @@ struct Scene {
   int steps_per_collision = 50;  // dt = t_c(lightest pair) / steps_per_collision
 
   // --- Pressure control: hdot/h = gain * gammadot * (syy - P)/P, capped ---
-  double barostat_gain = 0.5;    // in units of gammadot (see README)
-  double barostat_max_rate = 0.1;  // cap on |hdot/h| in units of gammadot
+  // Tuned on N = 300..1000, I = 0.1..0.3, K = 1e-3..1e-5 (dem/README.md): the
+  // fluctuations of syy fall with the gain up to ~8 and grow again above (ringing);
+  // 1 keeps a wide margin for larger (slower-responding) cells.
+  double barostat_gain = 1.0;      // in units of gammadot
+  double barostat_max_rate = 1.0;  // cap on |hdot/h| in units of gammadot (binds only if |syy-P| > P/gain)
 
   std::uint64_t seed = 1;
 
