@@ -68,7 +68,8 @@ int granrheo::app::RunFit(int argc, char** argv) {
       ("mode", po::value(&mode)->default_value(mode),
        "staged (mu_d fixed from the C = 0 fit, the paper's way) or joint (all five together)")
       ("out", po::value(&out_dir),
-       "write DIR/comparison.md, .csv, .json (atomically); without it, stdout only")
+       "write DIR/comparison.md, .csv, .json (and paper_audit.txt with --paper-audit), "
+       "atomically; without it, stdout only")
       ("absolute-sigma", "take the *_se columns as absolute (default: covariance scaled by chi2/dof)")
       ("loss", po::value(&loss)->default_value(loss), "trivial, huber or cauchy (one block per point)")
       ("loss-scale", po::value(&loss_scale)->default_value(loss_scale),
@@ -170,13 +171,25 @@ int granrheo::app::RunFit(int argc, char** argv) {
     return BadInput(std::string("--paper: ") + e.what());
   }
 
+  std::string audit_report;
   if (audit) {
     try {
-      std::cout << gf::AuditPaper(paper, sampling).Report();
+      audit_report = gf::AuditPaper(paper, sampling).Report();
     } catch (const std::exception& e) {
       return BadInput(std::string("--paper: ") + e.what());
     }
-    if (data.empty() && !synthetic) return 0;
+    std::cout << audit_report;
+    if (data.empty() && !synthetic) {
+      if (out_dir.empty()) return 0;
+      try {
+        fs::create_directories(out_dir);
+        gf::WriteFileAtomically((fs::path(out_dir) / "paper_audit.txt").string(), audit_report);
+      } catch (const std::exception& e) {
+        std::cerr << kName << ": " << e.what() << "\n";
+        return 1;
+      }
+      return 0;
+    }
   }
 
   gf::Dataset ds;
@@ -228,6 +241,8 @@ int granrheo::app::RunFit(int argc, char** argv) {
     if (!write_synthetic.empty()) gf::WriteCsv(ds, write_synthetic);
     if (!out_dir.empty()) {
       gf::WriteComparisonFiles(table, out_dir);
+      if (audit)
+        gf::WriteFileAtomically((fs::path(out_dir) / "paper_audit.txt").string(), audit_report);
       std::cout << "\nWrote " << (fs::path(out_dir) / "comparison.{md,csv,json}").string() << "\n";
     }
   } catch (const std::exception& e) {

@@ -183,7 +183,26 @@ TEST_F(FitCli, MoreBadInputsExitTwoWithNamedCause) {
   }
 }
 
+TEST_F(FitCli, WrittenSyntheticDatasetRefitsToTheSameTable) {
+  const std::string csv = (dir_ / "demo.csv").string();
+  const Result a = Run("--synthetic 9 --write-synthetic " + csv);
+  ASSERT_EQ(a.code, 0) << a.err;
+  const Result b = Run("--data " + csv);
+  ASSERT_EQ(b.code, 0) << b.err;
+  // Same parameter rows (everything between the table header and the fits table).
+  auto rows = [](const std::string& s) {
+    const auto from = s.find("| law | parameter |");
+    return s.substr(from, s.find("| fit | n |") - from);
+  };
+  EXPECT_EQ(rows(a.out), rows(b.out));
+  EXPECT_NE(b.out.find(csv), std::string::npos);
+}
+
 TEST_F(FitCli, PaperAuditPrintsTheCrossChecks) {
+  const fs::path out = dir_ / "audit";
+  const Result w = Run("--paper-audit --out " + out.string());
+  ASSERT_EQ(w.code, 0) << w.err;
+  EXPECT_EQ(Slurp(out / "paper_audit.txt"), w.out);
   const Result r = Run("--paper-audit");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto c = ReadPaperConstants(DefaultPaperConstantsPath());
