@@ -141,6 +141,15 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
         r.z = *r.diff / std::sqrt(e.se * e.se + pse * pse);
         r.verdict = VerdictForZ(*r.z, options);
       }
+      // An estimate from a fit that did not converge or cannot identify it is
+      // no number to stand behind: the table shows n/a (FullReport has the rest).
+      if (r.verdict == "not converged" || r.verdict == "not identifiable") {
+        r.value.reset();
+        r.se.reset();
+        r.ci_low.reset();
+        r.ci_high.reset();
+        r.diff.reset();
+      }
       t.parameters.push_back(r);
     }
   }

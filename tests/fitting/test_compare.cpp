@@ -208,6 +208,9 @@ TEST(Compare, MissingNumbersGetNamedVerdictsNotSilentZ) {
   EXPECT_FALSE(Row(t, "unknown").paper.has_value());
   EXPECT_EQ(Row(t, "x").verdict, "not identifiable");
   EXPECT_FALSE(Row(t, "x").z.has_value());
+  EXPECT_FALSE(Row(t, "x").value.has_value()) << "no silent number";
+  EXPECT_FALSE(Row(t, "x").diff.has_value());
+  EXPECT_TRUE(Row(t, "k").value.has_value()) << "an estimate at a bound is still shown";
   EXPECT_EQ(Row(t, "k").verdict, "at bound");
   EXPECT_FALSE(Row(t, "k").z.has_value());
 
@@ -220,6 +223,7 @@ TEST(Compare, MissingNumbersGetNamedVerdictsNotSilentZ) {
   auto unid = MakeFit("L", {Est("x", 1.1, 0.1)});
   unid.summary.identifiable = false;
   EXPECT_EQ(Row(Compare({unid}, Paper(), {}), "x").verdict, "not identifiable");
+  EXPECT_FALSE(Row(Compare({unid}, Paper(), {}), "x").value.has_value());
   auto nc = MakeFit("L", {Est("x", 1.1, 0.1)});
   nc.summary.converged = false;
   EXPECT_EQ(Row(Compare({nc}, Paper(), {}), "x").verdict, "not converged");
