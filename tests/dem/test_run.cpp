@@ -165,3 +165,18 @@ TEST(Run, RunFileHoldsTheFinalStateAndTheRow) {
   EXPECT_EQ(loaded.strain(), r.simulation->strain());
   fs::remove_all(dir);
 }
+
+TEST(Run, SameSeedAndThreadsReproduce) {
+  auto opt = Short();
+  opt.window_strain = 0.5;
+  opt.steady.min_transient_strain = 0.2;
+  const auto a = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+  const auto b = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (std::size_t i = 0; i < a.samples.size(); ++i) ASSERT_EQ(a.samples[i].sxy, b.samples[i].sxy) << i;
+  EXPECT_EQ(a.measurements.mu.mean, b.measurements.mu.mean);
+  auto other = SmallScene();
+  other.seed += 1;
+  const auto c = gd::RunSteadyShear(other, OneThread(), opt);
+  EXPECT_NE(a.samples.back().sxy, c.samples.back().sxy);  // the seed matters
+}
