@@ -733,11 +733,16 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
       for (int f : free)
         if (f != j) others.push_back(f);
       std::vector<double> warm = theta;
+      // Refits only need S(v) to a small fraction of the threshold; S is
+      // quadratic near each refit's minimum, so looser tolerances suffice.
+      FitOptions ro = o;
+      ro.function_tolerance = std::max(o.function_tolerance, 1e-12);
+      ro.parameter_tolerance = std::max(o.parameter_tolerance, 1e-10);
       bool lower_min = false;
       std::string refit_message;
       ProfileObjective objective = [&](double v, bool* ok) {
         warm[j] = v;
-        const SolveResult r = Solve(model, pts, warm, others, lower, upper, o);
+        const SolveResult r = Solve(model, pts, warm, others, lower, upper, ro);
         *ok = r.usable;
         if (!r.usable) refit_message = r.message;
         if (r.usable) warm = r.theta;
