@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(granrheo VERSION 0.1.0 LANGUAGES CXX)
+project(granrheo VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes its C library
 
 # Release by default: the DEM inner loop is unusable at -O0.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
