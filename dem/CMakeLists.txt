@@ -6,3 +6,5 @@ target_link_libraries(granrheo_dem
   PUBLIC granrheo_options Eigen3::Eigen OpenMP::OpenMP_CXX
          ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 target_include_directories(granrheo_dem PUBLIC ${HDF5_INCLUDE_DIRS})
+# sqrt without errno: lets the contact-force loop vectorise (errno is never read).
+target_compile_options(granrheo_dem PRIVATE -fno-math-errno)

@@ -79,8 +79,11 @@ void Engine::SetupWorkspaces() {
     Chunk& ch = chunks_[c];
     std::tie(ch.p0, ch.p1) = Split(pairs_.size(), c, T);
     const std::size_t m = ch.p1 - ch.p0;
-    for (auto* v : {&ch.dx, &ch.dy, &ch.dvx0, &ch.fx, &ch.fy, &ch.ti, &ch.tj}) v->resize(m);
+    for (auto* v : {&ch.dx, &ch.dy, &ch.dvx0, &ch.hist, &ch.fx, &ch.fy, &ch.ti, &ch.tj})
+      v->resize(m);
     ch.cand.resize(m);
+    ch.ci.resize(m);
+    ch.cj.resize(m);
     if (c > 0) {
       ch.bx.resize(n); ch.by.resize(n); ch.bt.resize(n);
     }
@@ -128,6 +131,14 @@ void Engine::Rebuild() {
   // 4. New list.
   BuildNeighbourPairs(box_, n, p_.x.data(), p_.y.data(), p_.radius.data(), max_radius_,
                       config_.skin, config_.threads, pairs_);
+
+  // Fixed x image of each pair until the next rebuild (positions are wrapped now).
+  pairs_.xshift.resize(pairs_.size());
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    const double base = pairs_.sy[q] * box_.offset;
+    const double dx = p_.x[pairs_.i[q]] - p_.x[pairs_.j[q]] - base;
+    pairs_.xshift[q] = base + box_.L * std::rint(dx / box_.L);
+  }
 
   // 5. Carry the histories over (both sequences are sorted by (i, j)).
   std::size_t q = 0;
@@ -194,12 +205,14 @@ void Engine::SetExternalForces(std::vector<double> fx, std::vector<double> fy) {
 }
 
 template <class Law>
-void Engine::ComputeForces(const Law& law) {
+void Engine::ComputeForces(const Law& law_ref) {
+  const Law law = law_ref;  // local copy: no aliasing with the output arrays
   const int n = p_.size();
   const int T = static_cast<int>(chunks_.size());
   const double dt = config_.dt;
-  const LeesEdwardsBox box = box_;
-  const double vjump = box.shear_rate * box.h;
+  const double vjump = box_.shear_rate * box_.h;
+  const double hbox = box_.h;
+  const double drift = offset_since_;
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict vx = p_.vx.data();
@@ -210,6 +223,7 @@ void Engine::ComputeForces(const Law& law) {
   const std::int32_t* __restrict pi = pairs_.i.data();
   const std::int32_t* __restrict pj = pairs_.j.data();
   const std::int8_t* __restrict psy = pairs_.sy.data();
+  const double* __restrict pxs = pairs_.xshift.data();
   double* __restrict hist = pairs_.history.data();
 
 #pragma omp parallel for num_threads(T) schedule(static, 1)
@@ -224,36 +238,41 @@ void Engine::ComputeForces(const Law& law) {
 
     // Pass 1: pack touching pairs, branch-free; reset histories of separated pairs.
     std::int32_t* __restrict cand = ch.cand.data();
+    std::int32_t* __restrict ci = ch.ci.data();
+    std::int32_t* __restrict cj = ch.cj.data();
     double* __restrict cdx = ch.dx.data();
     double* __restrict cdy = ch.dy.data();
     double* __restrict cdv = ch.dvx0.data();
+    double* __restrict chist = ch.hist.data();
     int nc = 0;
     for (std::size_t q = ch.p0; q < ch.p1; ++q) {
       const int i = pi[q], j = pj[q];
       const double sy = psy[q];
-      double dx = x[i] - x[j] - sy * box.offset;
-      dx -= box.L * std::rint(dx / box.L);
-      const double dy = y[i] - y[j] - sy * box.h;
+      const double dx = x[i] - x[j] - pxs[q] - sy * drift;
+      const double dy = y[i] - y[j] - sy * hbox;
       const double rr = r[i] + r[j];
       const bool touch = dx * dx + dy * dy < rr * rr;
+      const double hq = touch ? hist[q] : 0.0;
+      hist[q] = hq;
       cand[nc] = static_cast<std::int32_t>(q);
+      ci[nc] = i;
+      cj[nc] = j;
       cdx[nc] = dx;
       cdy[nc] = dy;
       cdv[nc] = sy * vjump;
+      chist[nc] = hq;
       nc += touch;
-      hist[q] = touch ? hist[q] : 0.0;
     }
     ch.ncontacts = nc;
 
-    // Pass 2: contact forces of the packed pairs.
+    // Pass 2: contact forces of the packed pairs (a pure map: vectorisable).
     double* __restrict cfx = ch.fx.data();
     double* __restrict cfy = ch.fy.data();
     double* __restrict cti = ch.ti.data();
     double* __restrict ctj = ch.tj.data();
-    double syy = 0, maxd = 0;
+#pragma omp simd
     for (int k = 0; k < nc; ++k) {
-      const int q = cand[k];
-      const int i = pi[q], j = pj[q];
+      const int i = ci[k], j = cj[k];
       const double dx = cdx[k], dy = cdy[k];
       const double dist = std::sqrt(dx * dx + dy * dy);
       const double inv = 1.0 / dist;
@@ -265,27 +284,27 @@ void Engine::ComputeForces(const Law& law) {
       const double vn = dvx * nx + dvy * ny;
       const double vt = -dvx * ny + dvy * nx - ai * w[i] - aj * w[j];
       const double meff = 1.0 / (im[i] + im[j]);
-      const auto f = law.Evaluate(delta, vn, vt, meff, hist[q], dt);
-      hist[q] = f.s;
-      const double fx = f.fn * nx - f.ft * ny;
-      const double fy = f.fn * ny + f.ft * nx;
-      cfx[k] = fx;
-      cfy[k] = fy;
+      const auto f = law.Evaluate(delta, vn, vt, meff, chist[k], dt);
+      chist[k] = f.s;
+      cfx[k] = f.fn * nx - f.ft * ny;
+      cfy[k] = f.fn * ny + f.ft * nx;
       cti[k] = -ai * f.ft;
       ctj[k] = -aj * f.ft;
-      syy += fy * dy;
-      maxd = std::max(maxd, delta);
+    }
+
+    // Pass 3: histories back, scatter into this chunk's own buffer (no
+    // atomics; fixed order), and the contact part of syy.
+    double syy = 0, maxd = 0;
+    for (int k = 0; k < nc; ++k) {
+      const int i = ci[k], j = cj[k];
+      hist[cand[k]] = chist[k];
+      bx[i] += cfx[k]; by[i] += cfy[k]; bt[i] += cti[k];
+      bx[j] -= cfx[k]; by[j] -= cfy[k]; bt[j] += ctj[k];
+      syy += cfy[k] * cdy[k];
+      maxd = std::max(maxd, r[i] + r[j] - std::sqrt(cdx[k] * cdx[k] + cdy[k] * cdy[k]));
     }
     ch.syy = syy;
     ch.max_delta = maxd;
-
-    // Pass 3: scatter into this chunk's own buffer (no atomics; fixed order).
-    for (int k = 0; k < nc; ++k) {
-      const int q = cand[k];
-      const int i = pi[q], j = pj[q];
-      bx[i] += cfx[k]; by[i] += cfy[k]; bt[i] += cti[k];
-      bx[j] -= cfx[k]; by[j] -= cfy[k]; bt[j] += ctj[k];
-    }
   }
 
   if (T > 1) {
@@ -478,6 +497,7 @@ void Engine::Save(H5::Group& g) const {
   WriteVector(g, "pair_j", pairs_.j);
   WriteVector(g, "pair_sy", pairs_.sy);
   WriteVector(g, "pair_history", pairs_.history);
+  WriteVector(g, "pair_xshift", pairs_.xshift);
   WriteVector(g, "x0", x0_);
   WriteVector(g, "y0", y0_);
   WriteScalar(g, "L", box_.L);
@@ -523,6 +543,7 @@ void Engine::Load(const EngineConfig& config, const H5::Group& g) {
   pairs_.j = ReadVector<std::int32_t>(g, "pair_j");
   pairs_.sy = ReadVector<std::int8_t>(g, "pair_sy");
   pairs_.history = ReadVector<double>(g, "pair_history");
+  pairs_.xshift = ReadVector<double>(g, "pair_xshift");
   x0_ = ReadVector<double>(g, "x0");
   y0_ = ReadVector<double>(g, "y0");
   box_.L = ReadScalar<double>(g, "L");

@@ -108,7 +108,7 @@ class Engine {
   void Rebuild();
 
  private:
-  template <class Law> void ComputeForces(const Law& law);
+  template <class Law> void ComputeForces(const Law& law_ref);
   template <class Law> void ContactsImpl(const Law& law, ContactSnapshot& out) const;
   template <class F> void DispatchLaw(F&& f) const;
   void ForcesDispatch();
@@ -132,8 +132,8 @@ class Engine {
 
   struct Chunk {
     std::size_t p0 = 0, p1 = 0;  // neighbour-pair range
-    std::vector<std::int32_t> cand;
-    std::vector<double> dx, dy, dvx0, fx, fy, ti, tj;
+    std::vector<std::int32_t> cand, ci, cj;
+    std::vector<double> dx, dy, dvx0, hist, fx, fy, ti, tj;
     std::vector<double> bx, by, bt;  // per-particle buffers (chunk 0 uses p_.fx ...)
     double syy = 0, max_delta = 0, kin = 0;
     int ncontacts = 0;

@@ -15,8 +15,11 @@ struct NeighbourPairs {
   std::vector<std::int32_t> i, j;
   std::vector<std::int8_t> sy;
   std::vector<double> history;  // tangential spring elongation per pair
+  // Engine: x shift of j's image fixed at the rebuild (sy*offset + sx*L), so
+  // that dx = x_i - x_j - xshift - sy*(offset drift since the rebuild).
+  std::vector<double> xshift;
   std::size_t size() const { return i.size(); }
-  void clear() { i.clear(); j.clear(); sy.clear(); history.clear(); }
+  void clear() { i.clear(); j.clear(); sy.clear(); history.clear(); xshift.clear(); }
 };
 
 struct CellGrid {

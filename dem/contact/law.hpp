@@ -39,7 +39,7 @@ struct ContactLaw {
       const double limit = friction.mu * std::max(base, 0.0);
       const double s_new = s_old + vt * dt;
       const double trial = -friction.kt * s_new;
-      ft = std::clamp(trial, -limit, limit);
+      ft = std::min(std::max(trial, -limit), limit);
       // Sliding: the spring is reset to the length that carries the limit.
       s = (std::abs(trial) > limit) ? -ft * friction.inv_kt : s_new;
     }
