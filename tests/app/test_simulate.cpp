@@ -15,6 +15,8 @@
 
 #include <gtest/gtest.h>
 
+#include "fitting/dataset.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -203,6 +205,16 @@ TEST_F(Simulate, ShortRunWritesBothFiles) {
   EXPECT_EQ(std::strtod(at("mu").c_str(), nullptr), mu);
   EXPECT_EQ(at("seed"), "5");
   EXPECT_EQ(at("grains"), "200");
+
+  // The fitter reads both files as one dataset of two identical rows.
+  const auto ds = granrheo::fitting::ReadDatasets(
+      {(dir_ / "work" / "m.csv").string(), (dir_ / "work" / "run.h5").string()});
+  ASSERT_EQ(ds.rows(), 2u);
+  for (const char* c : {"mu", "mu_se", "phi", "Z", "syy_se", "W", "strain", "seed", "banded"}) {
+    ASSERT_TRUE(ds.HasColumn(c)) << c;
+    EXPECT_EQ(ds.Column(c)[0], ds.Column(c)[1]) << c;
+  }
+  EXPECT_EQ(ds.Column("mu")[1], mu);
 }
 
 }  // namespace
