@@ -2,3 +2,5 @@
 file(GLOB GRANRHEO_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(granrheo ${GRANRHEO_APP_SOURCES})
 target_link_libraries(granrheo PRIVATE granrheo_dem granrheo_fitting Boost::program_options)
+# The README and scripts call build/granrheo: keep the binary at the top of the build tree.
+set_target_properties(granrheo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
