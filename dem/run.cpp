@@ -7,16 +7,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dem/field_error.hpp"
+
 namespace granrheo::dem {
 
 namespace {
-
-template <typename T>
-std::string Bad(const char* field, T value, const char* reason) {
-  std::ostringstream out;
-  out << field << " = " << value << ": " << reason;
-  return out.str();
-}
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -33,26 +28,26 @@ std::string Pm(const char* name, const Estimate& e) {
 
 std::string RunOptions::Validate() const {
   if (!(sample_strain > 0) || !std::isfinite(sample_strain))
-    return Bad("sample_strain", sample_strain, "must be > 0");
+    return FieldError("sample_strain", sample_strain, "must be > 0");
   if (!(window_strain > 0) || !std::isfinite(window_strain))
-    return Bad("window_strain", window_strain, "must be > 0");
+    return FieldError("window_strain", window_strain, "must be > 0");
   // Blocking needs 2 * min_blocks samples in the window.
   if (window_strain / sample_strain < 2.0 * blocking.min_blocks)
-    return Bad("window_strain", window_strain,
+    return FieldError("window_strain", window_strain,
                "holds too few samples for block averaging (need >= 2 * min_blocks samples)");
   if (!(max_transient_strain >= 0) || !std::isfinite(max_transient_strain))
-    return Bad("max_transient_strain", max_transient_strain, "must be >= 0");
+    return FieldError("max_transient_strain", max_transient_strain, "must be >= 0");
   if (!(target_mu_rel_se >= 0) || !std::isfinite(target_mu_rel_se))
-    return Bad("target_mu_rel_se", target_mu_rel_se, "must be >= 0 (0 = off)");
+    return FieldError("target_mu_rel_se", target_mu_rel_se, "must be >= 0 (0 = off)");
   if (!(min_window_strain > 0) || !std::isfinite(min_window_strain))
-    return Bad("min_window_strain", min_window_strain, "must be > 0");
+    return FieldError("min_window_strain", min_window_strain, "must be > 0");
   if (!(check_strain > 0) || !std::isfinite(check_strain))
-    return Bad("check_strain", check_strain, "must be > 0");
-  if (profile_bins < 0) return Bad("profile_bins", profile_bins, "must be >= 0");
+    return FieldError("check_strain", check_strain, "must be > 0");
+  if (profile_bins < 0) return FieldError("profile_bins", profile_bins, "must be >= 0");
   if (!(steady.min_transient_strain >= 0))
-    return Bad("steady.min_transient_strain", steady.min_transient_strain, "must be >= 0");
+    return FieldError("steady.min_transient_strain", steady.min_transient_strain, "must be >= 0");
   if (!(steady.transient_safety_factor >= 1))
-    return Bad("steady.transient_safety_factor", steady.transient_safety_factor, "must be >= 1");
+    return FieldError("steady.transient_safety_factor", steady.transient_safety_factor, "must be >= 1");
   return {};
 }
 

@@ -4,39 +4,30 @@
 #include <numbers>
 #include <sstream>
 
+#include "dem/field_error.hpp"
+
 namespace granrheo::dem {
 
-namespace {
-
-template <typename T>
-std::string Bad(const char* field, T value, const char* reason) {
-  std::ostringstream out;
-  out << field << " = " << value << ": " << reason;
-  return out.str();
-}
-
-}  // namespace
-
 std::string Scene::Validate() const {
-  if (!(I > 0) || !std::isfinite(I)) return Bad("I", I, "must be > 0");
-  if (!(C >= 0) || !std::isfinite(C)) return Bad("C", C, "must be >= 0");
-  if (!(K > 0) || !(K < 0.1)) return Bad("K", K, "must satisfy 0 < K < 0.1");
-  if (grains < 100) return Bad("grains", grains, "must be >= 100");
+  if (!(I > 0) || !std::isfinite(I)) return FieldError("I", I, "must be > 0");
+  if (!(C >= 0) || !std::isfinite(C)) return FieldError("C", C, "must be >= 0");
+  if (!(K > 0) || !(K < 0.1)) return FieldError("K", K, "must satisfy 0 < K < 0.1");
+  if (grains < 100) return FieldError("grains", grains, "must be >= 100");
   if (!(polydispersity >= 0) || !(polydispersity < 1))
-    return Bad("polydispersity", polydispersity, "must satisfy 0 <= p < 1");
+    return FieldError("polydispersity", polydispersity, "must satisfy 0 <= p < 1");
   if (!(restitution > 0) || !(restitution <= 1))
-    return Bad("restitution", restitution, "must satisfy 0 < e_n <= 1");
-  if (!(friction >= 0) || !std::isfinite(friction)) return Bad("friction", friction, "must be >= 0");
+    return FieldError("restitution", restitution, "must satisfy 0 < e_n <= 1");
+  if (!(friction >= 0) || !std::isfinite(friction)) return FieldError("friction", friction, "must be >= 0");
   if (!(kt_over_k >= 0) || !std::isfinite(kt_over_k))
-    return Bad("kt_over_k", kt_over_k, "must be >= 0");
+    return FieldError("kt_over_k", kt_over_k, "must be >= 0");
   // Velocity Verlet needs omega*dt < 2; below ~10 steps per collision the
   // stiffest (damped, multi-contact) modes are already unstable.
   if (steps_per_collision < 10)
-    return Bad("steps_per_collision", steps_per_collision, "must be >= 10 (stability limit)");
+    return FieldError("steps_per_collision", steps_per_collision, "must be >= 10 (stability limit)");
   if (!(barostat_gain > 0) || !std::isfinite(barostat_gain))
-    return Bad("barostat_gain", barostat_gain, "must be > 0");
+    return FieldError("barostat_gain", barostat_gain, "must be > 0");
   if (!(barostat_max_rate > 0) || !std::isfinite(barostat_max_rate))
-    return Bad("barostat_max_rate", barostat_max_rate, "must be > 0");
+    return FieldError("barostat_max_rate", barostat_max_rate, "must be > 0");
   return {};
 }
 
