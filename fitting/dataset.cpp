@@ -162,6 +162,26 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   return out;
 }
 
+std::vector<CsvRecord> ReadCsvRecords(std::istream& in) {
+  std::vector<CsvRecord> out;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const std::string t = Trim(line);
+    if (t.empty() || t[0] == '#') continue;
+    CsvRecord r{lineno, {}};
+    try {
+      r.fields = SplitCsvLine(line);
+    } catch (const std::invalid_argument& e) {
+      throw CsvSyntaxError(lineno, e.what());
+    }
+    for (auto& f : r.fields) f = Trim(f);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 Dataset ReadCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw DatasetError(path, 0, "", "cannot open file for reading");
@@ -169,24 +189,18 @@ Dataset ReadCsv(const std::string& path) {
   SourceFile src{path, "csv", {}, 0};
   std::vector<int> field_to_column;  // -1: ignored
   std::vector<std::string> header;
-  std::string line;
-  int lineno = 0;
+  std::vector<CsvRecord> records;
+  try {
+    records = ReadCsvRecords(in);
+  } catch (const CsvSyntaxError& e) {
+    throw DatasetError(path, e.line, "", e.what());
+  }
   bool have_header = false;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const std::string t = Trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    std::vector<std::string> fields;
-    try {
-      fields = SplitCsvLine(line);
-    } catch (const std::invalid_argument& e) {
-      throw DatasetError(path, lineno, "", e.what());
-    }
+  for (auto& [lineno, fields] : records) {
     if (!have_header) {
       have_header = true;
       std::set<std::string> seen;
-      for (auto& f : fields) {
-        const std::string name = Trim(f);
+      for (auto& name : fields) {
         header.push_back(name);
         if (!seen.insert(name).second && IsSchemaColumn(name))
           throw DatasetError(path, lineno, name, "column appears twice in the header");
@@ -209,7 +223,7 @@ Dataset ReadCsv(const std::string& path) {
                              std::to_string(header.size()));
     for (std::size_t k = 0; k < fields.size(); ++k) {
       if (field_to_column[k] < 0) continue;
-      const std::string text = Trim(fields[k]);
+      const std::string& text = fields[k];
       double v = kNaN;
       if (!text.empty()) {
         errno = 0;

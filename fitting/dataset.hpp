@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <map>
 #include <stdexcept>
+#include <istream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -90,6 +92,18 @@ void ValidateForLaws(const Dataset& ds, const std::vector<std::string>& laws);
 // Splits one CSV line (RFC 4180 quoting, no embedded newlines). Throws
 // std::invalid_argument on an unterminated quote.
 std::vector<std::string> SplitCsvLine(const std::string& line);
+
+// One non-blank, non-comment ('#') CSV line, split into trimmed fields.
+struct CsvRecord {
+  int line;  // 1-based line number in the file
+  std::vector<std::string> fields;
+};
+struct CsvSyntaxError : std::invalid_argument {
+  int line;
+  CsvSyntaxError(int l, const std::string& what) : std::invalid_argument(what), line(l) {}
+};
+// Every record of a CSV stream, header included. Throws CsvSyntaxError.
+std::vector<CsvRecord> ReadCsvRecords(std::istream& in);
 
 // Writes a dataset as CSV (columns in schema order), atomically: to a
 // temporary file next to `path`, then renamed. Throws std::runtime_error.

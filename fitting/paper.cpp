@@ -11,12 +11,6 @@
 namespace granrheo::fitting {
 namespace {
 
-std::string Trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
-
 double ParseNumber(const std::string& text, const std::string& path, int line,
                    const std::string& column) {
   char* end = nullptr;
@@ -38,19 +32,13 @@ std::vector<Row> ReadTable(const std::string& path, const std::vector<std::strin
   if (!in) throw std::runtime_error(path + ": cannot open paper file for reading");
   std::vector<std::string> header;
   std::vector<Row> rows;
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const std::string t = Trim(line);
-    if (t.empty() || t[0] == '#') continue;
-    std::vector<std::string> fields;
-    try {
-      fields = SplitCsvLine(line);
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": " + e.what());
-    }
-    for (auto& x : fields) x = Trim(x);
+  std::vector<CsvRecord> records;
+  try {
+    records = ReadCsvRecords(in);
+  } catch (const CsvSyntaxError& e) {
+    throw std::runtime_error(path + ":" + std::to_string(e.line) + ": " + e.what());
+  }
+  for (auto& [lineno, fields] : records) {
     if (header.empty()) {
       header = fields;
       for (const auto& r : required) {
