@@ -116,7 +116,7 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
   gd::RunOptions run;
   std::string out_path, csv_path, config_path, coulomb = "repulsive";
   std::uint64_t seed = 1;
-  bool quiet = false;
+  bool quiet = false, dry_run = false;
 
   po::options_description scene_opts("Scene (dimensionless, d = rho = P = 1; defaults are the paper's unless noted)");
   scene_opts.add_options()
@@ -164,6 +164,7 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
       ("config", po::value(&config_path),
        "INI file of the same options as 'name = value' (no leading --); flags given on the command line win")
       ("quiet", po::bool_switch(&quiet), "no progress on stderr (progress only shows on a terminal anyway)")
+      ("dry-run", po::bool_switch(&dry_run), "check every option and output path, then exit 0 without running")
       ("help,h", "show this help");
 
   po::options_description all;
@@ -220,6 +221,8 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
   }
   if (!out_path.empty() && !csv_path.empty() && fs::absolute(out_path) == fs::absolute(csv_path))
     return BadInput("--out and --csv name the same file");
+
+  if (dry_run) return 0;
 
   ProgressPrinter printer(!quiet && ::isatty(STDERR_FILENO));
   run.progress = [&](const gd::RunProgress& p) { printer(p); };

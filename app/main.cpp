@@ -16,6 +16,7 @@ struct Command {
 
 constexpr Command kCommands[] = {
     {"simulate", "run one steady plane-shear DEM experiment", granrheo::app::RunSimulate},
+    {"sweep", "run simulate over a grid of I, C, K, seeds; one dataset of all points", granrheo::app::RunSweep},
     {"fit", "fit the paper's laws to measurements (CSV/HDF5)", granrheo::app::RunFit},
 };
 
