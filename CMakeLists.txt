@@ -23,14 +23,14 @@ find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # Version string recorded in every output file, so results can be traced to code.
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE GRANRHEO_GIT_DESCRIBE
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GRANRHEO_GIT_DESCRIBE)
-  set(GRANRHEO_GIT_DESCRIBE "unknown")
-endif()
+# git describe runs at every build, not only at configure time.
+set(GRANRHEO_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/version.cpp)
 configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/granrheo/version.hpp @ONLY)
+set(GRANRHEO_WRITE_VERSION ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${GRANRHEO_VERSION_CPP}
+    -P ${CMAKE_SOURCE_DIR}/cmake/write_version.cmake)
+execute_process(COMMAND ${GRANRHEO_WRITE_VERSION})
+add_custom_target(granrheo_version_stamp ALL COMMAND ${GRANRHEO_WRITE_VERSION}
+                  BYPRODUCTS ${GRANRHEO_VERSION_CPP} VERBATIM)
 
 add_library(granrheo_options INTERFACE)
 target_compile_options(granrheo_options INTERFACE -Wall -Wextra -Wpedantic)
@@ -41,6 +41,10 @@ target_include_directories(granrheo_options INTERFACE
   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(granrheo_options INTERFACE
   GRANRHEO_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_library(granrheo_version STATIC ${GRANRHEO_VERSION_CPP})
+target_link_libraries(granrheo_version PUBLIC granrheo_options)
+add_dependencies(granrheo_version granrheo_version_stamp)
 
 add_subdirectory(dem)
 add_subdirectory(fitting)
