@@ -17,7 +17,9 @@ function(granrheo_add_test_dir dir label)
     endif()
     gtest_discover_tests(${target}
       TEST_PREFIX "${label}."
-      PROPERTIES LABELS "${labels}"
+      # ctest -j runs tests side by side: with libgomp's default spin-wait an
+      # oversubscribed 2-thread test can stall for a time slice per barrier.
+      PROPERTIES LABELS "${labels}" ENVIRONMENT "OMP_WAIT_POLICY=passive"
       DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()

@@ -79,8 +79,7 @@ void Engine::SetupWorkspaces() {
     Chunk& ch = chunks_[c];
     std::tie(ch.p0, ch.p1) = Split(pairs_.size(), c, T);
     const std::size_t m = ch.p1 - ch.p0;
-    for (auto* v : {&ch.dx, &ch.dy, &ch.dvx0, &ch.hist, &ch.fx, &ch.fy, &ch.ti, &ch.tj})
-      v->resize(m);
+    for (auto* v : {&ch.fx, &ch.fy, &ch.ti, &ch.tj}) v->resize(m);
     ch.cand.resize(m);
     ch.ci.resize(m);
     ch.cj.resize(m);
@@ -134,10 +133,12 @@ void Engine::Rebuild() {
 
   // Fixed x image of each pair until the next rebuild (positions are wrapped now).
   pairs_.xshift.resize(pairs_.size());
+  pairs_.syd.resize(pairs_.size());
   for (std::size_t q = 0; q < pairs_.size(); ++q) {
     const double base = pairs_.sy[q] * box_.offset;
     const double dx = p_.x[pairs_.i[q]] - p_.x[pairs_.j[q]] - base;
     pairs_.xshift[q] = base + box_.L * std::rint(dx / box_.L);
+    pairs_.syd[q] = pairs_.sy[q];
   }
 
   // 5. Carry the histories over (both sequences are sorted by (i, j)).
@@ -165,30 +166,31 @@ void Engine::DispatchLaw(F&& f) const {
   using namespace contact;
   const HookeNormal normal{config_.k_n};
   const auto damping = RestitutionDamping::Make(config_.restitution, config_.k_n);
-  const bool total = config_.coulomb_base == CoulombBase::kTotal;
   const bool friction = config_.friction > 0 && config_.k_t > 0;
-  const auto fr = CoulombFriction::Make(config_.k_t, config_.friction);
-  // The one runtime -> template dispatch: adhesion on iff f0 > 0.
+  // The one runtime -> template dispatch, outside the force loop: adhesion on
+  // iff f0 > 0; without adhesion both Coulomb bases are the same force.
   if (config_.f0 > 0 || config_.force_adhesion_kernel) {
     const ConstantAdhesion ad{config_.f0};
-    if (friction)
-      f(ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, ConstantAdhesion>{
-          normal, damping, fr, ad, total});
+    using Law = ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, ConstantAdhesion>;
+    using LawTotal = ContactLaw<HookeNormal, RestitutionDamping, CoulombFrictionTotal, ConstantAdhesion>;
+    if (!friction)
+      f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, ConstantAdhesion>{normal, damping, {}, ad});
+    else if (config_.coulomb_base == CoulombBase::kTotal)
+      f(LawTotal{normal, damping, CoulombFrictionTotal::Make(config_.k_t, config_.friction), ad});
     else
-      f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, ConstantAdhesion>{
-          normal, damping, {}, ad, total});
+      f(Law{normal, damping, CoulombFriction::Make(config_.k_t, config_.friction), ad});
   } else {
     if (friction)
       f(ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, NoAdhesion>{
-          normal, damping, fr, {}, total});
+          normal, damping, CoulombFriction::Make(config_.k_t, config_.friction), {}});
     else
-      f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, NoAdhesion>{
-          normal, damping, {}, {}, total});
+      f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, NoAdhesion>{normal, damping, {}, {}});
   }
 }
 
-void Engine::ForcesDispatch() {
+void Engine::ForcesDispatch(bool defer_reduction) {
   DispatchLaw([this](const auto& law) { ComputeForces(law); });
+  if (!defer_reduction) ReduceForces();
   if (!ext_fx_.empty()) {
     for (int i = 0; i < p_.size(); ++i) {
       p_.fx[i] += ext_fx_[p_.id[i]];
@@ -224,6 +226,7 @@ void Engine::ComputeForces(const Law& law_ref) {
   const std::int32_t* __restrict pj = pairs_.j.data();
   const std::int8_t* __restrict psy = pairs_.sy.data();
   const double* __restrict pxs = pairs_.xshift.data();
+  const double* __restrict psyd = pairs_.syd.data();
   double* __restrict hist = pairs_.history.data();
 
 #pragma omp parallel for num_threads(T) schedule(static, 1)
@@ -236,14 +239,9 @@ void Engine::ComputeForces(const Law& law_ref) {
     std::fill(by, by + n, 0.0);
     std::fill(bt, bt + n, 0.0);
 
-    // Pass 1: pack touching pairs, branch-free; reset histories of separated pairs.
+    // Pass 1: indices of the touching pairs, branch-free, and nothing else
+    // (few live values: no spills); histories of separated pairs reset.
     std::int32_t* __restrict cand = ch.cand.data();
-    std::int32_t* __restrict ci = ch.ci.data();
-    std::int32_t* __restrict cj = ch.cj.data();
-    double* __restrict cdx = ch.dx.data();
-    double* __restrict cdy = ch.dy.data();
-    double* __restrict cdv = ch.dvx0.data();
-    double* __restrict chist = ch.hist.data();
     int nc = 0;
     for (std::size_t q = ch.p0; q < ch.p1; ++q) {
       const int i = pi[q], j = pj[q];
@@ -252,74 +250,64 @@ void Engine::ComputeForces(const Law& law_ref) {
       const double dy = y[i] - y[j] - sy * hbox;
       const double rr = r[i] + r[j];
       const bool touch = dx * dx + dy * dy < rr * rr;
-      const double hq = touch ? hist[q] : 0.0;
-      hist[q] = hq;
+      hist[q] *= static_cast<double>(touch);
       cand[nc] = static_cast<std::int32_t>(q);
-      ci[nc] = i;
-      cj[nc] = j;
-      cdx[nc] = dx;
-      cdy[nc] = dy;
-      cdv[nc] = sy * vjump;
-      chist[nc] = hq;
       nc += touch;
     }
     ch.ncontacts = nc;
 
-    // Pass 2: contact forces of the packed pairs (a pure map: vectorisable).
+    // Pass 2: contact forces of the touching pairs, a pure map over gathered
+    // operands (vectorised; each pair appears once, so the history scatter
+    // has no conflicts).
+    std::int32_t* __restrict ci = ch.ci.data();
+    std::int32_t* __restrict cj = ch.cj.data();
     double* __restrict cfx = ch.fx.data();
     double* __restrict cfy = ch.fy.data();
     double* __restrict cti = ch.ti.data();
     double* __restrict ctj = ch.tj.data();
-#pragma omp simd
+    double syy = 0, maxd = 0;
+#pragma omp simd reduction(+ : syy) reduction(max : maxd)
     for (int k = 0; k < nc; ++k) {
-      const int i = ci[k], j = cj[k];
-      const double dx = cdx[k], dy = cdy[k];
+      const int q = cand[k];
+      const int i = pi[q], j = pj[q];
+      const double sy = psyd[q];
+      const double dx = x[i] - x[j] - pxs[q] - sy * drift;
+      const double dy = y[i] - y[j] - sy * hbox;
       const double dist = std::sqrt(dx * dx + dy * dy);
       const double inv = 1.0 / dist;
       const double nx = dx * inv, ny = dy * inv;
       const double delta = r[i] + r[j] - dist;
       const double ai = r[i] - 0.5 * delta, aj = r[j] - 0.5 * delta;
-      const double dvx = vx[i] - vx[j] - cdv[k];
+      const double dvx = vx[i] - vx[j] - sy * vjump;
       const double dvy = vy[i] - vy[j];
       const double vn = dvx * nx + dvy * ny;
       const double vt = -dvx * ny + dvy * nx - ai * w[i] - aj * w[j];
       const double meff = 1.0 / (im[i] + im[j]);
-      const auto f = law.Evaluate(delta, vn, vt, meff, chist[k], dt);
-      chist[k] = f.s;
-      cfx[k] = f.fn * nx - f.ft * ny;
-      cfy[k] = f.fn * ny + f.ft * nx;
+      const auto f = law.Evaluate(delta, vn, vt, meff, hist[q], dt);
+      hist[q] = f.s;
+      const double fx = f.fn * nx - f.ft * ny;
+      const double fy = f.fn * ny + f.ft * nx;
+      ci[k] = i;
+      cj[k] = j;
+      cfx[k] = fx;
+      cfy[k] = fy;
       cti[k] = -ai * f.ft;
       ctj[k] = -aj * f.ft;
-    }
-
-    // Pass 3: histories back, scatter into this chunk's own buffer (no
-    // atomics; fixed order), and the contact part of syy.
-    double syy = 0, maxd = 0;
-    for (int k = 0; k < nc; ++k) {
-      const int i = ci[k], j = cj[k];
-      hist[cand[k]] = chist[k];
-      bx[i] += cfx[k]; by[i] += cfy[k]; bt[i] += cti[k];
-      bx[j] -= cfx[k]; by[j] -= cfy[k]; bt[j] += ctj[k];
-      syy += cfy[k] * cdy[k];
-      maxd = std::max(maxd, r[i] + r[j] - std::sqrt(cdx[k] * cdx[k] + cdy[k] * cdy[k]));
+      syy += fy * dy;
+      maxd = std::max(maxd, delta);
     }
     ch.syy = syy;
     ch.max_delta = maxd;
-  }
 
-  if (T > 1) {
-    double* __restrict fx = p_.fx.data();
-    double* __restrict fy = p_.fy.data();
-    double* __restrict tq = p_.torque.data();
-#pragma omp parallel for num_threads(T) schedule(static)
-    for (int i = 0; i < n; ++i) {
-      for (int c = 1; c < T; ++c) {
-        fx[i] += chunks_[c].bx[i];
-        fy[i] += chunks_[c].by[i];
-        tq[i] += chunks_[c].bt[i];
-      }
+    // Pass 3: scatter into this chunk's own buffer (no atomics; fixed order).
+    for (int k = 0; k < nc; ++k) {
+      const int i = ci[k], j = cj[k];
+      bx[i] += cfx[k]; by[i] += cfy[k]; bt[i] += cti[k];
+      bx[j] -= cfx[k]; by[j] -= cfy[k]; bt[j] += ctj[k];
     }
   }
+  // With T > 1 the chunk buffers are summed into p_.fx ... by ReduceForces(),
+  // fused into the closing kick of Step().
   double syy = 0, maxd = 0;
   for (const Chunk& ch : chunks_) {
     syy += ch.syy;
@@ -327,6 +315,25 @@ void Engine::ComputeForces(const Law& law_ref) {
   }
   syy_contact_ = syy / (box_.L * box_.h);
   max_overlap_ = maxd;
+  forces_reduced_ = T == 1;
+}
+
+void Engine::ReduceForces() {
+  if (forces_reduced_) return;
+  const int n = p_.size();
+  const int T = static_cast<int>(chunks_.size());
+  double* __restrict fx = p_.fx.data();
+  double* __restrict fy = p_.fy.data();
+  double* __restrict tq = p_.torque.data();
+#pragma omp parallel for num_threads(T) schedule(static)
+  for (int i = 0; i < n; ++i) {
+    for (int c = 1; c < T; ++c) {
+      fx[i] += chunks_[c].bx[i];
+      fy[i] += chunks_[c].by[i];
+      tq[i] += chunks_[c].bt[i];
+    }
+  }
+  forces_reduced_ = true;
 }
 
 void Engine::Step() {
@@ -414,7 +421,7 @@ void Engine::Step() {
   const double drift = (std::abs(a) + std::abs(sfac - 1)) * (2 * max_radius_ + config_.skin);
   if (relative + drift >= config_.skin) Rebuild();
 
-  ForcesDispatch();
+  ForcesDispatch(/*defer_reduction=*/true);  // summed in the closing kick
   if (max_overlap_ > config_.max_overlap) {
     std::ostringstream out;
     out << "flow blew up at step " << steps_ << " (time " << time_ << "): overlap "
@@ -424,18 +431,35 @@ void Engine::Step() {
   }
 
   std::vector<double>& kin = kin_;
+  double* __restrict fxw = p_.fx.data();
+  double* __restrict fyw = p_.fy.data();
+  double* __restrict tqw = p_.torque.data();
+  const bool reduce = !forces_reduced_;
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int c = 0; c < T; ++c) {
     const auto [i0, i1] = Split(n, c, T);
+    if (reduce) {  // sum the other chunks' force buffers into p_ (ReduceForces, fused)
+      for (int o = 1; o < T; ++o) {
+        const double* __restrict ox = chunks_[o].bx.data();
+        const double* __restrict oy = chunks_[o].by.data();
+        const double* __restrict ot = chunks_[o].bt.data();
+        for (std::size_t i = i0; i < i1; ++i) {
+          fxw[i] += ox[i];
+          fyw[i] += oy[i];
+          tqw[i] += ot[i];
+        }
+      }
+    }
     double k = 0;
     for (std::size_t i = i0; i < i1; ++i) {
-      vx[i] += hdt * fx[i] * im[i];
-      vy[i] += hdt * fy[i] * im[i];
-      w[i] += hdt * tq[i] * iI[i];
+      vx[i] += hdt * fxw[i] * im[i];
+      vy[i] += hdt * fyw[i] * im[i];
+      w[i] += hdt * tqw[i] * iI[i];
       k += vy[i] * vy[i] / im[i];
     }
     kin[c] = k;
   }
+  forces_reduced_ = true;
   double k = 0;
   for (int c = 0; c < T; ++c) k += kin[c];
   syy_kinetic_ = k / (box_.L * box_.h);
@@ -544,6 +568,7 @@ void Engine::Load(const EngineConfig& config, const H5::Group& g) {
   pairs_.sy = ReadVector<std::int8_t>(g, "pair_sy");
   pairs_.history = ReadVector<double>(g, "pair_history");
   pairs_.xshift = ReadVector<double>(g, "pair_xshift");
+  pairs_.syd.assign(pairs_.sy.begin(), pairs_.sy.end());
   x0_ = ReadVector<double>(g, "x0");
   y0_ = ReadVector<double>(g, "y0");
   box_.L = ReadScalar<double>(g, "L");

@@ -111,7 +111,10 @@ class Engine {
   template <class Law> void ComputeForces(const Law& law_ref);
   template <class Law> void ContactsImpl(const Law& law, ContactSnapshot& out) const;
   template <class F> void DispatchLaw(F&& f) const;
-  void ForcesDispatch();
+  // Contact (+ external) forces into p_.fx/fy/torque. With defer_reduction the
+  // other threads' buffers are left for the caller to sum (Step's closing kick).
+  void ForcesDispatch(bool defer_reduction = false);
+  void ReduceForces();
   void SetupWorkspaces();
   void InitMasses();
 
@@ -128,12 +131,13 @@ class Engine {
   // Reference for the displacement check: positions, height and offset drift since the rebuild.
   std::vector<double> x0_, y0_;
   double h0_ = 1, offset_since_ = 0;
+  bool forces_reduced_ = true;  // p_.fx ... hold the total (chunk buffers summed)
   double umax2_ = 0;
 
   struct Chunk {
     std::size_t p0 = 0, p1 = 0;  // neighbour-pair range
     std::vector<std::int32_t> cand, ci, cj;
-    std::vector<double> dx, dy, dvx0, hist, fx, fy, ti, tj;
+    std::vector<double> fx, fy, ti, tj;  // per touching pair
     std::vector<double> bx, by, bt;  // per-particle buffers (chunk 0 uses p_.fx ...)
     double syy = 0, max_delta = 0, kin = 0;
     int ncontacts = 0;

@@ -18,8 +18,9 @@ struct NeighbourPairs {
   // Engine: x shift of j's image fixed at the rebuild (sy*offset + sx*L), so
   // that dx = x_i - x_j - xshift - sy*(offset drift since the rebuild).
   std::vector<double> xshift;
+  std::vector<double> syd;  // Engine: sy as a double (gathers need 32/64-bit elements)
   std::size_t size() const { return i.size(); }
-  void clear() { i.clear(); j.clear(); sy.clear(); history.clear(); xshift.clear(); }
+  void clear() { i.clear(); j.clear(); sy.clear(); history.clear(); xshift.clear(); syd.clear(); }
 };
 
 struct CellGrid {

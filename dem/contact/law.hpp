@@ -21,7 +21,6 @@ struct ContactLaw {
   Damping damping;
   Friction friction;
   Adhesion adhesion;
-  bool coulomb_total = false;  // Coulomb limit from the total (adhesive) normal force
 
   static constexpr bool has_friction = Friction::enabled;
   static constexpr bool has_adhesion = Adhesion::enabled;
@@ -35,7 +34,8 @@ struct ContactLaw {
     if constexpr (Adhesion::enabled) f_tot += adhesion.Force(delta);
     double ft = 0, s = 0;
     if constexpr (Friction::enabled) {
-      const double base = coulomb_total ? f_tot : f_rep;
+      double base = f_rep;
+      if constexpr (Friction::total_base) base = f_tot;
       const double limit = friction.mu * std::max(base, 0.0);
       const double s_new = s_old + vt * dt;
       const double trial = -friction.kt * s_new;

@@ -36,14 +36,21 @@ struct RestitutionDamping {
 
 // Cundall-Strack tangential spring k_t with Coulomb limit mu*f_base. In 2D the
 // history is a scalar along the current tangent, so it rotates with the
-// contact plane for free.
-struct CoulombFriction {
+// contact plane for free. TotalBase picks f_base at compile time (a flag
+// tested per contact would keep the force loop from vectorising):
+// false = the repulsive part (elastic + damping), true = the total including
+// adhesion; both clamped at 0.
+template <bool TotalBase>
+struct CoulombFrictionOn {
   static constexpr bool enabled = true;
+  static constexpr bool total_base = TotalBase;
   double kt = 0;
   double inv_kt = 0;  // 0 when kt == 0
   double mu = 0;
-  static CoulombFriction Make(double kt, double mu) { return {kt, kt > 0 ? 1.0 / kt : 0.0, mu}; }
+  static CoulombFrictionOn Make(double kt, double mu) { return {kt, kt > 0 ? 1.0 / kt : 0.0, mu}; }
 };
+using CoulombFriction = CoulombFrictionOn<false>;       // bounded by the repulsive force
+using CoulombFrictionTotal = CoulombFrictionOn<true>;   // bounded by the total force
 struct NoFriction {
   static constexpr bool enabled = false;
 };

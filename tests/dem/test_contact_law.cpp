@@ -151,7 +151,7 @@ TEST(Adhesion, PullingApartTakesF0) {
 TEST(ContactLawPieces, AdhesiveNormalForceIsBoundedByF0) {
   using namespace contact;
   ContactLaw<HookeNormal, RestitutionDamping, NoFriction, ConstantAdhesion> law{
-      {1000}, RestitutionDamping::Make(0.5, 1000), {}, {2.0}, false};
+      {1000}, RestitutionDamping::Make(0.5, 1000), {}, {2.0}};
   double min_force = 1e300;
   for (double delta = 1e-7; delta < 0.01; delta *= 1.1)
     min_force = std::min(min_force, law.Evaluate(delta, 0, 0, 0.2, 0, 1e-3).fn);
@@ -164,9 +164,7 @@ TEST(ContactLawPieces, AdhesiveNormalForceIsBoundedByF0) {
 TEST(ContactLawPieces, CoulombLimitUsesTheChosenBase) {
   using namespace contact;
   const double k = 1000, f0 = 3.0, mu = 0.4, delta = 0.01;
-  for (bool total : {false, true}) {
-    ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, ConstantAdhesion> law{
-        {k}, RestitutionDamping::Make(0.5, k), CoulombFriction::Make(0.5 * k, mu), {f0}, total};
+  auto check = [&](bool total, const auto& law) {
     // Large tangential displacement: sliding.
     const auto f = law.Evaluate(delta, 0, 100.0, 0.2, 0.0, 1e-3);
     const double base = total ? k * delta - f0 : k * delta;
@@ -176,7 +174,11 @@ TEST(ContactLawPieces, CoulombLimitUsesTheChosenBase) {
     // Small displacement: sticking, elastic.
     const auto g = law.Evaluate(delta, 0, 1e-4, 0.2, 0.0, 1e-3);
     EXPECT_NEAR(g.ft, -0.5 * k * 1e-7, 1e-15);
-  }
+  };
+  check(false, ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, ConstantAdhesion>{
+                   {k}, RestitutionDamping::Make(0.5, k), CoulombFriction::Make(0.5 * k, mu), {f0}});
+  check(true, ContactLaw<HookeNormal, RestitutionDamping, CoulombFrictionTotal, ConstantAdhesion>{
+                  {k}, RestitutionDamping::Make(0.5, k), CoulombFrictionTotal::Make(0.5 * k, mu), {f0}});
 }
 
 TEST(SlidingContact, TangentialForceEqualsMuTimesNormal) {
