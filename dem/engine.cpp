@@ -83,10 +83,12 @@ void Engine::SetupWorkspaces() {
     ch.cand.resize(m);
     ch.ci.resize(m);
     ch.cj.resize(m);
-    if (c > 0) {
-      ch.bx.resize(n); ch.by.resize(n); ch.bt.resize(n);
-    }
+    ch.foreign.resize(2 * m);
+    // Pairs are sorted by i: chunk c owns the grains from its first pair's i
+    // up to the next chunk's, and writes their forces directly.
+    ch.own0 = c == 0 ? 0 : (ch.p0 < pairs_.size() ? pairs_.i[ch.p0] : n);
   }
+  for (int c = 0; c < T; ++c) chunks_[c].own1 = c + 1 < T ? chunks_[c + 1].own0 : n;
 }
 
 void Engine::Rebuild() {
@@ -188,9 +190,8 @@ void Engine::DispatchLaw(F&& f) const {
   }
 }
 
-void Engine::ForcesDispatch(bool defer_reduction) {
+void Engine::ForcesDispatch() {
   DispatchLaw([this](const auto& law) { ComputeForces(law); });
-  if (!defer_reduction) ReduceForces();
   if (!ext_fx_.empty()) {
     for (int i = 0; i < p_.size(); ++i) {
       p_.fx[i] += ext_fx_[p_.id[i]];
@@ -209,7 +210,6 @@ void Engine::SetExternalForces(std::vector<double> fx, std::vector<double> fy) {
 template <class Law>
 void Engine::ComputeForces(const Law& law_ref) {
   const Law law = law_ref;  // local copy: no aliasing with the output arrays
-  const int n = p_.size();
   const int T = static_cast<int>(chunks_.size());
   const double dt = config_.dt;
   const double vjump = box_.shear_rate * box_.h;
@@ -228,16 +228,17 @@ void Engine::ComputeForces(const Law& law_ref) {
   const double* __restrict pxs = pairs_.xshift.data();
   const double* __restrict psyd = pairs_.syd.data();
   double* __restrict hist = pairs_.history.data();
+  double* __restrict bx = p_.fx.data();
+  double* __restrict by = p_.fy.data();
+  double* __restrict bt = p_.torque.data();
 
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int c = 0; c < T; ++c) {
     Chunk& ch = chunks_[c];
-    double* __restrict bx = c == 0 ? p_.fx.data() : ch.bx.data();
-    double* __restrict by = c == 0 ? p_.fy.data() : ch.by.data();
-    double* __restrict bt = c == 0 ? p_.torque.data() : ch.bt.data();
-    std::fill(bx, bx + n, 0.0);
-    std::fill(by, by + n, 0.0);
-    std::fill(bt, bt + n, 0.0);
+    const int o0 = ch.own0, o1 = ch.own1;
+    std::fill(bx + o0, bx + o1, 0.0);
+    std::fill(by + o0, by + o1, 0.0);
+    std::fill(bt + o0, bt + o1, 0.0);
 
     // Pass 1: indices of the touching pairs, branch-free, and nothing else
     // (few live values: no spills); histories of separated pairs reset.
@@ -299,15 +300,33 @@ void Engine::ComputeForces(const Law& law_ref) {
     ch.syy = syy;
     ch.max_delta = maxd;
 
-    // Pass 3: scatter into this chunk's own buffer (no atomics; fixed order).
+    // Pass 3: forces on the chunk's own grains directly (no atomics, no
+    // per-thread copies of the force arrays); the few on other chunks' grains
+    // (chunk edges, Lees-Edwards neighbours) are queued.
+    Chunk::Foreign* __restrict fl = ch.foreign.data();
+    int nf = 0;
     for (int k = 0; k < nc; ++k) {
       const int i = ci[k], j = cj[k];
-      bx[i] += cfx[k]; by[i] += cfy[k]; bt[i] += cti[k];
-      bx[j] -= cfx[k]; by[j] -= cfy[k]; bt[j] += ctj[k];
+      if (i >= o0 && i < o1) {
+        bx[i] += cfx[k]; by[i] += cfy[k]; bt[i] += cti[k];
+      } else {
+        fl[nf++] = {i, cfx[k], cfy[k], cti[k]};
+      }
+      if (j >= o0 && j < o1) {
+        bx[j] -= cfx[k]; by[j] -= cfy[k]; bt[j] += ctj[k];
+      } else {
+        fl[nf++] = {j, -cfx[k], -cfy[k], ctj[k]};
+      }
+    }
+    ch.nforeign = nf;
+  }
+  // Queued forces, in a fixed order (results depend only on the thread count).
+  for (const Chunk& ch : chunks_) {
+    for (int k = 0; k < ch.nforeign; ++k) {
+      const auto& e = ch.foreign[k];
+      bx[e.i] += e.fx; by[e.i] += e.fy; bt[e.i] += e.t;
     }
   }
-  // With T > 1 the chunk buffers are summed into p_.fx ... by ReduceForces(),
-  // fused into the closing kick of Step().
   double syy = 0, maxd = 0;
   for (const Chunk& ch : chunks_) {
     syy += ch.syy;
@@ -315,25 +334,6 @@ void Engine::ComputeForces(const Law& law_ref) {
   }
   syy_contact_ = syy / (box_.L * box_.h);
   max_overlap_ = maxd;
-  forces_reduced_ = T == 1;
-}
-
-void Engine::ReduceForces() {
-  if (forces_reduced_) return;
-  const int n = p_.size();
-  const int T = static_cast<int>(chunks_.size());
-  double* __restrict fx = p_.fx.data();
-  double* __restrict fy = p_.fy.data();
-  double* __restrict tq = p_.torque.data();
-#pragma omp parallel for num_threads(T) schedule(static)
-  for (int i = 0; i < n; ++i) {
-    for (int c = 1; c < T; ++c) {
-      fx[i] += chunks_[c].bx[i];
-      fy[i] += chunks_[c].by[i];
-      tq[i] += chunks_[c].bt[i];
-    }
-  }
-  forces_reduced_ = true;
 }
 
 void Engine::Step() {
@@ -421,7 +421,7 @@ void Engine::Step() {
   const double drift = (std::abs(a) + std::abs(sfac - 1)) * (2 * max_radius_ + config_.skin);
   if (relative + drift >= config_.skin) Rebuild();
 
-  ForcesDispatch(/*defer_reduction=*/true);  // summed in the closing kick
+  ForcesDispatch();
   if (max_overlap_ > config_.max_overlap) {
     std::ostringstream out;
     out << "flow blew up at step " << steps_ << " (time " << time_ << "): overlap "
@@ -431,35 +431,18 @@ void Engine::Step() {
   }
 
   std::vector<double>& kin = kin_;
-  double* __restrict fxw = p_.fx.data();
-  double* __restrict fyw = p_.fy.data();
-  double* __restrict tqw = p_.torque.data();
-  const bool reduce = !forces_reduced_;
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int c = 0; c < T; ++c) {
     const auto [i0, i1] = Split(n, c, T);
-    if (reduce) {  // sum the other chunks' force buffers into p_ (ReduceForces, fused)
-      for (int o = 1; o < T; ++o) {
-        const double* __restrict ox = chunks_[o].bx.data();
-        const double* __restrict oy = chunks_[o].by.data();
-        const double* __restrict ot = chunks_[o].bt.data();
-        for (std::size_t i = i0; i < i1; ++i) {
-          fxw[i] += ox[i];
-          fyw[i] += oy[i];
-          tqw[i] += ot[i];
-        }
-      }
-    }
     double k = 0;
     for (std::size_t i = i0; i < i1; ++i) {
-      vx[i] += hdt * fxw[i] * im[i];
-      vy[i] += hdt * fyw[i] * im[i];
-      w[i] += hdt * tqw[i] * iI[i];
+      vx[i] += hdt * fx[i] * im[i];
+      vy[i] += hdt * fy[i] * im[i];
+      w[i] += hdt * tq[i] * iI[i];
       k += vy[i] * vy[i] / im[i];
     }
     kin[c] = k;
   }
-  forces_reduced_ = true;
   double k = 0;
   for (int c = 0; c < T; ++c) k += kin[c];
   syy_kinetic_ = k / (box_.L * box_.h);

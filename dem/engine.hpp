@@ -111,10 +111,7 @@ class Engine {
   template <class Law> void ComputeForces(const Law& law_ref);
   template <class Law> void ContactsImpl(const Law& law, ContactSnapshot& out) const;
   template <class F> void DispatchLaw(F&& f) const;
-  // Contact (+ external) forces into p_.fx/fy/torque. With defer_reduction the
-  // other threads' buffers are left for the caller to sum (Step's closing kick).
-  void ForcesDispatch(bool defer_reduction = false);
-  void ReduceForces();
+  void ForcesDispatch();  // contact (+ external) forces into p_.fx, fy, torque
   void SetupWorkspaces();
   void InitMasses();
 
@@ -131,14 +128,19 @@ class Engine {
   // Reference for the displacement check: positions, height and offset drift since the rebuild.
   std::vector<double> x0_, y0_;
   double h0_ = 1, offset_since_ = 0;
-  bool forces_reduced_ = true;  // p_.fx ... hold the total (chunk buffers summed)
   double umax2_ = 0;
 
   struct Chunk {
     std::size_t p0 = 0, p1 = 0;  // neighbour-pair range
     std::vector<std::int32_t> cand, ci, cj;
     std::vector<double> fx, fy, ti, tj;  // per touching pair
-    std::vector<double> bx, by, bt;  // per-particle buffers (chunk 0 uses p_.fx ...)
+    int own0 = 0, own1 = 0;          // grains whose forces this chunk writes directly
+    struct Foreign {
+      std::int32_t i;
+      double fx, fy, t;
+    };
+    std::vector<Foreign> foreign;    // forces on other chunks' grains, applied after
+    int nforeign = 0;
     double syy = 0, max_delta = 0, kin = 0;
     int ncontacts = 0;
   };

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "dem/engine.hpp"
 #include "dem/simulation.hpp"
@@ -29,8 +30,11 @@ Engine ShearedEngine(double C = 0.0, int threads = 1) {
 }  // namespace
 
 TEST(Conservation, ContactForcesAndTorquesSumToZero) {
-  for (double C : {0.0, 2.0}) {
-    Engine eng = ShearedEngine(C);
+  // Two threads: each writes its own grains' forces and queues the rest; the
+  // per-grain gather below catches a lost or doubled contribution.
+  for (const auto [C, threads] : {std::pair{0.0, 1}, {2.0, 1}, {0.0, 2}, {2.0, 2}}) {
+    SCOPED_TRACE(testing::Message() << "C = " << C << ", threads = " << threads);
+    Engine eng = ShearedEngine(C, threads);
     eng.Refresh();  // forces from the current state, as Contacts() recomputes them
     const auto& p = eng.particles();
     const ContactSnapshot c = eng.Contacts();
@@ -45,13 +49,15 @@ TEST(Conservation, ContactForcesAndTorquesSumToZero) {
     }
     // Angular momentum: grain torques plus the moments r_ij x f_i of the pair forces.
     double moment = 0;
-    std::vector<double> gx(p.size(), 0.0), gy(p.size(), 0.0);
+    std::vector<double> gx(p.size(), 0.0), gy(p.size(), 0.0), gt(p.size(), 0.0);
     for (std::size_t k = 0; k < c.size(); ++k) {
       moment += c.dx[k] * c.fy[k] - c.dy[k] * c.fx[k];
       gx[c.i[k]] += c.fx[k];
       gy[c.i[k]] += c.fy[k];
       gx[c.j[k]] -= c.fx[k];
       gy[c.j[k]] -= c.fy[k];
+      gt[c.i[k]] -= c.ai[k] * c.ft[k];
+      gt[c.j[k]] -= c.aj[k] * c.ft[k];
     }
     EXPECT_LT(std::abs(sfx), 1e-13 * scale);
     EXPECT_LT(std::abs(sfy), 1e-13 * scale);
@@ -61,6 +67,7 @@ TEST(Conservation, ContactForcesAndTorquesSumToZero) {
     for (int i = 0; i < p.size(); ++i) {
       EXPECT_NEAR(p.fx[i], gx[i], 1e-10 * (1 + std::abs(gx[i])));
       EXPECT_NEAR(p.fy[i], gy[i], 1e-10 * (1 + std::abs(gy[i])));
+      EXPECT_NEAR(p.torque[i], gt[i], 1e-10 * (1 + std::abs(gt[i])));
     }
   }
 }
