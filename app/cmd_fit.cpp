@@ -29,10 +29,7 @@ namespace {
 
 constexpr const char* kName = "granrheo fit";
 
-int BadInput(const std::string& message) {
-  std::cerr << kName << ": " << message << "\n(see '" << kName << " --help')\n";
-  return 2;
-}
+int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
 std::vector<std::string> SplitList(const std::string& s) {
   std::vector<std::string> out;

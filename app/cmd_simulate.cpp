@@ -39,10 +39,7 @@ std::string Text(const T& v) {
   return s.str();
 }
 
-int BadInput(const std::string& message) {
-  std::cerr << kName << ": " << message << "\n(see '" << kName << " --help')\n";
-  return 2;
-}
+int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
 // Validate() messages start with the field name ("I = -1: must be > 0"):
 // prefix the flag that sets it.

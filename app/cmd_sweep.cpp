@@ -24,10 +24,7 @@ namespace {
 
 constexpr const char* kName = "granrheo sweep";
 
-int BadInput(const std::string& message) {
-  std::cerr << kName << ": " << message << "\n(see '" << kName << " --help')\n";
-  return 2;
-}
+int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
 // "0.01,0.03,0.1" -> numbers; throws std::invalid_argument naming the flag.
 std::vector<double> ParseList(const std::string& flag, const std::string& text) {

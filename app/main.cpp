@@ -28,6 +28,11 @@ void PrintUsage(std::ostream& out) {
 
 }  // namespace
 
+int granrheo::app::ReportBadInput(const char* command, const std::string& message) {
+  std::cerr << command << ": " << message << "\n(see '" << command << " --help')\n";
+  return 2;
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
     PrintUsage(std::cerr);
