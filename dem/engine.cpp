@@ -224,7 +224,6 @@ void Engine::ComputeForces(const Law& law_ref) {
   const double* __restrict im = p_.inv_mass.data();
   const std::int32_t* __restrict pi = pairs_.i.data();
   const std::int32_t* __restrict pj = pairs_.j.data();
-  const std::int8_t* __restrict psy = pairs_.sy.data();
   const double* __restrict pxs = pairs_.xshift.data();
   const double* __restrict psyd = pairs_.syd.data();
   double* __restrict hist = pairs_.history.data();
@@ -246,7 +245,7 @@ void Engine::ComputeForces(const Law& law_ref) {
     int nc = 0;
     for (std::size_t q = ch.p0; q < ch.p1; ++q) {
       const int i = pi[q], j = pj[q];
-      const double sy = psy[q];
+      const double sy = psyd[q];
       const double dx = x[i] - x[j] - pxs[q] - sy * drift;
       const double dy = y[i] - y[j] - sy * hbox;
       const double rr = r[i] + r[j];
@@ -255,7 +254,6 @@ void Engine::ComputeForces(const Law& law_ref) {
       cand[nc] = static_cast<std::int32_t>(q);
       nc += touch;
     }
-    ch.ncontacts = nc;
 
     // Pass 2: contact forces of the touching pairs, a pure map over gathered
     // operands (vectorised; each pair appears once, so the history scatter

@@ -141,8 +141,7 @@ class Engine {
     };
     std::vector<Foreign> foreign;    // forces on other chunks' grains, applied after
     int nforeign = 0;
-    double syy = 0, max_delta = 0, kin = 0;
-    int ncontacts = 0;
+    double syy = 0, max_delta = 0;
   };
   std::vector<Chunk> chunks_;
   std::vector<double> ext_fx_, ext_fy_;
