@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <numbers>
-#include <sstream>
 
 #include "dem/field_error.hpp"
 
@@ -20,8 +19,9 @@ std::string Scene::Validate() const {
   if (!(friction >= 0) || !std::isfinite(friction)) return FieldError("friction", friction, "must be >= 0");
   if (!(kt_over_k >= 0) || !std::isfinite(kt_over_k))
     return FieldError("kt_over_k", kt_over_k, "must be >= 0");
-  // Velocity Verlet needs omega*dt < 2; below ~10 steps per collision the
-  // stiffest (damped, multi-contact) modes are already unstable.
+  // Velocity Verlet needs omega*dt < 2 (n > pi/2 for a lone pair); dense
+  // packings have modes near 3 omega and the damping loses accuracy well
+  // before that, so 10 keeps a margin (dem/README.md, "Time step").
   if (steps_per_collision < 10)
     return FieldError("steps_per_collision", steps_per_collision, "must be >= 10 (stability limit)");
   if (!(barostat_gain > 0) || !std::isfinite(barostat_gain))

@@ -32,7 +32,7 @@ Engine ShearedEngine(double C = 0.0, int threads = 1) {
 TEST(Conservation, ContactForcesAndTorquesSumToZero) {
   // Two threads: each writes its own grains' forces and queues the rest; the
   // per-grain gather below catches a lost or doubled contribution.
-  for (const auto [C, threads] : {std::pair{0.0, 1}, {2.0, 1}, {0.0, 2}, {2.0, 2}}) {
+  for (const auto& [C, threads] : {std::pair{0.0, 1}, {2.0, 1}, {0.0, 2}, {2.0, 2}}) {
     SCOPED_TRACE(testing::Message() << "C = " << C << ", threads = " << threads);
     Engine eng = ShearedEngine(C, threads);
     eng.Refresh();  // forces from the current state, as Contacts() recomputes them
