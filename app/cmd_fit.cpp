@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "fitting/compare.hpp"
 #include "fitting/dataset.hpp"

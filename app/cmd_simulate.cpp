@@ -13,10 +13,10 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
@@ -31,13 +31,7 @@ namespace {
 
 constexpr const char* kName = "granrheo simulate";
 
-// Shortest text of a default, so --help shows 0.1 rather than 0.10000000000000001.
-template <typename T>
-std::string Text(const T& v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using granrheo::app::Text;
 
 int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "fitting/dataset.hpp"
 
@@ -42,14 +43,11 @@ std::vector<double> ParseList(const std::string& flag, const std::string& text) 
   return out;
 }
 
-std::string Text(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
+using granrheo::app::Text;
 
 struct Point {
-  double I, C, K, seed;
+  double I, C, K;
+  std::uint64_t seed;
   std::string file;
 };
 
@@ -114,9 +112,10 @@ int granrheo::app::RunSweep(int argc, char** argv) {
           for (double s : ParseList("--seeds", seed_list)) {
             if (!(s >= 0) || s != std::floor(s))
               throw std::invalid_argument("--seeds: '" + Text(s) + "' is not a non-negative integer");
+            const auto seed = static_cast<std::uint64_t>(s);
             std::ostringstream file;
-            file << "I" << I << "_C" << C << "_K" << K << "_s" << static_cast<std::uint64_t>(s) << ".h5";
-            points.push_back({I, C, K, s, (fs::path(dir) / file.str()).string()});
+            file << "I" << I << "_C" << C << "_K" << K << "_s" << seed << ".h5";
+            points.push_back({I, C, K, seed, (fs::path(dir) / file.str()).string()});
           }
   } catch (const std::invalid_argument& e) {
     return BadInput(e.what());
@@ -129,8 +128,7 @@ int granrheo::app::RunSweep(int argc, char** argv) {
   auto words = [&](const Point& p) {
     std::vector<std::string> w = passthrough;
     for (const std::string& x : {std::string("--I"), Text(p.I), std::string("--C"), Text(p.C),
-                                 std::string("--K"), Text(p.K), std::string("--seed"),
-                                 std::to_string(static_cast<std::uint64_t>(p.seed)),
+                                 std::string("--K"), Text(p.K), std::string("--seed"), Text(p.seed),
                                  std::string("--out"), p.file})
       w.push_back(x);
     return w;

@@ -3,13 +3,7 @@
 // subcommand name) and returns the process exit code: 0 success, 1 runtime
 // failure, 2 bad input. No physics or statistics lives in app/.
 
-#include <string>
-
 namespace granrheo::app {
-
-// "granrheo <command>: <message>" and a pointer to --help on stderr; returns
-// the bad-input exit code 2.
-int ReportBadInput(const char* command, const std::string& message);
 
 int RunSimulate(int argc, char** argv);  // app/cmd_simulate.cpp
 int RunFit(int argc, char** argv);       // app/cmd_fit.cpp

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <string_view>
 
+#include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "granrheo/version.hpp"
 
