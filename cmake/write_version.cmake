@@ -1,6 +1,6 @@
 # Run at every build (cmake -P): writes OUT with the current `git describe`,
 # touching it only when the text changes, so a new commit re-links but does
-# not recompile the project. Inputs: SRC (source dir), OUT, VERSION.
+# not recompile the project. Inputs: SRC (source dir), OUT.
 execute_process(COMMAND git describe --always --dirty --tags
                 WORKING_DIRECTORY ${SRC}
                 OUTPUT_VARIABLE describe

@@ -7,9 +7,8 @@
 //   granrheo::fitting::ValidateForLaws(ds, {"mu_d", "mu"});   // throws DatasetError
 
 #include <cstddef>
-#include <map>
-#include <stdexcept>
 #include <istream>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
