@@ -5,6 +5,7 @@
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "fitting/gsl_errors.hpp"
 #include "granrheo/version.hpp"
 
 namespace {
@@ -35,6 +36,8 @@ int granrheo::app::ReportBadInput(const char* command, const std::string& messag
 }
 
 int main(int argc, char** argv) {
+  // GSL aborts on any error by default; we check its results instead.
+  granrheo::fitting::DisableGslAbort();
   if (argc < 2) {
     PrintUsage(std::cerr);
     return 2;

@@ -1,5 +1,7 @@
 #include "fitting/gsl_fit.hpp"
 
+#include "fitting/gsl_errors.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -46,17 +48,11 @@ int DF(const gsl_vector* q, void* params, gsl_matrix* J) {
   return GSL_SUCCESS;
 }
 
-// Restores the previous GSL error handler on scope exit (GSL aborts by default).
-struct ErrorHandlerOff {
-  gsl_error_handler_t* old = gsl_set_error_handler_off();
-  ~ErrorHandlerOff() { gsl_set_error_handler(old); }
-};
-
 }  // namespace
 
 GslFitResult GslFitModel(const Model& model, const LawData& data, const std::vector<double>& initial,
                          const GslFitOptions& options) {
-  ErrorHandlerOff guard;
+  DisableGslAbort();  // status codes are checked below
   const size_t P = model.parameter_names.size();
   if (initial.size() != P) throw std::invalid_argument("GslFitModel: initial has the wrong size");
   Context c;

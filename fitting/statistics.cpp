@@ -6,6 +6,8 @@
 
 #include <gsl/gsl_cdf.h>
 
+#include "fitting/gsl_errors.hpp"
+
 namespace granrheo::fitting {
 namespace {
 
@@ -23,18 +25,31 @@ void CheckDof(double dof, const char* what) {
   }
 }
 
+// GSL's inverse CDFs return NaN (with the abort handler off) when their
+// iteration does not converge: turn that into a named error.
+double Checked(double v, const std::string& call) {
+  if (!std::isfinite(v)) throw NumericalError(call + " did not converge (returned " + std::to_string(v) + ")");
+  return v;
+}
+
+std::string Args(const char* f, double a, double b) {
+  return std::string(f) + "(" + std::to_string(a) + ", " + std::to_string(b) + ")";
+}
+
 }  // namespace
 
 double NormalQuantile(double prob) {
   CheckProb(prob, "NormalQuantile");
-  return gsl_cdf_ugaussian_Pinv(prob);
+  DisableGslAbort();
+  return Checked(gsl_cdf_ugaussian_Pinv(prob), "gsl_cdf_ugaussian_Pinv(" + std::to_string(prob) + ")");
 }
 
 double StudentTQuantile(double prob, double dof) {
   CheckProb(prob, "StudentTQuantile");
   CheckDof(dof, "StudentTQuantile");
-  if (std::isinf(dof)) return gsl_cdf_ugaussian_Pinv(prob);
-  return gsl_cdf_tdist_Pinv(prob, dof);
+  if (std::isinf(dof)) return NormalQuantile(prob);
+  DisableGslAbort();
+  return Checked(gsl_cdf_tdist_Pinv(prob, dof), Args("gsl_cdf_tdist_Pinv", prob, dof));
 }
 
 double StudentTTwoSided(double confidence, double dof) {
@@ -45,14 +60,21 @@ double StudentTTwoSided(double confidence, double dof) {
 double ChiSquareQuantile(double prob, double dof) {
   CheckProb(prob, "ChiSquareQuantile");
   CheckDof(dof, "ChiSquareQuantile");
-  return gsl_cdf_chisq_Pinv(prob, dof);
+  DisableGslAbort();
+  return Checked(gsl_cdf_chisq_Pinv(prob, dof), Args("gsl_cdf_chisq_Pinv", prob, dof));
 }
 
 double FQuantile(double prob, double dof1, double dof2) {
   CheckProb(prob, "FQuantile");
   CheckDof(dof1, "FQuantile (dof1)");
   CheckDof(dof2, "FQuantile (dof2)");
-  return gsl_cdf_fdist_Pinv(prob, dof1, dof2);
+  // F(1, d) = t_d^2: the t quantile converges for every d, while
+  // gsl_cdf_fdist_Pinv fails for many d > 270 (and aborted the program).
+  if (dof1 == 1.0) return std::pow(StudentTQuantile(0.5 * (1.0 + prob), dof2), 2);
+  DisableGslAbort();
+  return Checked(gsl_cdf_fdist_Pinv(prob, dof1, dof2),
+                 "gsl_cdf_fdist_Pinv(" + std::to_string(prob) + ", " + std::to_string(dof1) + ", " +
+                     std::to_string(dof2) + ")");
 }
 
 double ProfileThreshold(double confidence, double s_min, int n, int p, bool absolute_sigma) {

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <gsl/gsl_cdf.h>
+
+#include "fitting/gsl_errors.hpp"
 #include "fitting/profile.hpp"
 #include "fitting/statistics.hpp"
 
@@ -102,4 +105,37 @@ TEST(Profile, ReportsBoundAndFailure) {
     return 0.0;
   };
   EXPECT_FALSE(gf::FindProfileEnd(failing, 1.0, 1.0, 1.0, +1, INFINITY, {}).ok);
+}
+
+TEST(Statistics, QuantilesConvergeForEveryDofUpTo20000) {
+  // gsl_cdf_fdist_Pinv(0.95, 1, d) fails to converge from d = 271 on, and
+  // GSL's default handler then aborted the program. Every dof a fit can have
+  // must give a finite quantile that the forward CDF (an independent GSL
+  // routine) maps back to the probability.
+  int checked = 0;
+  for (int d = 1; d <= 20000; d += (d < 400 ? 1 : 7)) {
+    const double f = gf::FQuantile(0.95, 1, d);
+    ASSERT_TRUE(std::isfinite(f)) << "dof " << d;
+    ASSERT_NEAR(gsl_cdf_fdist_P(f, 1, d), 0.95, 1e-9) << "dof " << d;
+    const double t = gf::StudentTTwoSided(0.95, d);
+    ASSERT_NEAR(gsl_cdf_tdist_P(t, d) - gsl_cdf_tdist_P(-t, d), 0.95, 1e-9) << "dof " << d;
+    ASSERT_TRUE(std::isfinite(gf::ProfileThreshold(0.95, 1.0 * d, d + 3, 3, false)));
+    ++checked;
+  }
+  EXPECT_GT(checked, 3000);
+  EXPECT_NEAR(gf::FQuantile(0.95, 1, 20000), std::pow(gf::NormalQuantile(0.975), 2), 1e-3);
+}
+
+TEST(Statistics, GslFailureIsANamedErrorNotAnAbort) {
+  // A GSL inverse CDF that cannot converge returns NaN once the abort
+  // handler is off; the wrapper turns it into NumericalError.
+  gf::DisableGslAbort();
+  EXPECT_TRUE(std::isnan(gsl_cdf_fdist_Pinv(0.95, 1, 271)) ||
+              std::isfinite(gsl_cdf_fdist_Pinv(0.95, 1, 271)));  // returns, does not abort
+  try {
+    const double v = gf::FQuantile(0.95, 2, 271);  // general path, still GSL
+    EXPECT_TRUE(std::isfinite(v));
+  } catch (const gf::NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("gsl_cdf_fdist_Pinv"), std::string::npos) << e.what();
+  }
 }
