@@ -612,6 +612,7 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
     theta[j] = std::clamp(theta[j], lower[j], upper[j]);  // Ceres needs a feasible start
     free.push_back(j);
   }
+  const std::vector<double> initial_theta = theta;
   const int n = static_cast<int>(pts.y.size());
   const int p = static_cast<int>(free.size());
   s.n = n;
@@ -721,6 +722,10 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
     e.name = model.parameter_names[j];
     e.value = theta[j];
     e.at_bound = at_bound[j];
+    e.lower = lower[j];
+    e.upper = upper[j];
+    e.dof = dof;
+    e.start = initial_theta[j];
     e.se = std::sqrt(s.covariance(k, k));
     e.t_low = e.value - tq * e.se;
     e.t_high = e.value + tq * e.se;
@@ -767,12 +772,21 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
                                Fmt(lo.at_bound ? lo.value : hi.value));
         }
       } else {
-        s.warnings.push_back("profile interval of " + e.name + " failed (" +
+        // Keep the end that closed; the other is unbounded, never a Student-t
+        // end that may cross a bound.
+        e.ci_low = lo.ok ? lo.value : -kInf;
+        e.ci_high = hi.ok ? hi.value : kInf;
+        e.ci_low_open = !lo.ok;
+        e.ci_high_open = !hi.ok;
+        e.ci_method = IntervalMethod::kProfileLikelihood;
+        const std::string side = !lo.ok && !hi.ok ? "both ends" : (!lo.ok ? "below" : "above");
+        s.warnings.push_back("profile interval of " + e.name + " is open " + side + " (" +
                              (lo.ok ? hi.note : lo.note) +
-                             (refit_message.empty() ? "" : ": " + refit_message) + "); Student-t on " + Fmt(dof) +
-                             " dof used instead");
+                             (refit_message.empty() ? "" : ": " + refit_message) +
+                             "): written as unbounded");
       }
     }
+    e.ClampToBounds();
     if (e.at_bound || !s.identifiable) {
       e.se = e.ci_low = e.ci_high = e.t_low = e.t_high = kNaN;
     }
@@ -802,6 +816,14 @@ FitSummary FitLaw(Law law, const LawData& data, const FitOptions& options) {
   FitSummary s = FitModel(model, data, o, start);
   s.law = law;
   return s;
+}
+
+// Student-t ends are linear and may cross a bound (I0 >= 0); the profile
+// cannot, but clamp it too so no printed interval leaves the domain. An open
+// end with a finite bound becomes the bound (still flagged open).
+void ParameterEstimate::ClampToBounds() {
+  for (double* v : {&t_low, &t_high, &ci_low, &ci_high})
+    if (!std::isnan(*v)) *v = std::clamp(*v, lower, upper);
 }
 
 const ParameterEstimate* FitSummary::Find(const std::string& name) const {

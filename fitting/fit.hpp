@@ -92,6 +92,17 @@ struct ParameterEstimate {
   bool at_bound = false;         // ended on a bound: se/ci not trustworthy
   // --- additions (fitcore) ---
   double t_low = 0, t_high = 0;  // Student-t interval (always computed)
+  // A profile end that did not close is unbounded (-inf / +inf) and flagged;
+  // the end that closed is kept. Intervals never leave [lower, upper].
+  bool ci_low_open = false, ci_high_open = false;
+  double lower = -std::numeric_limits<double>::infinity();  // the parameter's bounds
+  double upper = std::numeric_limits<double>::infinity();
+  // Degrees of freedom of the interval's quantile: n - p, +inf with absolute
+  // sigma, or a Welch-Satterthwaite value when upstream variance was added.
+  double dof = std::numeric_limits<double>::infinity();
+  double start = 0;  // the value the solver started from
+
+  void ClampToBounds();  // every interval end into [lower, upper]
 };
 
 struct FitSummary {

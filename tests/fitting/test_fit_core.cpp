@@ -413,3 +413,35 @@ TEST(FitLaws, EveryLawRecoversNoiselessTruth) {
     }
   }
 }
+
+TEST(FitProfile, OpenEndIsUnboundedAndNoIntervalLeavesTheBounds) {
+  // Noisy mu_d over a narrow range of I: as I0 -> infinity mu_d tends to a
+  // straight line that fits about as well, so the upper profile end of I0
+  // never closes. The closed lower end must be kept, the open one written
+  // as +infinity (not a Student-t end), and nothing may go below I0 >= 0.
+  gf::LawData d;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  for (int i = 0; i < 8; ++i) {
+    const double I = 0.03 + 0.01 * i;
+    d.I.push_back(I);
+    d.y.push_back(0.3 + 0.5 / (1 + 0.05 / I) + 0.02 * normal(rng));
+    d.sigma.push_back(0.02);
+  }
+  const gf::FitSummary s = gf::FitLaw(Law::kMuD, d, {});
+  const auto* I0 = s.Find("I0");
+  ASSERT_NE(I0, nullptr);
+  ASSERT_FALSE(I0->at_bound) << s.FullReport();
+  EXPECT_EQ(I0->ci_method, gf::IntervalMethod::kProfileLikelihood) << s.FullReport();
+  EXPECT_TRUE(I0->ci_high_open) << s.FullReport();
+  EXPECT_TRUE(std::isinf(I0->ci_high) && I0->ci_high > 0) << s.FullReport();
+  EXPECT_FALSE(I0->ci_low_open) << s.FullReport();
+  EXPECT_TRUE(std::isfinite(I0->ci_low)) << s.FullReport();
+  for (const auto& e : s.parameters) {
+    for (double v : {e.ci_low, e.ci_high, e.t_low, e.t_high}) {
+      EXPECT_GE(v, e.lower) << e.name << "\n" << s.FullReport();
+      EXPECT_LE(v, e.upper) << e.name;
+    }
+  }
+  EXPECT_GE(I0->t_low, 0.0) << "Student-t end crossed the bound I0 >= 0";
+}
