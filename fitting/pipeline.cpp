@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fitting/statistics.hpp"
+
 namespace granrheo::fitting {
 namespace {
 
@@ -24,6 +26,13 @@ std::string G(double v) {
 
 bool Contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+// nu = (a + b)^2 / (a^2/nu_a + b^2/nu_b); infinite dof contribute nothing.
+double SatterthwaiteDof(double a, double nu_a, double b, double nu_b) {
+  const double den = (std::isinf(nu_a) ? 0.0 : a * a / nu_a) + (std::isinf(nu_b) ? 0.0 : b * b / nu_b);
+  if (!(den > 0)) return std::numeric_limits<double>::infinity();
+  return (a + b) * (a + b) / den;
 }
 
 // Fits one law; an input FitLaw rejects (e.g. no points) becomes a fit that is
@@ -59,8 +68,15 @@ LawFit Run(Law law, const std::string& label, const LawData& d, FitOptions o,
 // to a downstream fit: J Sigma J^T with J = d(theta)/d(upstream) by central
 // differences on warm-started refits. `apply` writes upstream values into
 // the options' fixed map.
+//
+// The interval then uses a Welch-Satterthwaite dof per parameter,
+//   nu = (V_c + V_u)^2 / (V_c^2/nu_c + V_u^2/nu_u),
+// V_c the conditional variance on nu_c = n - p dof, V_u the added upstream
+// variance on the upstream fit's nu_u dof: most of the variance of b and I1
+// comes from mu_d's few dof, and t on the g stage's many under-covered.
+// Both interval kinds are widened by t(nu) SE_total / (t(nu_c) SE_c).
 void PropagateUpstream(LawFit& f, Law law, const LawData& d, const FitOptions& fo,
-                       const Eigen::VectorXd& up, const Eigen::MatrixXd& up_cov,
+                       const Eigen::VectorXd& up, const Eigen::MatrixXd& up_cov, double up_dof,
                        const std::function<void(FitOptions&, const Eigen::VectorXd&)>& apply) {
   FitSummary& s = f.summary;
   const int p = static_cast<int>(s.parameters.size());
@@ -102,12 +118,17 @@ void PropagateUpstream(LawFit& f, Law law, const LawData& d, const FitOptions& f
   for (int i = 0; i < p; ++i) {
     auto& e = s.parameters[i];
     const double se_new = std::sqrt(s.covariance(i, i));
-    const double k = e.se > 0 ? se_new / e.se : 1.0;
+    if (!(e.se > 0) || !std::isfinite(se_new)) continue;  // at a bound: nothing to widen
+    const double nu = SatterthwaiteDof(e.se * e.se, e.dof, add(i, i), up_dof);
+    const double k = se_new * StudentTTwoSided(fo.confidence, nu) /
+                     (e.se * StudentTTwoSided(fo.confidence, e.dof));
+    e.dof = nu;
     e.ci_low = e.value - k * (e.value - e.ci_low);
     e.ci_high = e.value + k * (e.ci_high - e.value);
     e.t_low = e.value - k * (e.value - e.t_low);
     e.t_high = e.value + k * (e.t_high - e.value);
     e.se = se_new;
+    e.ClampToBounds();
   }
   for (int i = 0; i < p; ++i)
     for (int j = 0; j < p; ++j)
@@ -233,6 +254,7 @@ PipelineResult RunPipeline(const Dataset& ds, const PipelineOptions& o) {
                                               mud_fit->parameters[1].name,
                                               mud_fit->parameters[2].name};
       PropagateUpstream(f, Law::kMuCohesive, d, fo, up, mud_fit->covariance,
+                        mud_fit->parameters[0].dof,
                         [&](FitOptions& x, const Eigen::VectorXd& v) {
                           for (int j = 0; j < 3; ++j) x.fixed[names[j]] = v(j);
                         });
@@ -348,12 +370,14 @@ PipelineResult RunPipeline(const Dataset& ds, const PipelineOptions& o) {
       std::vector<std::string> notes;
       Eigen::VectorXd up(1);
       Eigen::MatrixXd up_cov(1, 1);
+      double up_dof = std::numeric_limits<double>::infinity();  // a measured F: its SE is taken as known
       std::function<void(FitOptions&, const Eigen::VectorXd&)> apply;
       if (o.kappa_f0 == KappaF0::kLaw && law_ok) {
         fo.fixed["F0"] = 1 + alphac->value * c;
         notes.push_back("F0 = 1 + alphac C = " + G(fo.fixed["F0"]) + " from the F0 fit");
         up(0) = alphac->value;
         up_cov(0, 0) = alphac->se * alphac->se;
+        up_dof = alphac->dof;
         apply = [c](FitOptions& x, const Eigen::VectorXd& v) { x.fixed["F0"] = 1 + v(0) * c; };
       } else {
         auto lt = lowest.find(k);
@@ -370,7 +394,7 @@ PipelineResult RunPipeline(const Dataset& ds, const PipelineOptions& o) {
       }
       auto f = Run(Law::kKappa, "kappa_C" + G(c), d, fo, notes);
       if (o.propagate_upstream)
-        PropagateUpstream(f, Law::kKappa, d, fo, up, up_cov, apply);
+        PropagateUpstream(f, Law::kKappa, d, fo, up, up_cov, up_dof, apply);
       f.param_suffix = "_C" + G(c);
       res.fits.push_back(std::move(f));
     }
