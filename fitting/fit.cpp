@@ -184,6 +184,69 @@ SolveResult Solve(const Model& model, const Points& pts, const std::vector<doubl
   return res;
 }
 
+// The factor V in Cov = V (J^T J)^-1 of an M-estimator (Huber 1981, Sec. 7.6):
+//   V = kappa^2 [sum psi^2/(n - p)] / [sum psi'/n]^2,
+//   kappa = 1 + (p/n) var(psi')/mean(psi')^2,
+// psi(r) = rho'(r^2) r the influence of a weighted residual r (Ceres's
+// rho(s), s = r^2). The trivial loss gives V = chi2/(n - p), the usual s^2.
+// With absolute sigma the moments are expectations under r ~ N(0, 1)
+// (V = 1 for the trivial loss). ceres::Covariance applies the loss's
+// curvature instead, which on clean data under-states the SE (Huber -8%,
+// Cauchy -21%).
+struct VarianceScale {
+  double factor = 1;     // V
+  double mean_dpsi = 1;  // mean psi', the curvature the profile objective sees
+  std::string note;
+};
+
+VarianceScale ScaleOfCovariance(const std::vector<double>& r, int n, int p, const FitOptions& o) {
+  VarianceScale v;
+  std::unique_ptr<ceres::LossFunction> loss(MakeLoss(o));
+  if (!loss) {
+    if (!o.absolute_sigma) {
+      double chi2 = 0;
+      for (double x : r) chi2 += x * x;
+      v.factor = chi2 / (n - p);
+    }
+    return v;
+  }
+  double m2 = 0, m1 = 0, m11 = 0, wsum = 0;
+  auto add = [&](double x, double w) {
+    double rho[3];
+    loss->Evaluate(x * x, rho);
+    const double psi = rho[1] * x, dpsi = rho[1] + 2 * x * x * rho[2];
+    m2 += w * psi * psi;
+    m1 += w * dpsi;
+    m11 += w * dpsi * dpsi;
+    wsum += w;
+  };
+  if (o.absolute_sigma) {
+    // E over N(0,1) by Simpson's rule on [-12, 12].
+    const int k = 4800;
+    const double h = 24.0 / k;
+    for (int i = 0; i <= k; ++i) {
+      const double x = -12 + i * h;
+      add(x, (i == 0 || i == k ? 1 : (i % 2 ? 4 : 2)) * std::exp(-0.5 * x * x));
+    }
+    m2 /= wsum;
+  } else {
+    for (double x : r) add(x, 1.0);
+    m2 /= (n - p);
+  }
+  m1 /= wsum;
+  m11 /= wsum;
+  if (!(m1 > 0)) {
+    v.factor = v.mean_dpsi = std::numeric_limits<double>::quiet_NaN();
+    v.note = "robust loss: mean psi' <= 0 at the solution (most residuals beyond the loss "
+             "scale), the M-estimator covariance is undefined";
+    return v;
+  }
+  const double kappa = 1 + double(p) / n * (m11 - m1 * m1) / (m1 * m1);
+  v.factor = kappa * kappa * m2 / (m1 * m1);
+  v.mean_dpsi = m1;
+  return v;
+}
+
 struct CovResult {
   bool ok = false;
   Eigen::MatrixXd cov;  // unscaled (J^T J)^-1 over `free`, in theta units
@@ -685,10 +748,15 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
     }
   }
 
-  s.s2 = o.absolute_sigma ? 1.0 : s.objective / (n - p);
-  const CovResult cov = Covariance(model, pts, theta, cov_free, o);
+  const VarianceScale vs = ScaleOfCovariance(s.residuals, n, p, o);
+  s.s2 = vs.factor;
+  if (!vs.note.empty()) s.warnings.push_back(vs.note);
+  // (J^T J)^-1 of the plain weighted residuals; the loss enters through s2.
+  FitOptions plain = o;
+  plain.loss = LossKind::kTrivial;
+  const CovResult cov = Covariance(model, pts, theta, cov_free, plain);
   s.covariance_method = cov.method;
-  const bool cov_ok = cov.ok || cov_free.empty();
+  const bool cov_ok = (cov.ok || cov_free.empty()) && std::isfinite(s.s2);
   if (cov.ok && cov.method != "DENSE_SVD") {
     for (const auto& note : cov.notes) s.warnings.push_back("covariance: " + note + "; used " + cov.method);
   }
@@ -715,7 +783,11 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
 
   const double dof = o.absolute_sigma ? kInf : static_cast<double>(n - p);
   const double tq = StudentTTwoSided(o.confidence, dof);
-  const double threshold = ProfileThreshold(o.confidence, s.objective, n, p, o.absolute_sigma);
+  // S(v) - S_min ~ mean(psi') q^2 Var/[(J^T J)^-1]_jj, which is the classic
+  // S_min/(n-p) F(1, n-p) (or chi2_1) for the trivial loss.
+  const double quantile = o.absolute_sigma ? ChiSquareQuantile(o.confidence, 1.0)
+                                           : FQuantile(o.confidence, 1.0, n - p);
+  const double threshold = quantile * vs.factor * vs.mean_dpsi;
   for (int k = 0; k < p; ++k) {
     const int j = free[k];
     ParameterEstimate e;
