@@ -58,8 +58,9 @@ int granrheo::app::RunFit(int argc, char** argv) {
       "measurements and prints a table beside the paper's constants.\n\noptions");
   opts.add_options()
       ("help,h", "show this help")
-      ("data", po::value(&data)->composing(),
-       "measurements file, CSV or HDF5 (.h5); repeat to concatenate")
+      ("data", po::value(&data)->multitoken()->composing(),
+       "measurements files, CSV or HDF5 (.h5): --data a.csv b.h5 (what a glob gives) or repeated; "
+       "all are fitted as one dataset, each point keeping its source file and line")
       ("laws", po::value(&laws),
        "comma list of mu_d, mu (or g), mu_joint, phi, F0, quasi_static, acceleration, kappa "
        "(default: mu_d,mu,phi,F0 plus the extras whose columns exist)")
@@ -98,7 +99,15 @@ int granrheo::app::RunFit(int argc, char** argv) {
 
   po::variables_map vm;
   try {
-    po::store(po::command_line_parser(argc, argv).options(opts).run(), vm);
+    // No abbreviated flags (--da is not --data); no word may be left unused.
+    const auto parsed =
+        po::command_line_parser(argc, argv)
+            .options(opts)
+            .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
+            .run();
+    const auto unused = po::collect_unrecognized(parsed.options, po::include_positional);
+    if (!unused.empty()) return BadInput("unexpected argument '" + unused.front() + "'");
+    po::store(parsed, vm);
     po::notify(vm);
   } catch (const po::error& e) {
     return BadInput(e.what());

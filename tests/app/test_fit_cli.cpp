@@ -214,3 +214,43 @@ TEST_F(FitCli, PaperAuditPrintsTheCrossChecks) {
   EXPECT_NE(r.out.find("computed  " + G4(ratio)), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("mismatch"), std::string::npos);
 }
+
+TEST_F(FitCli, SeveralDataFilesAreOneDatasetAndNoWordIsDropped) {
+  // `--data a.csv b.csv` is what a shell glob gives: both must be read (the
+  // old parser fitted a.csv only and exited 0).
+  const std::string a = Write("a.csv", "I,C,K,mu,phi\n0.01,0,0.001,0.3,0.8\n0.02,0,0.001,0.32,0.79\n"
+                                       "0.05,0,0.001,0.36,0.78\n");
+  const std::string b = Write("b.csv", "I,C,K,mu,phi\n0.1,0,0.001,0.42,0.77\n0.2,0,0.001,0.5,0.73\n");
+  const Result r = Run("--data " + a + " " + b + " --laws mu_d");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("a.csv (csv, 3 rows)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("b.csv (csv, 2 rows)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| mu_d | 5 |"), std::string::npos) << r.out;
+  // A word no option takes is an error, not ignored; abbreviations are not guessed.
+  for (const std::string& args : std::vector<std::string>{"--paper-audit nonsense", "--da " + a, "--synthetic 1 extra"}) {
+    const Result bad = Run(args);
+    EXPECT_EQ(bad.code, 2) << args << "\n" << bad.out;
+    EXPECT_TRUE(bad.err.find("nonsense") != std::string::npos ||
+                bad.err.find("--da") != std::string::npos || bad.err.find("extra") != std::string::npos)
+        << bad.err;
+  }
+}
+
+TEST_F(FitCli, LargeFilesRunWithoutACrash) {
+  // 274 phi rows (dof 271, where gsl_cdf_fdist_Pinv stopped converging and
+  // aborted) and 100,000 rows: exit 0 and a finite table.
+  for (const int rows : {10, 274, 100000}) {
+    std::ostringstream csv;
+    csv << "I,C,K,mu,phi,phi_se\n";
+    for (int i = 0; i < rows; ++i) {
+      const long long j = i;
+      const double I = 0.005 + 0.295 * double((j * 7919) % rows) / rows, C = 10.0 * double((j * 104729) % rows) / rows;
+      const double phi = (0.812 - 0.429 * I) * (1 - 0.014 * C) * (1 + 0.002 * std::sin(i * 12.9898));
+      csv << I << "," << C << ",0.001,0.5," << phi << "," << 0.002 * phi << "\n";
+    }
+    const std::string p = Write("rows" + std::to_string(rows) + ".csv", csv.str());
+    const Result r = Run("--data " + p + " --laws phi");
+    ASSERT_EQ(r.code, 0) << rows << " rows\n" << r.err;
+    EXPECT_NE(r.out.find("| phi | " + std::to_string(rows) + " | 3 |"), std::string::npos) << r.out;
+  }
+}
