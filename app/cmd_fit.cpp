@@ -7,6 +7,8 @@
 #include <glog/logging.h>
 
 #include <boost/program_options.hpp>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -21,6 +23,7 @@
 #include "fitting/paper_audit.hpp"
 #include "fitting/pipeline.hpp"
 #include "fitting/synthetic.hpp"
+#include "granrheo/version.hpp"
 
 namespace po = boost::program_options;
 namespace gf = granrheo::fitting;
@@ -42,6 +45,46 @@ std::vector<std::string> SplitList(const std::string& s) {
     out.push_back(item.substr(b, item.find_last_not_of(' ') - b + 1));
   }
   return out;
+}
+
+std::string Shortest(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  for (int prec = 1; prec <= 17; ++prec) {
+    char c[32];
+    std::snprintf(c, sizeof c, "%.*g", prec, v);
+    if (std::strtod(c, nullptr) == v) return c;
+  }
+  return b;
+}
+
+// What a reader needs to tell two comparison files apart and re-run one.
+std::vector<std::pair<std::string, std::string>> Settings(int argc, char** argv,
+                                                          const gf::PipelineOptions& p,
+                                                          const std::string& mode,
+                                                          const std::string& loss,
+                                                          const std::string& synthetic_seed) {
+  std::string cmd = "granrheo";
+  for (int i = 0; i < argc; ++i) cmd += std::string(" ") + argv[i];
+  std::string laws;
+  for (const auto& l : p.laws) laws += (laws.empty() ? "" : ",") + l;
+  return {{"granrheo_version", granrheo::kVersion},
+          {"git_describe", granrheo::kGitDescribe},
+          {"command_line", cmd},
+          {"mode", mode},
+          {"laws", laws.empty() ? "default" : laws},
+          {"loss", loss},
+          {"loss_scale", Shortest(p.fit.loss_scale)},
+          {"absolute_sigma", p.fit.absolute_sigma ? "true" : "false"},
+          {"confidence", Shortest(p.fit.confidence)},
+          {"intervals", p.fit.profile_intervals ? "profile" : "student-t"},
+          {"propagate_upstream", p.propagate_upstream ? "true" : "false"},
+          {"mu_d_cmax", Shortest(p.mu_d_cmax)},
+          {"cohesive_cmin", Shortest(p.cohesive_cmin)},
+          {"figure_K", p.figure_K ? Shortest(*p.figure_K) : "most rows"},
+          {"kappa_f0", p.kappa_f0 == gf::KappaF0::kLaw ? "law" : "measured"},
+          {"drop_banded", p.drop_banded ? "true" : "false"},
+          {"synthetic_seed", synthetic_seed.empty() ? "none" : synthetic_seed}};
 }
 
 }  // namespace
@@ -242,6 +285,7 @@ int granrheo::app::RunFit(int argc, char** argv) {
   }
   gf::ComparisonTable table = gf::Compare(result.fits, paper, copt, result.provenance);
   table.notes = result.notes;
+  table.settings = Settings(argc, argv, popt, mode, loss, synthetic ? std::to_string(seed) : "");
   std::cout << table.Markdown();
 
   try {
@@ -250,7 +294,9 @@ int granrheo::app::RunFit(int argc, char** argv) {
       gf::WriteComparisonFiles(table, out_dir);
       if (audit)
         gf::WriteFileAtomically((fs::path(out_dir) / "paper_audit.txt").string(), audit_report);
-      std::cout << "\nWrote " << (fs::path(out_dir) / "comparison.{md,csv,json}").string() << "\n";
+      std::cout << "\nWrote " << (fs::path(out_dir) / "comparison.{md,csv,json}").string() << ", "
+                << (fs::path(out_dir) / "covariance.csv").string() << ", "
+                << (fs::path(out_dir) / "residuals.csv").string() << "\n";
     }
   } catch (const std::exception& e) {
     std::cerr << kName << ": " << e.what() << "\n";

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <unistd.h>
 
+#include "fitting/statistics.hpp"
+
 namespace granrheo::fitting {
 namespace {
 
@@ -75,31 +77,114 @@ std::string Cell(std::string s) {
 
 }  // namespace
 
-std::string VerdictForZ(double z, const ComparisonOptions& o) {
+std::string VerdictForZ(double z, double q_agree, double q_tension) {
   if (!std::isfinite(z)) return "not identifiable";
   const double a = std::fabs(z);
-  if (a <= o.agree_z) return "agrees";
-  if (a <= o.tension_z) return "tension";
+  if (a <= q_agree) return "agrees";
+  if (a <= q_tension) return "tension";
   return "disagrees";
 }
 
+bool ComparisonOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(tension_confidence > 0 && tension_confidence < 1))
+    return fail("tension_confidence must be in (0, 1)");
+  if (!(misfit_p > 0 && misfit_p < 1)) return fail("misfit_p must be in (0, 1)");
+  if (!(outlier_sigma > 0)) return fail("outlier_sigma must be > 0");
+  return true;
+}
+
+namespace {
+
+// The fit's record: quality (chi^2 p-value, AIC/BIC as lmfit defines them),
+// covariance, residuals with their sources, and residuals beyond the limit.
+FitRecord RecordOf(const LawFit& f, const ComparisonOptions& options) {
+  const FitSummary& s = f.summary;
+  FitRecord rec;
+  rec.law = f.law;
+  rec.n = s.n;
+  rec.p = s.p;
+  if (s.n > s.p) rec.chi2_dof = Finite(s.chi2_dof);
+  rec.converged = s.converged;
+  rec.identifiable = s.identifiable;
+  rec.provenance = s.provenance;
+  rec.warnings = s.warnings;
+  rec.notes = f.notes;
+  rec.weighted = s.weighted;
+  rec.covariance_method = s.covariance_method;
+  rec.chi2 = Finite(s.chi2);
+  rec.s2 = Finite(s.s2);
+  for (const auto& [k, v] : s.fixed) rec.fixed.emplace_back(k, v);
+  for (const auto& e : s.parameters) rec.parameter_names.push_back(e.name + f.param_suffix);
+  rec.covariance = s.covariance;
+  rec.correlation = s.correlation;
+  if (s.n > 0 && s.chi2 > 0 && std::isfinite(s.chi2)) {
+    // lmfit: aic = n ln(chi2/n) + 2 p, bic = n ln(chi2/n) + ln(n) p.
+    const double base = s.n * std::log(s.chi2 / s.n);
+    rec.aic = base + 2.0 * s.p;
+    rec.bic = base + std::log(double(s.n)) * s.p;
+  }
+  if (s.weighted && s.n > s.p && std::isfinite(s.chi2)) {
+    rec.chi2_p = ChiSquareSurvival(s.chi2, s.n - s.p);
+    rec.misfit = *rec.chi2_p < options.misfit_p;
+    if (rec.misfit) {
+      char b[160];
+      std::snprintf(b, sizeof b, "misfit: chi2 = %.4g on %d dof (p = %.2g < %g); the law does not "
+                    "describe these points within their SEs", s.chi2, s.n - s.p, *rec.chi2_p, options.misfit_p);
+      rec.warnings.push_back(b);
+    }
+  }
+  const LawData& d = f.data;
+  const double scale = std::isfinite(s.s2) && s.s2 > 0 ? std::sqrt(s.s2) : NAN;
+  for (std::size_t i = 0; i < s.residuals.size() && i < d.y.size(); ++i) {
+    ResidualRow r;
+    r.source = i < d.source.size() ? d.source[i] : "point " + std::to_string(i);
+    auto at = [&](const std::vector<double>& v) { return i < v.size() ? v[i] : 0.0; };
+    r.I = at(d.I);
+    r.C = at(d.C);
+    r.K = at(d.K);
+    r.aux = at(d.aux);
+    r.y = d.y[i];
+    if (i < d.sigma.size()) r.sigma = d.sigma[i];
+    r.residual = s.residuals[i];
+    r.model = r.y - r.residual * r.sigma.value_or(1.0);
+    r.standardized = r.residual / scale;
+    // In units of each point's own SE when weighted, of the fit's s otherwise.
+    const double in_sigma = s.weighted ? r.residual : r.standardized;
+    if (std::fabs(in_sigma) > options.outlier_sigma) {
+      char b[64];
+      std::snprintf(b, sizeof b, ": residual %+.3g sigma", in_sigma);
+      rec.outliers.push_back(r.source + b);
+    }
+    rec.residuals.push_back(r);
+  }
+  return rec;
+}
+
+// z from the printed interval (see ComparisonOptions); q_agree its quantile.
+double IntervalZ(const ParameterEstimate& e, double diff, double pse, double q_agree) {
+  const bool paper_above = diff < 0;
+  const double w = paper_above ? e.ci_high - e.value : e.value - e.ci_low;
+  if (std::isinf(w)) return 0.0;
+  const double side_se = w / q_agree;
+  return diff / std::sqrt(side_se * side_se + pse * pse);
+}
+
+}  // namespace
+
 ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& paper,
                         const ComparisonOptions& options, const std::string& provenance) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("ComparisonOptions: " + why);
   ComparisonTable t;
   t.provenance = provenance;
   t.paper_path = paper.path;
   for (const auto& f : fits) {
     const FitSummary& s = f.summary;
-    FitRecord rec;
-    rec.law = f.law;
-    rec.n = s.n;
-    rec.p = s.p;
-    if (s.n > s.p) rec.chi2_dof = Finite(s.chi2_dof);
-    rec.converged = s.converged;
-    rec.identifiable = s.identifiable;
-    rec.provenance = s.provenance;
-    rec.warnings = s.warnings;
-    rec.notes = f.notes;
+    const FitRecord rec = RecordOf(f, options);
     t.fits.push_back(rec);
 
     for (const auto& e : s.parameters) {
@@ -112,11 +197,20 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
       r.n = s.n;
       r.chi2_dof = rec.chi2_dof;
       r.value = Finite(e.value);
+      r.misfit = rec.misfit;
+      r.start = Finite(e.start);
+      r.lower = Finite(e.lower);
+      r.upper = Finite(e.upper);
+      r.dof = Finite(e.dof);
       const bool se_ok = std::isfinite(e.se) && e.se > 0;
       if (se_ok) r.se = e.se;
-      if (std::isfinite(e.ci_low) && std::isfinite(e.ci_high) && se_ok) {
-        r.ci_low = e.ci_low;
-        r.ci_high = e.ci_high;
+      const bool lo_ok = std::isfinite(e.ci_low) || e.ci_low_open;
+      const bool hi_ok = std::isfinite(e.ci_high) || e.ci_high_open;
+      if (lo_ok && hi_ok && se_ok) {
+        r.ci_low_open = e.ci_low_open;
+        r.ci_high_open = e.ci_high_open;
+        if (std::isfinite(e.ci_low)) r.ci_low = e.ci_low;
+        if (std::isfinite(e.ci_high)) r.ci_high = e.ci_high;
       }
       r.ci_method = e.ci_method == IntervalMethod::kProfileLikelihood ? "profile" : "student-t";
       if (const auto* pc = paper.Find(r.name)) {
@@ -128,7 +222,7 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
       // The first failing condition names the verdict; z only when it means something.
       if (!s.converged) {
         r.verdict = "not converged";
-      } else if (!s.identifiable || !se_ok || !r.value) {
+      } else if (!s.identifiable || !se_ok || !r.value || !(lo_ok && hi_ok)) {
         r.verdict = "not identifiable";
       } else if (e.at_bound) {
         r.verdict = "at bound";
@@ -137,9 +231,10 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
       } else if (!r.paper_se && options.missing_paper_se == MissingPaperSe::kNoVerdict) {
         r.verdict = "no paper SE";
       } else {
-        const double pse = r.paper_se.value_or(0.0);
-        r.z = *r.diff / std::sqrt(e.se * e.se + pse * pse);
-        r.verdict = VerdictForZ(*r.z, options);
+        const double q = StudentTTwoSided(s.confidence, e.dof);
+        const double q_tension = StudentTTwoSided(options.tension_confidence, e.dof);
+        r.z = IntervalZ(e, *r.diff, r.paper_se.value_or(0.0), q);
+        r.verdict = rec.misfit ? "misfit" : VerdictForZ(*r.z, q, q_tension);
       }
       // An estimate from a fit that did not converge or cannot identify it is
       // no number to stand behind: the table shows n/a (FullReport has the rest).
@@ -148,6 +243,7 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
         r.se.reset();
         r.ci_low.reset();
         r.ci_high.reset();
+        r.ci_low_open = r.ci_high_open = false;
         r.diff.reset();
       }
       t.parameters.push_back(r);
@@ -156,43 +252,102 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
   return t;
 }
 
+namespace {
+
+// "[a, b]" with enough digits that the ends differ (never "[0.812, 0.812]"),
+// and -inf/inf for open ends.
+std::string IntervalText(const ParameterComparison& r, bool unicode) {
+  if (!((r.ci_low || r.ci_low_open) && (r.ci_high || r.ci_high_open))) return unicode ? "n/a" : "";
+  const char* inf = unicode ? "∞" : "inf";
+  for (int prec = 4; prec <= 17; ++prec) {
+    char fmt[8];
+    std::snprintf(fmt, sizeof fmt, "%%.%dg", prec);
+    const std::string lo = r.ci_low ? Num(r.ci_low, fmt) : std::string("-") + inf;
+    const std::string hi = r.ci_high ? Num(r.ci_high, fmt) : std::string(inf);
+    if (lo != hi || prec == 17) return "[" + lo + ", " + hi + "]";
+  }
+  return "";
+}
+
+std::string Flags(const ParameterComparison& r) {
+  std::string f;
+  if (r.ci_low_open) f += " open below";
+  if (r.ci_high_open) f += " open above";
+  return f;
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string w;
+  for (std::size_t k = 0; k < v.size(); ++k) w += (k ? "; " : "") + v[k];
+  return w.empty() ? std::string("-") : w;
+}
+
+std::string JsonStrList(const std::vector<std::string>& v) {
+  std::string o = "[";
+  for (std::size_t k = 0; k < v.size(); ++k) o += (k ? ", " : "") + JsonStr(v[k]);
+  return o + "]";
+}
+
+std::string JsonMatrix(const Eigen::MatrixXd& m) {
+  std::string o = "[";
+  for (Eigen::Index a = 0; a < m.rows(); ++a) {
+    o += a ? ", [" : "[";
+    for (Eigen::Index b = 0; b < m.cols(); ++b) o += (b ? ", " : "") + JsonNum(m(a, b));
+    o += "]";
+  }
+  return o + "]";
+}
+
+}  // namespace
+
 std::string ComparisonTable::Markdown() const {
   std::ostringstream o;
   o << "## Fitted constants vs Macaulay & Rognon\n\n";
   o << "| law | parameter | fitted ± SE | 95% CI | paper ± SE | difference | z | verdict |\n";
   o << "|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : parameters) {
-    std::string ci = "n/a";
-    if (r.ci_low && r.ci_high)
-      ci = "[" + Num(r.ci_low) + ", " + Num(r.ci_high) + "] " + r.ci_method;
+    std::string ci = IntervalText(r, true);
+    if (ci != "n/a") ci += " " + r.ci_method + Flags(r);
     std::string pap = "n/a";
     if (r.paper) pap = Num(r.paper) + " ± " + (r.paper_se ? Num(r.paper_se) : std::string("?"));
     o << "| " << Cell(r.law) << " | " << Cell(r.name) << " | " << Num(r.value) << " ± "
       << Num(r.se) << " | " << ci << " | " << pap << " | " << Num(r.diff, "%+.3g") << " | "
       << Num(r.z, "%+.2f") << " | " << r.verdict << " |\n";
   }
-  auto join = [](const std::vector<std::string>& v) {
-    std::string w;
-    for (std::size_t k = 0; k < v.size(); ++k) {
-      if (k) w += "; ";
-      w += v[k];
-    }
-    return w.empty() ? std::string("-") : w;
-  };
-  o << "\n| fit | n | p | chi2/dof | converged | identifiable | data | warnings | notes |\n";
-  o << "|---|---|---|---|---|---|---|---|---|\n";
+  o << "\n| fit | n | p | chi2/dof | chi2 p-value | converged | identifiable | data | warnings | notes |\n";
+  o << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& f : fits) {
     o << "| " << Cell(f.law) << " | " << f.n << " | " << f.p << " | " << Num(f.chi2_dof) << " | "
-      << (f.converged ? "yes" : "no") << " | " << (f.identifiable ? "yes" : "no") << " | "
-      << Cell(f.provenance.empty() ? "-" : f.provenance) << " | " << Cell(join(f.warnings))
-      << " | " << Cell(join(f.notes)) << " |\n";
+      << (f.chi2_p ? Num(f.chi2_p, "%.2g") + (f.misfit ? " MISFIT" : "") : std::string("n/a"))
+      << " | " << (f.converged ? "yes" : "no") << " | " << (f.identifiable ? "yes" : "no") << " | "
+      << Cell(f.provenance.empty() ? "-" : f.provenance) << " | " << Cell(Join(f.warnings))
+      << " | " << Cell(Join(f.notes)) << " |\n";
+  }
+  bool any_outlier = false;
+  for (const auto& f : fits) any_outlier = any_outlier || !f.outliers.empty();
+  if (any_outlier) {
+    o << "\nResiduals beyond the outlier limit:\n";
+    for (const auto& f : fits) {
+      constexpr std::size_t kShown = 8;  // all of them are in comparison.json and residuals.csv
+      for (std::size_t k = 0; k < f.outliers.size() && k < kShown; ++k)
+        o << "- " << f.law << ": " << f.outliers[k] << "\n";
+      if (f.outliers.size() > kShown)
+        o << "- " << f.law << ": " << f.outliers.size() - kShown << " more (residuals.csv)\n";
+    }
   }
   if (!notes.empty()) {
     o << "\nNotes:\n";
     for (const auto& n : notes) o << "- " << n << "\n";
   }
-  o << "\nz = (fitted - paper) / sqrt(SE^2 + paper SE^2); agrees |z| <= 2, tension |z| <= 3, "
-       "disagrees beyond.\n";
+  o << "\nVerdict from the printed interval: z = (fitted - paper)/sqrt((w/q)^2 + paper SE^2), w the "
+       "CI half-width facing the paper value, q its t quantile; agrees |z| <= q (the paper value in "
+       "the CI when it has no SE), tension up to the 99.7% quantile, disagrees beyond; misfit: the "
+       "law's chi2 has p < 0.001 for its dof. ∞: a profile end that did not close.\n";
+  if (!settings.empty()) {
+    o << "Settings:";
+    for (const auto& [k, v] : settings) o << " " << k << "=" << v << ";";
+    o << "\n";
+  }
   o << "Data: " << (provenance.empty() ? "(not recorded)" : provenance) << "\n";
   o << "Paper constants: " << paper_path << "\n";
   return o.str();
@@ -200,51 +355,92 @@ std::string ComparisonTable::Markdown() const {
 
 std::string ComparisonTable::Csv() const {
   std::ostringstream o;
-  o << "# data: " << provenance << "\n# paper: " << paper_path << "\n";
   o << "name,law,value,se,ci_low,ci_high,ci_method,paper,paper_se,diff,z,verdict,n,chi2_dof,"
-       "paper_source\n";
+       "paper_source,ci_low_open,ci_high_open,dof,misfit,start,lower,upper\n";
   for (const auto& r : parameters) {
     o << CsvStr(r.name) << "," << CsvStr(r.law) << "," << CsvNum(r.value) << "," << CsvNum(r.se)
-      << "," << CsvNum(r.ci_low) << "," << CsvNum(r.ci_high) << "," << r.ci_method << ","
+      << "," << (r.ci_low_open && !r.ci_low ? "-inf" : CsvNum(r.ci_low)) << ","
+      << (r.ci_high_open && !r.ci_high ? "inf" : CsvNum(r.ci_high)) << "," << r.ci_method << ","
       << CsvNum(r.paper) << "," << CsvNum(r.paper_se) << "," << CsvNum(r.diff) << ","
       << CsvNum(r.z) << "," << CsvStr(r.verdict) << "," << r.n << "," << CsvNum(r.chi2_dof)
-      << "," << CsvStr(r.paper_source) << "\n";
+      << "," << CsvStr(r.paper_source) << "," << r.ci_low_open << "," << r.ci_high_open << ","
+      << CsvNum(r.dof) << "," << r.misfit << "," << CsvNum(r.start) << "," << CsvNum(r.lower)
+      << "," << CsvNum(r.upper) << "\n";
   }
+  return o.str();
+}
+
+std::string ComparisonTable::CovarianceCsv() const {
+  std::ostringstream o;
+  o << "law,row,column,covariance,correlation\n";
+  for (const auto& f : fits)
+    for (std::size_t a = 0; a < f.parameter_names.size(); ++a)
+      for (std::size_t b = 0; b < f.parameter_names.size(); ++b) {
+        const bool in = Eigen::Index(a) < f.covariance.rows() && Eigen::Index(b) < f.covariance.cols();
+        o << CsvStr(f.law) << "," << CsvStr(f.parameter_names[a]) << "," << CsvStr(f.parameter_names[b])
+          << "," << (in ? CsvNum(Finite(f.covariance(a, b))) : "") << ","
+          << (in && f.correlation.rows() == f.covariance.rows() ? CsvNum(Finite(f.correlation(a, b))) : "")
+          << "\n";
+      }
+  return o.str();
+}
+
+std::string ComparisonTable::ResidualsCsv() const {
+  std::ostringstream o;
+  o << "law,source,I,C,K,aux,y,model,sigma,residual,standardized\n";
+  for (const auto& f : fits)
+    for (const auto& r : f.residuals)
+      o << CsvStr(f.law) << "," << CsvStr(r.source) << "," << CsvNum(r.I) << "," << CsvNum(r.C) << ","
+        << CsvNum(r.K) << "," << CsvNum(r.aux) << "," << CsvNum(r.y) << "," << CsvNum(r.model) << ","
+        << CsvNum(r.sigma) << "," << CsvNum(r.residual) << "," << CsvNum(Finite(r.standardized)) << "\n";
   return o.str();
 }
 
 std::string ComparisonTable::Json() const {
   std::ostringstream o;
-  o << "{\n  \"parameters\": [";
+  o << "{\n  \"settings\": {";
+  for (std::size_t k = 0; k < settings.size(); ++k)
+    o << (k ? ", " : "") << JsonStr(settings[k].first) << ": " << JsonStr(settings[k].second);
+  o << "},\n  \"parameters\": [";
   for (std::size_t k = 0; k < parameters.size(); ++k) {
     const auto& r = parameters[k];
     o << (k ? "," : "") << "\n    {\"name\": " << JsonStr(r.name) << ", \"law\": " << JsonStr(r.law)
       << ", \"value\": " << JsonNum(r.value) << ", \"se\": " << JsonNum(r.se) << ", \"ci95\": ";
-    if (r.ci_low && r.ci_high)
+    if ((r.ci_low || r.ci_low_open) && (r.ci_high || r.ci_high_open))
       o << "[" << JsonNum(r.ci_low) << ", " << JsonNum(r.ci_high) << "]";
     else
       o << "null";
-    o << ", \"ci_method\": " << JsonStr(r.ci_method) << ", \"paper\": " << JsonNum(r.paper)
-      << ", \"paper_se\": " << JsonNum(r.paper_se) << ", \"diff\": " << JsonNum(r.diff)
-      << ", \"z\": " << JsonNum(r.z) << ", \"verdict\": " << JsonStr(r.verdict) << "}";
+    o << ", \"ci_low_open\": " << (r.ci_low_open ? "true" : "false")
+      << ", \"ci_high_open\": " << (r.ci_high_open ? "true" : "false")
+      << ", \"ci_method\": " << JsonStr(r.ci_method) << ", \"dof\": " << JsonNum(r.dof)
+      << ", \"paper\": " << JsonNum(r.paper) << ", \"paper_se\": " << JsonNum(r.paper_se)
+      << ", \"diff\": " << JsonNum(r.diff) << ", \"z\": " << JsonNum(r.z)
+      << ", \"verdict\": " << JsonStr(r.verdict) << ", \"misfit\": " << (r.misfit ? "true" : "false")
+      << ", \"start\": " << JsonNum(r.start) << ", \"bounds\": [" << JsonNum(r.lower) << ", "
+      << JsonNum(r.upper) << "]}";
   }
   o << "\n  ],\n  \"fits\": [";
   for (std::size_t k = 0; k < fits.size(); ++k) {
     const auto& f = fits[k];
     o << (k ? "," : "") << "\n    {\"law\": " << JsonStr(f.law) << ", \"n\": " << f.n
-      << ", \"p\": " << f.p << ", \"chi2_dof\": " << JsonNum(f.chi2_dof)
+      << ", \"p\": " << f.p << ", \"dof\": " << (f.n - f.p) << ", \"chi2\": " << JsonNum(f.chi2)
+      << ", \"chi2_dof\": " << JsonNum(f.chi2_dof) << ", \"chi2_p\": " << JsonNum(f.chi2_p)
+      << ", \"misfit\": " << (f.misfit ? "true" : "false") << ", \"s2\": " << JsonNum(f.s2)
+      << ", \"aic\": " << JsonNum(f.aic) << ", \"bic\": " << JsonNum(f.bic)
+      << ", \"weighted\": " << (f.weighted ? "true" : "false")
+      << ", \"covariance_method\": " << JsonStr(f.covariance_method)
       << ", \"converged\": " << (f.converged ? "true" : "false")
-      << ", \"identifiable\": " << (f.identifiable ? "true" : "false") << ", \"warnings\": [";
-    for (std::size_t w = 0; w < f.warnings.size(); ++w)
-      o << (w ? ", " : "") << JsonStr(f.warnings[w]);
-    o << "], \"notes\": [";
-    for (std::size_t w = 0; w < f.notes.size(); ++w) o << (w ? ", " : "") << JsonStr(f.notes[w]);
-    o << "], \"provenance\": " << JsonStr(f.provenance) << "}";
+      << ", \"identifiable\": " << (f.identifiable ? "true" : "false")
+      << ", \"parameters\": " << JsonStrList(f.parameter_names)
+      << ", \"covariance\": " << JsonMatrix(f.covariance)
+      << ", \"correlation\": " << JsonMatrix(f.correlation) << ", \"fixed\": {";
+    for (std::size_t w = 0; w < f.fixed.size(); ++w)
+      o << (w ? ", " : "") << JsonStr(f.fixed[w].first) << ": " << JsonNum(f.fixed[w].second);
+    o << "}, \"outliers\": " << JsonStrList(f.outliers) << ", \"warnings\": " << JsonStrList(f.warnings)
+      << ", \"notes\": " << JsonStrList(f.notes) << ", \"provenance\": " << JsonStr(f.provenance) << "}";
   }
-  o << "\n  ],\n  \"notes\": [";
-  for (std::size_t k = 0; k < notes.size(); ++k) o << (k ? ", " : "") << JsonStr(notes[k]);
-  o << "],\n  \"provenance\": " << JsonStr(provenance) << ",\n  \"paper_file\": "
-    << JsonStr(paper_path) << "\n}\n";
+  o << "\n  ],\n  \"notes\": " << JsonStrList(notes) << ",\n  \"provenance\": " << JsonStr(provenance)
+    << ",\n  \"paper_file\": " << JsonStr(paper_path) << "\n}\n";
   return o.str();
 }
 
@@ -280,10 +476,11 @@ void WriteComparisonFiles(const ComparisonTable& table, const std::string& dir) 
   if (ec) throw std::runtime_error("cannot create output directory " + dir + ": " + ec.message());
   const std::filesystem::path d(dir);
   // Render everything first, so a rendering failure leaves no files.
-  const std::string md = table.Markdown(), csv = table.Csv(), json = table.Json();
-  WriteFileAtomically((d / "comparison.md").string(), md);
-  WriteFileAtomically((d / "comparison.csv").string(), csv);
-  WriteFileAtomically((d / "comparison.json").string(), json);
+  const std::pair<const char*, std::string> files[] = {
+      {"comparison.md", table.Markdown()},       {"comparison.csv", table.Csv()},
+      {"comparison.json", table.Json()},         {"covariance.csv", table.CovarianceCsv()},
+      {"residuals.csv", table.ResidualsCsv()}};
+  for (const auto& [name, text] : files) WriteFileAtomically((d / name).string(), text);
 }
 
 }  // namespace granrheo::fitting

@@ -26,6 +26,7 @@ struct LawFit {
   std::vector<std::string> fixed;  // parameters held fixed (not listed again)
   FitSummary summary;
   std::vector<std::string> notes;  // how the points were selected
+  LawData data;                    // the points fitted (residual files name their source)
 };
 
 // What to do when the paper quotes a value without a standard error.
@@ -34,10 +35,21 @@ enum class MissingPaperSe {
   kTreatAsZero  // z = difference / fitted SE
 };
 
+// The verdict follows from the interval the table prints. With w the
+// printed CI's half-width on the side facing the paper's value and q the
+// interval's own quantile (t on its dof, at its confidence), the side's SE is
+// w/q and z = (fitted - paper)/sqrt((w/q)^2 + paper_se^2). "agrees" when
+// |z| <= q (with paper_se = 0: the paper's value lies inside the printed
+// CI), "tension" up to the same t quantile at tension_confidence, beyond
+// "disagrees". An open side (w = infinity) gives z = 0.
+// A fit whose chi^2 is implausible for its dof (weighted fits only:
+// P(chi^2_dof >= chi^2) < misfit_p) marks all its parameters "misfit".
 struct ComparisonOptions {
-  double agree_z = 2.0;    // |z| <= agree_z: "agrees"
-  double tension_z = 3.0;  // |z| <= tension_z: "tension"; beyond: "disagrees"
+  double tension_confidence = 0.997;
+  double misfit_p = 0.001;
+  double outlier_sigma = 4.0;  // residuals beyond this are listed per fit
   MissingPaperSe missing_paper_se = MissingPaperSe::kNoVerdict;
+  bool IsValid(std::string* why) const;
 };
 
 struct ParameterComparison {
@@ -48,10 +60,24 @@ struct ParameterComparison {
   std::optional<double> paper, paper_se;
   std::string paper_source;
   std::optional<double> diff, z;
-  std::string verdict;  // agrees | tension | disagrees | no paper value | no paper SE |
-                        // not identifiable | at bound | not converged
+  std::string verdict;  // agrees | tension | disagrees | misfit | no paper value |
+                        // no paper SE | not identifiable | at bound | not converged
   int n = 0;            // the fit's points
   std::optional<double> chi2_dof;
+  // --- interval details ---
+  bool ci_low_open = false, ci_high_open = false;  // that end is unbounded
+  std::optional<double> dof;                       // of the interval's quantile (null: normal)
+  bool misfit = false;                             // the law's chi^2 is implausible
+  std::optional<double> start, lower, upper;       // solver start and bounds
+};
+
+// One point of a fit, for DIR/residuals.csv.
+struct ResidualRow {
+  std::string source;  // file:line of the dataset row
+  double I = 0, C = 0, K = 0, aux = 0, y = 0, model = 0;
+  std::optional<double> sigma;
+  double residual = 0;      // (y - model)/sigma, or y - model unweighted
+  double standardized = 0;  // residual / sqrt(s2)
 };
 
 struct FitRecord {
@@ -62,6 +88,16 @@ struct FitRecord {
   std::string provenance;
   std::vector<std::string> warnings;  // from the fit (bounds, identifiability, ...)
   std::vector<std::string> notes;     // how the points were selected
+  // --- quality and reproducibility ---
+  std::optional<double> chi2, s2, aic, bic;
+  std::optional<double> chi2_p;  // P(chi^2_dof >= chi^2); weighted fits only
+  bool weighted = false, misfit = false;
+  std::string covariance_method;
+  std::vector<std::string> outliers;  // "file:line: residual 5.1 sigma"
+  std::vector<std::string> parameter_names;
+  Eigen::MatrixXd covariance, correlation;
+  std::vector<std::pair<std::string, double>> fixed;
+  std::vector<ResidualRow> residuals;
 };
 
 struct ComparisonTable {
@@ -70,14 +106,20 @@ struct ComparisonTable {
   std::string provenance;  // the data
   std::string paper_path;
   std::vector<std::string> notes;  // dataset-level selection notes (pipeline)
+  // How the table was made (version, mode, loss, ...), in order; the caller
+  // fills it, every rendering records it.
+  std::vector<std::pair<std::string, std::string>> settings;
 
   std::string Markdown() const;
+  std::string CovarianceCsv() const;  // law,row,column,covariance,correlation
+  std::string ResidualsCsv() const;   // one row per fitted point, with its source
   std::string Csv() const;
   std::string Json() const;
 };
 
-// Verdict for a z value under the thresholds (|z| <= agree_z "agrees", ...).
-std::string VerdictForZ(double z, const ComparisonOptions& options = {});
+// Verdict for z: |z| <= q_agree "agrees", <= q_tension "tension", beyond
+// "disagrees"; NaN "not identifiable".
+std::string VerdictForZ(double z, double q_agree, double q_tension);
 
 ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& paper,
                         const ComparisonOptions& options, const std::string& provenance = "");
@@ -86,8 +128,8 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
 // rename, so a reader never sees a partial file. Throws std::runtime_error.
 void WriteFileAtomically(const std::string& path, const std::string& content);
 
-// DIR/comparison.md, DIR/comparison.csv, DIR/comparison.json (DIR created if
-// needed). Throws std::runtime_error.
+// DIR/comparison.md, .csv, .json, DIR/covariance.csv and DIR/residuals.csv
+// (DIR created if needed). Throws std::runtime_error.
 void WriteComparisonFiles(const ComparisonTable& table, const std::string& dir);
 
 }  // namespace granrheo::fitting

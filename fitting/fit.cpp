@@ -657,6 +657,7 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
   FitSummary s;
   s.model = model.name;
   s.provenance = data.provenance;
+  s.confidence = o.confidence;
   s.weighted = !data.sigma.empty();
   for (const auto& [k, v] : o.fixed) {
     const int j = IndexOf(model, k, "FitOptions::fixed");

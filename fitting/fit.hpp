@@ -40,6 +40,7 @@ struct LawData {
   std::vector<double> y;
   std::vector<double> sigma;  // per-point standard error; empty => unweighted
   std::string provenance;     // free text carried into reports
+  std::vector<std::string> source;  // per point, e.g. "runs.csv:12" (optional)
 };
 
 enum class LossKind { kTrivial, kHuber, kCauchy };
@@ -129,6 +130,7 @@ struct FitSummary {
   int iterations = 0;
   std::string covariance_method; // "DENSE_SVD", "SPARSE_QR" or "none"
   std::string solver_message;    // Ceres's termination message
+  double confidence = 0.95;      // of the intervals
 
   const ParameterEstimate* Find(const std::string& name) const;
   std::string BriefReport() const;  // one line

@@ -42,6 +42,7 @@ LawFit Run(Law law, const std::string& label, const LawData& d, FitOptions o,
   LawFit f;
   f.law = label;
   f.notes = std::move(notes);
+  f.data = d;
   for (const auto& [k, _] : o.fixed) f.fixed.push_back(k);
   try {
     f.summary = FitLaw(law, d, o);
@@ -153,6 +154,7 @@ LawData Collect(const Columns& cols, const std::vector<std::size_t>& rows, const
     d.K.push_back(has_K ? cols.Get("K", r) : 0.0);
     d.y.push_back(cols.Get(y, r));
     if (has_se) d.sigma.push_back(cols.Get(se, r));
+    d.source.push_back(cols.ds.Where(r));
   }
   d.provenance = what + " (" + std::to_string(rows.size()) + " points" +
                  (has_se ? ", sigma from " + se : ", unweighted") + ")";

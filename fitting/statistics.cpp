@@ -77,6 +77,15 @@ double FQuantile(double prob, double dof1, double dof2) {
                      std::to_string(dof2) + ")");
 }
 
+double ChiSquareSurvival(double x, double dof) {
+  CheckDof(dof, "ChiSquareSurvival");
+  if (!(x >= 0)) throw std::invalid_argument("ChiSquareSurvival: x must be >= 0, got " + std::to_string(x));
+  DisableGslAbort();
+  const double q = gsl_cdf_chisq_Q(x, dof);
+  if (!(q >= 0 && q <= 1)) throw NumericalError(Args("gsl_cdf_chisq_Q", x, dof) + " failed");
+  return q;
+}
+
 double ProfileThreshold(double confidence, double s_min, int n, int p, bool absolute_sigma) {
   if (absolute_sigma) return ChiSquareQuantile(confidence, 1.0);
   if (n <= p) {

@@ -14,6 +14,9 @@ double StudentTQuantile(double prob, double dof);
 double ChiSquareQuantile(double prob, double dof);
 double FQuantile(double prob, double dof1, double dof2);
 
+// Upper tail P(X >= x), X ~ chi^2(dof): the p-value of a fit's chi^2.
+double ChiSquareSurvival(double x, double dof);
+
 // Increase of the least-squares objective S that bounds a profile-likelihood
 // interval at `confidence`:
 //   scaled covariance (sigma estimated): S_min/(n-p) * F^{-1}(conf; 1, n-p)

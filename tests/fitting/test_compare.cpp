@@ -128,8 +128,9 @@ ParameterEstimate Est(const std::string& name, double value, double se,
   e.name = name;
   e.value = value;
   e.se = se;
-  e.ci_low = value - 2 * se;
-  e.ci_high = value + 2.5 * se;
+  // Normal-quantile interval (dof infinite), so the side SE is se itself.
+  e.ci_low = value - 1.959963984540054 * se;
+  e.ci_high = value + 1.959963984540054 * se;
   e.ci_method = m;
   return e;
 }
@@ -166,19 +167,128 @@ const ParameterComparison& Row(const ComparisonTable& t, const std::string& name
 }  // namespace
 
 TEST(Compare, VerdictThresholds) {
-  EXPECT_EQ(VerdictForZ(0.0), "agrees");
-  EXPECT_EQ(VerdictForZ(2.0), "agrees");
-  EXPECT_EQ(VerdictForZ(-2.0), "agrees");
-  EXPECT_EQ(VerdictForZ(2.0001), "tension");
-  EXPECT_EQ(VerdictForZ(-3.0), "tension");
-  EXPECT_EQ(VerdictForZ(3.0001), "disagrees");
-  EXPECT_EQ(VerdictForZ(-40), "disagrees");
-  EXPECT_EQ(VerdictForZ(NAN), "not identifiable");
-  ComparisonOptions o;
-  o.agree_z = 1;
-  o.tension_z = 1.5;
-  EXPECT_EQ(VerdictForZ(1.2, o), "tension");
-  EXPECT_EQ(VerdictForZ(1.6, o), "disagrees");
+  EXPECT_EQ(VerdictForZ(0.0, 2, 3), "agrees");
+  EXPECT_EQ(VerdictForZ(2.0, 2, 3), "agrees");
+  EXPECT_EQ(VerdictForZ(-2.0, 2, 3), "agrees");
+  EXPECT_EQ(VerdictForZ(2.0001, 2, 3), "tension");
+  EXPECT_EQ(VerdictForZ(-3.0, 2, 3), "tension");
+  EXPECT_EQ(VerdictForZ(3.0001, 2, 3), "disagrees");
+  EXPECT_EQ(VerdictForZ(-40, 2, 3), "disagrees");
+  EXPECT_EQ(VerdictForZ(NAN, 2, 3), "not identifiable");
+  EXPECT_EQ(VerdictForZ(1.2, 1, 1.5), "tension");
+  EXPECT_EQ(VerdictForZ(1.6, 1, 1.5), "disagrees");
+}
+
+TEST(Compare, VerdictFollowsThePrintedInterval) {
+  // The I0 case: a skewed profile interval [0.01, 0.9] around 0.45 with a
+  // small linearised SE. The paper's 0.03 lies inside the printed CI, so
+  // with no paper SE the verdict must be "agrees" (the old SE-based z said
+  // "disagrees", z = 5.2).
+  auto e = Est("y", 0.45, 0.08);
+  e.ci_low = 0.01;
+  e.ci_high = 0.9;
+  ComparisonOptions zero;
+  zero.missing_paper_se = MissingPaperSe::kTreatAsZero;
+  PaperConstants p = Paper();
+  p.constants[1].value = 0.03;
+  EXPECT_EQ(Row(Compare({MakeFit("L", {e})}, p, zero), "y").verdict, "agrees");
+  // Just outside the low end: beyond the 95% interval, within 99.7%.
+  p.constants[1].value = 0.005;
+  EXPECT_EQ(Row(Compare({MakeFit("L", {e})}, p, zero), "y").verdict, "tension");
+  // An interval open on the paper's side cannot disagree; JSON writes null.
+  e.ci_high = INFINITY;
+  e.ci_high_open = true;
+  p.constants[1].value = 50;
+  const auto t = Compare({MakeFit("L", {e})}, p, zero);
+  EXPECT_EQ(Row(t, "y").verdict, "agrees");
+  EXPECT_TRUE(Row(t, "y").ci_high_open);
+  EXPECT_NE(t.Markdown().find("[0.01, ∞] profile open above"), std::string::npos) << t.Markdown();
+  const JsonPtr j = Parser(t.Json()).Parse();
+  const auto& row = j->obj["parameters"]->arr[0]->obj;
+  EXPECT_DOUBLE_EQ(row.at("ci95")->arr[0]->num, 0.01);
+  EXPECT_EQ(row.at("ci95")->arr[1]->kind, Json::kNull);
+  EXPECT_TRUE(row.at("ci_high_open")->b);
+  EXPECT_FALSE(row.at("ci_low_open")->b);
+  // With t quantiles: 4 dof widen the agreement band (t_4 = 2.776).
+  auto f = Est("x", 1.0 + 2.5 * 0.3, 0.3);  // paper x = 1 +- 0.3: z = 2.5/sqrt(2) = 1.77
+  f.dof = 4;
+  f.ci_low = f.value - 2.776445105 * 0.3;
+  f.ci_high = f.value + 2.776445105 * 0.3;
+  const auto r = Row(Compare({MakeFit("L", {f})}, Paper(), {}), "x");
+  EXPECT_NEAR(*r.z, 0.75 / std::sqrt(0.09 + 0.09), 1e-6);
+  EXPECT_EQ(r.verdict, "agrees");
+}
+
+TEST(Compare, ImplausibleChiSquareMarksTheFitAndItsParametersAsMisfit) {
+  // alphac "agreed" at chi2/dof = 4100. A weighted fit with chi2 far beyond
+  // its dof is a misfit in the table, the JSON (fit and every parameter),
+  // and its large residuals are listed with their source lines.
+  auto f = MakeFit("L", {Est("x", 1.05, 0.1)}, 5);
+  f.summary.weighted = true;
+  f.summary.chi2 = 4100.0 * 4;
+  f.summary.chi2_dof = 4100;
+  f.summary.s2 = 4100;
+  f.summary.residuals = {120, -3, 2, -60, 0.5};
+  f.data.y = {1, 2, 3, 4, 5};
+  f.data.sigma = {0.1, 0.1, 0.1, 0.1, 0.1};
+  f.data.source = {"a.csv:2", "a.csv:3", "a.csv:4", "b.csv:2", "b.csv:3"};
+  const auto t = Compare({f}, Paper(), {});
+  EXPECT_EQ(Row(t, "x").verdict, "misfit");
+  EXPECT_TRUE(Row(t, "x").misfit);
+  ASSERT_EQ(t.fits[0].outliers.size(), 2u);
+  EXPECT_EQ(t.fits[0].outliers[0], "a.csv:2: residual +120 sigma");
+  EXPECT_EQ(t.fits[0].outliers[1], "b.csv:2: residual -60 sigma");
+  JsonPtr root = Parser(t.Json()).Parse();
+  EXPECT_TRUE(root->obj["fits"]->arr[0]->obj["misfit"]->b);
+  EXPECT_TRUE(root->obj["parameters"]->arr[0]->obj["misfit"]->b);
+  EXPECT_NE(t.Markdown().find("MISFIT"), std::string::npos);
+  // A plausible chi2 on the same dof is no misfit (p = 0.44 for chi2 = 3.76 on 4).
+  f.summary.chi2 = 3.76;
+  f.summary.chi2_dof = 0.94;
+  f.summary.residuals = {1, -1, 1, -1, 0.5};
+  EXPECT_EQ(Row(Compare({f}, Paper(), {}), "x").verdict, "agrees");
+  // Unweighted fits have no chi2 test.
+  f.summary.weighted = false;
+  f.summary.chi2 = 1e6;
+  EXPECT_FALSE(Compare({f}, Paper(), {}).fits[0].misfit);
+}
+
+TEST(Compare, OutputsRecordHowTheyWereMade) {
+  auto e = Est("x", 0.81213, 0.00001);
+  e.ci_low = 0.812121;
+  e.ci_high = 0.812139;
+  e.start = 0.8;
+  e.lower = 0;
+  e.dof = 7;
+  auto f = MakeFit("L", {e, Est("k", 5.2, 0.3)}, 10);
+  f.summary.s2 = 1.7;
+  f.summary.covariance = Eigen::MatrixXd::Identity(2, 2) * 0.01;
+  f.summary.covariance(0, 1) = f.summary.covariance(1, 0) = 0.005;
+  f.summary.correlation = Eigen::MatrixXd::Identity(2, 2);
+  f.summary.correlation(0, 1) = f.summary.correlation(1, 0) = 0.5;
+  auto t = Compare({f}, Paper(), {}, "prov");
+  t.settings = {{"granrheo_version", "0.1.0"}, {"mode", "staged"}, {"loss", "huber"}};
+  // Never a collapsed interval: enough digits for the ends to differ.
+  EXPECT_NE(t.Markdown().find("[0.81212, 0.81214]"), std::string::npos) << t.Markdown();
+  JsonPtr root = Parser(t.Json()).Parse();
+  EXPECT_EQ(root->obj["settings"]->obj["mode"]->str, "staged");
+  EXPECT_EQ(root->obj["settings"]->obj["loss"]->str, "huber");
+  const auto& fit = root->obj["fits"]->arr[0]->obj;
+  for (const char* k : {"s2", "dof", "chi2", "aic", "bic", "covariance", "correlation", "parameters"})
+    EXPECT_TRUE(fit.count(k)) << k;
+  EXPECT_DOUBLE_EQ(fit.at("s2")->num, 1.7);
+  EXPECT_DOUBLE_EQ(fit.at("dof")->num, 8);
+  // lmfit's AIC/BIC: n ln(chi2/n) + 2p, + ln(n) p.
+  EXPECT_NEAR(fit.at("aic")->num, 10 * std::log(1.7 * 8 / 10) + 4, 1e-9);
+  EXPECT_NEAR(fit.at("bic")->num, 10 * std::log(1.7 * 8 / 10) + std::log(10.0) * 2, 1e-9);
+  EXPECT_DOUBLE_EQ(fit.at("covariance")->arr[0]->arr[1]->num, 0.005);
+  const auto& x = root->obj["parameters"]->arr[0]->obj;
+  EXPECT_DOUBLE_EQ(x.at("start")->num, 0.8);
+  EXPECT_DOUBLE_EQ(x.at("bounds")->arr[0]->num, 0);
+  EXPECT_EQ(x.at("bounds")->arr[1]->kind, Json::kNull);
+  EXPECT_DOUBLE_EQ(x.at("dof")->num, 7);
+  const std::string cov = t.CovarianceCsv();
+  EXPECT_NE(cov.find("L,x,k,0.005,0.5\n"), std::string::npos) << cov;
 }
 
 TEST(Compare, ZUsesTheCombinedStandardError) {
@@ -187,7 +297,7 @@ TEST(Compare, ZUsesTheCombinedStandardError) {
   const auto& r = Row(t, "x");
   ASSERT_TRUE(r.z.has_value());
   EXPECT_NEAR(*r.diff, 0.8, 1e-12);
-  EXPECT_NEAR(*r.z, 0.8 / std::sqrt(0.4 * 0.4 + 0.3 * 0.3), 1e-12);
+  EXPECT_NEAR(*r.z, 0.8 / std::sqrt(0.4 * 0.4 + 0.3 * 0.3), 1e-9);
   EXPECT_EQ(r.verdict, "agrees");
   // 2.35 +- 0.4: z = 1.35/0.5 = 2.7 -> tension; 2.6: 3.2 -> disagrees.
   EXPECT_EQ(Row(Compare({MakeFit("L", {Est("x", 2.35, 0.4)})}, Paper(), {}), "x").verdict, "tension");
@@ -247,7 +357,7 @@ TEST(Compare, MarkdownAndCsvCarryPaperValuesFitsAndProvenance) {
   EXPECT_NE(md.find("1 ± 0.3"), std::string::npos) << md;  // paper beside fitted
   EXPECT_NE(md.find("agrees"), std::string::npos);
   EXPECT_NE(md.find("no paper SE"), std::string::npos);
-  EXPECT_NE(md.find("| L | 12 | 2 | 1.7 | yes | yes | test data |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| L | 12 | 2 | 1.7 | n/a | yes | yes | test data |"), std::string::npos) << md;
   EXPECT_NE(md.find("runs.csv (csv, 12 rows)"), std::string::npos);
   const std::string csv = t.Csv();
   std::istringstream in(csv);
@@ -259,7 +369,8 @@ TEST(Compare, MarkdownAndCsvCarryPaperValuesFitsAndProvenance) {
   EXPECT_EQ(data[0].rfind("name,law,value,se,ci_low,ci_high,ci_method,paper,paper_se,diff,z,verdict",
                           0), 0u);
   EXPECT_EQ(data[1].rfind("x,L,1.8,0.4,", 0), 0u) << data[1];
-  EXPECT_NE(csv.find("# data: runs.csv"), std::string::npos);
+  // One header line, no comment above it: pandas.read_csv reads it as is.
+  EXPECT_EQ(csv.find('#'), std::string::npos);
 }
 
 TEST(Compare, JsonFollowsTheContract) {
@@ -291,11 +402,11 @@ TEST(Compare, JsonFollowsTheContract) {
   EXPECT_EQ(x.at("law")->str, "L");
   EXPECT_DOUBLE_EQ(x.at("value")->num, 1.8);
   EXPECT_DOUBLE_EQ(x.at("se")->num, 0.4);
-  EXPECT_DOUBLE_EQ(x.at("ci95")->arr[0]->num, 1.8 - 0.8);
-  EXPECT_DOUBLE_EQ(x.at("ci95")->arr[1]->num, 1.8 + 1.0);
+  EXPECT_DOUBLE_EQ(x.at("ci95")->arr[0]->num, 1.8 - 1.959963984540054 * 0.4);
+  EXPECT_DOUBLE_EQ(x.at("ci95")->arr[1]->num, 1.8 + 1.959963984540054 * 0.4);
   EXPECT_DOUBLE_EQ(x.at("paper")->num, 1.0);
   EXPECT_DOUBLE_EQ(x.at("paper_se")->num, 0.3);
-  EXPECT_NEAR(x.at("z")->num, 1.6, 1e-12);
+  EXPECT_NEAR(x.at("z")->num, 1.6, 1e-9);
   EXPECT_EQ(x.at("verdict")->str, "agrees");
   // Missing numbers are null, never a number.
   const auto& y = ps[1]->obj;
@@ -339,7 +450,7 @@ TEST(Compare, FilesAreWrittenCompletelyAndWithoutTemporaries) {
     ++n;
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
   }
-  EXPECT_EQ(n, 3);
+  EXPECT_EQ(n, 5);  // comparison.{md,csv,json}, covariance.csv, residuals.csv
   // An output "directory" that is a file: error, not a partial write.
   const fs::path file = dir / "comparison.md";
   EXPECT_THROW(WriteComparisonFiles(t, (file / "sub").string()), std::runtime_error);
