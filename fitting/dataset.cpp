@@ -1,5 +1,7 @@
 #include "fitting/dataset.hpp"
 
+#include "fitting/law_table.hpp"
+
 #include <H5Cpp.h>
 
 #include <algorithm>
@@ -313,30 +315,28 @@ Dataset ReadDatasets(const std::vector<std::string>& paths) {
 }
 
 const std::vector<std::string>& KnownLawNames() {
-  static const std::vector<std::string> names = {
-      "mu_d", "mu", "g", "mu_joint", "phi", "F0", "quasi_static", "acceleration", "kappa"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& spec : LawTable()) {
+      v.emplace_back(spec.name);
+      v.insert(v.end(), spec.aliases.begin(), spec.aliases.end());
+    }
+    return v;
+  }();
   return names;
 }
 
-std::vector<std::string> RequiredColumns(const std::string& law) {
-  if (law == "mu_d") return {"I", "C", "mu"};
-  if (law == "mu" || law == "g" || law == "mu_joint") return {"I", "C", "K", "mu"};
-  if (law == "phi") return {"I", "C", "phi"};
-  if (law == "F0") return {"I", "C", "K", "F"};
-  if (law == "quasi_static") return {"I", "C", "K", "mu"};
-  if (law == "acceleration") return {"I", "K", "A"};
-  if (law == "kappa") return {"I", "C", "K", "F", "A"};
-  throw std::invalid_argument("unknown law '" + law + "'");
+namespace {
+const LawSpec& SpecNamed(const std::string& law) {
+  const LawSpec* spec = FindSpec(law);
+  if (!spec) throw std::invalid_argument("unknown law '" + law + "'");
+  return *spec;
 }
+}  // namespace
 
-std::vector<std::string> SigmaColumns(const std::string& law) {
-  if (law == "mu_d" || law == "mu" || law == "g" || law == "mu_joint" || law == "quasi_static")
-    return {"mu_se"};
-  if (law == "phi") return {"phi_se"};
-  if (law == "F0" || law == "kappa") return {"F_se"};
-  if (law == "acceleration") return {"A_se"};
-  throw std::invalid_argument("unknown law '" + law + "'");
-}
+std::vector<std::string> RequiredColumns(const std::string& law) { return SpecNamed(law).columns; }
+
+std::vector<std::string> SigmaColumns(const std::string& law) { return {SpecNamed(law).SigmaColumn()}; }
 
 bool DatasetSupportsLaw(const Dataset& ds, const std::string& law) {
   for (const auto& c : RequiredColumns(law))

@@ -16,6 +16,7 @@
 #include <Eigen/Dense>
 #include <ceres/ceres.h>
 
+#include "fitting/law_table.hpp"
 #include "fitting/laws.hpp"
 #include "fitting/profile.hpp"
 #include "fitting/statistics.hpp"
@@ -371,267 +372,63 @@ int IndexOf(const Model& m, const std::string& name, const char* what) {
   return static_cast<int>(it - m.parameter_names.begin());
 }
 
-// Small dense least squares for starting values: min |A c - y|.
-Eigen::VectorXd LinearFit(const Eigen::MatrixXd& A, const Eigen::VectorXd& y) {
-  return A.colPivHouseholderQr().solve(y);
-}
-
-// Best (mu0, mu2) for a given I0 is linear; scan I0 on a log grid.
-std::array<double, 3> StartMuD(const std::vector<ModelPoint>& x, const std::vector<double>& y) {
-  const int n = static_cast<int>(y.size());
-  std::array<double, 3> best{0.3, 0.8, 0.03};
-  if (n == 0) return best;
-  double imin = kInf, imax = 0;
-  for (const auto& p : x) {
-    imin = std::min(imin, p.I);
-    imax = std::max(imax, p.I);
-  }
-  if (n < 2) {
-    best = {y[0], y[0], std::sqrt(imin * imax)};
-    return best;
-  }
-  double best_ss = kInf;
-  const double lo = std::log(imin / 10), hi = std::log(imax * 10);
-  for (int g = 0; g <= 60; ++g) {
-    const double I0 = std::exp(lo + (hi - lo) * g / 60.0);
-    Eigen::MatrixXd A(n, 2);
-    Eigen::VectorXd b(n);
-    for (int i = 0; i < n; ++i) {
-      const double u = x[i].I / (x[i].I + I0);
-      A(i, 0) = 1 - u;
-      A(i, 1) = u;
-      b(i) = y[i];
-    }
-    const Eigen::VectorXd c = LinearFit(A, b);
-    const double ss = (A * c - b).squaredNorm();
-    if (std::isfinite(ss) && ss < best_ss) {
-      best_ss = ss;
-      best = {c(0), c(1), I0};
-    }
-  }
-  return best;
-}
-
-// Given mu_d, y/mu_d - 1 = b W I/(I + I1) is linear in b; scan I1.
-std::array<double, 2> StartG(const std::vector<ModelPoint>& x, const std::vector<double>& y,
-                             const std::array<double, 3>& mud) {
-  std::array<double, 2> best{0.5, 0.06};
-  const int n = static_cast<int>(y.size());
-  if (n == 0) return best;
-  double imin = kInf, imax = 0;
-  for (const auto& p : x) {
-    imin = std::min(imin, p.I);
-    imax = std::max(imax, p.I);
-  }
-  double best_ss = kInf;
-  const double lo = std::log(imin / 10), hi = std::log(imax * 10);
-  for (int g = 0; g <= 60; ++g) {
-    const double I1 = std::exp(lo + (hi - lo) * g / 60.0);
-    double sab = 0, saa = 0;
-    std::vector<double> a(n), t(n);
-    for (int i = 0; i < n; ++i) {
-      const double m = laws::MuD::Eval(mud.data(), x[i]);
-      const double W = x[i].C * std::sqrt(x[i].K) / x[i].I;
-      a[i] = m * W * x[i].I / (x[i].I + I1);
-      t[i] = y[i] - m;
-      sab += a[i] * t[i];
-      saa += a[i] * a[i];
-    }
-    const double b = saa > 0 ? sab / saa : 0.0;
-    double ss = 0;
-    for (int i = 0; i < n; ++i) ss += std::pow(t[i] - b * a[i], 2);
-    if (std::isfinite(ss) && ss < best_ss) {
-      best_ss = ss;
-      best = {b, I1};
-    }
-  }
-  return best;
-}
-
-std::vector<double> StartFor(Law law, const Points& pts, const std::map<std::string, double>& fixed) {
-  const auto& x = pts.x;
-  const auto& y = pts.y;
-  const int n = static_cast<int>(y.size());
-  auto get = [&](const char* k, double def) {
-    const auto it = fixed.find(k);
-    return it == fixed.end() ? def : it->second;
-  };
-  switch (law) {
-    case Law::kMuD: {
-      const auto s = StartMuD(x, y);
-      return {s[0], s[1], s[2]};
-    }
-    case Law::kMuCohesive:
-    case Law::kMuJoint: {
-      // mu_d from the non-cohesive points when there are enough of them.
-      std::vector<ModelPoint> x0;
-      std::vector<double> y0;
-      for (int i = 0; i < n; ++i) {
-        if (x[i].C == 0) {
-          x0.push_back(x[i]);
-          y0.push_back(y[i]);
-        }
-      }
-      auto mud = x0.size() >= 3 ? StartMuD(x0, y0) : StartMuD(x, y);
-      mud = {get("mu0", mud[0]), get("mu2", mud[1]), get("I0", mud[2])};
-      const auto g = StartG(x, y, mud);
-      return {mud[0], mud[1], mud[2], g[0], g[1]};
-    }
-    case Law::kPhi: {
-      if (n < 3) return {n ? y[0] : 0.8, 0.0, 0.0};
-      Eigen::MatrixXd A(n, 3);
-      Eigen::VectorXd b(n);
-      for (int i = 0; i < n; ++i) {
-        A(i, 0) = 1;
-        A(i, 1) = x[i].I;
-        A(i, 2) = x[i].C;
-        b(i) = y[i];
-      }
-      const Eigen::VectorXd c = LinearFit(A, b);
-      const double phi0 = c(0);
-      return {phi0, -c(1), phi0 != 0 ? -c(2) / phi0 : 0.0};
-    }
-    case Law::kF0: {
-      double sab = 0, saa = 0;
-      for (int i = 0; i < n; ++i) {
-        sab += x[i].C * (y[i] - 1);
-        saa += x[i].C * x[i].C;
-      }
-      return {saa > 0 ? sab / saa : 0.0};
-    }
-    case Law::kQuasiStatic: {
-      if (n < 2) return {n ? y[0] : 0.0, 0.0};
-      Eigen::MatrixXd A(n, 2);
-      Eigen::VectorXd b(n);
-      for (int i = 0; i < n; ++i) {
-        A(i, 0) = 1;
-        A(i, 1) = x[i].C;
-        b(i) = y[i];
-      }
-      const Eigen::VectorXd c = LinearFit(A, b);
-      return {c(0), c(1)};
-    }
-    case Law::kAcceleration: {
-      double sab = 0, saa = 0;
-      for (int i = 0; i < n; ++i) {
-        sab += x[i].I * y[i];
-        saa += x[i].I * x[i].I;
-      }
-      return {saa > 0 ? sab / saa : 0.0};
-    }
-    case Law::kKappa: {
-      const double f0 = get("F0", 1.0);
-      double sab = 0, saa = 0;
-      for (int i = 0; i < n; ++i) {
-        sab += x[i].aux * (y[i] - f0);
-        saa += x[i].aux * x[i].aux;
-      }
-      return {f0, saa > 0 ? sab / saa : 0.0};
-    }
-  }
-  return {};
-}
 
 }  // namespace
 
-std::string LawName(Law law) {
-  switch (law) {
-    case Law::kMuD: return "mu_d";
-    case Law::kMuCohesive: return "mu";
-    case Law::kMuJoint: return "mu_joint";
-    case Law::kPhi: return "phi";
-    case Law::kF0: return "F0";
-    case Law::kQuasiStatic: return "quasi_static";
-    case Law::kAcceleration: return "acceleration";
-    case Law::kKappa: return "kappa";
-  }
-  return "unknown";
-}
+std::string LawName(Law law) { return Spec(law).name; }
 
-std::vector<std::string> ParameterNames(Law law) {
-  switch (law) {
-    case Law::kMuD: return {"mu0", "mu2", "I0"};
-    case Law::kMuCohesive: return {"b", "I1"};
-    case Law::kMuJoint: return {"mu0", "mu2", "I0", "b", "I1"};
-    case Law::kPhi: return {"phi0", "bphi", "cphi"};
-    case Law::kF0: return {"alphac"};
-    case Law::kQuasiStatic: return {"qs_a", "qs_s"};
-    case Law::kAcceleration: return {"aA"};
-    case Law::kKappa: return {"kappa"};
-  }
-  return {};
-}
+std::vector<std::string> ParameterNames(Law law) { return Spec(law).fitted; }
 
 std::string IntervalMethodName(IntervalMethod m) {
   return m == IntervalMethod::kProfileLikelihood ? "profile" : "student-t";
 }
 
 Model LawModel(Law law) {
-  Model m;
-  switch (law) {
-    case Law::kMuD: m = laws::MakeModel<laws::MuD>(LawName(law)); break;
-    case Law::kMuCohesive:
-    case Law::kMuJoint: m = laws::MakeModel<laws::MuCohesive>(LawName(law)); break;
-    case Law::kPhi: m = laws::MakeModel<laws::Phi>(LawName(law)); break;
-    case Law::kF0: m = laws::MakeModel<laws::F0>(LawName(law)); break;
-    case Law::kQuasiStatic: m = laws::MakeModel<laws::QuasiStatic>(LawName(law)); break;
-    case Law::kAcceleration: m = laws::MakeModel<laws::Acceleration>(LawName(law)); break;
-    case Law::kKappa: m = laws::MakeModel<laws::Kappa>(LawName(law)); break;
-  }
-  // I0 and I1 are inertial-number scales: negative values make 1 + I0/I vanish.
-  for (size_t k = 0; k < m.parameter_names.size(); ++k) {
-    if (m.parameter_names[k] == "I0" || m.parameter_names[k] == "I1") m.lower[k] = 0.0;
-  }
+  const LawSpec& spec = Spec(law);
+  Model m = spec.make_model(spec.name);
+  for (const auto& [name, v] : spec.lower_bounds) m.lower[IndexOf(m, name, "LawSpec::lower_bounds")] = v;
   return m;
 }
 
 void ValidateLawData(Law law, const LawData& d) {
   Prepare(d);  // lengths, NaN, sigma
   const size_t n = d.y.size();
-  auto require = [&](const std::vector<double>& v, const char* field, bool strictly_positive) {
+  for (const DomainRule& rule : Spec(law).domain) {
+    const std::string field = rule.field;
+    const std::vector<double>& v = field == "I" ? d.I : field == "C" ? d.C : field == "K" ? d.K : d.aux;
+    const std::string shown = field == "aux" ? "aux (A)" : field;
     if (n > 0 && v.size() != n) {
-      throw std::invalid_argument("LawData for " + LawName(law) + ": field '" + field +
+      throw std::invalid_argument("LawData for " + LawName(law) + ": field '" + shown +
                                   "' is required (" + std::to_string(n) + " values), got " +
                                   std::to_string(v.size()));
     }
     for (size_t i = 0; i < v.size(); ++i) {
-      if (strictly_positive ? !(v[i] > 0) : !(v[i] >= 0)) {
-        throw std::invalid_argument("LawData for " + LawName(law) + ": point " +
-                                    std::to_string(i) + ": field '" + field + "' must be " +
-                                    (strictly_positive ? "> 0" : ">= 0") + ", got " + Fmt(v[i]));
+      if (rule.strictly_positive ? !(v[i] > 0) : !(v[i] >= 0)) {
+        throw std::invalid_argument("LawData for " + LawName(law) + ": point " + std::to_string(i) +
+                                    ": field '" + shown + "' must be " +
+                                    (rule.strictly_positive ? "> 0" : ">= 0") + ", got " + Fmt(v[i]));
       }
     }
-  };
-  switch (law) {
-    case Law::kMuD: require(d.I, "I", true); break;
-    case Law::kMuCohesive:
-    case Law::kMuJoint:
-      require(d.I, "I", true);
-      require(d.C, "C", false);
-      require(d.K, "K", false);
-      break;
-    case Law::kPhi:
-      require(d.I, "I", false);
-      require(d.C, "C", false);
-      break;
-    case Law::kF0:
-    case Law::kQuasiStatic: require(d.C, "C", false); break;
-    case Law::kAcceleration: require(d.I, "I", true); break;
-    case Law::kKappa: require(d.aux, "aux (A)", false); break;
   }
 }
 
-std::vector<double> DefaultInitial(Law law, const LawData& data) {
-  return StartFor(law, Prepare(data), {});
-}
+std::vector<double> DefaultInitial(Law law, const LawData& data) { return DefaultInitial(law, data, {}); }
 
 std::vector<double> DefaultInitial(Law law, const LawData& data,
                                    const std::map<std::string, double>& fixed) {
-  return StartFor(law, Prepare(data), fixed);
+  const Points pts = Prepare(data);
+  return Spec(law).start(StartInput{pts.x, pts.y, fixed});
 }
 
-FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o,
-                    const std::vector<double>& initial) {
+namespace {
+
+// Stage 1 of FitModel: the starting point, bounds and free parameters.
+struct Setup {
+  std::vector<double> theta, start, lower, upper;
+  std::vector<int> free;
+};
+
+Setup SetUp(const Model& model, const FitOptions& o, const std::vector<double>& initial, FitSummary* s) {
   const int P = static_cast<int>(model.parameter_names.size());
   if (!model.eval) throw std::invalid_argument("FitModel: model '" + model.name + "' has no eval");
   if (static_cast<int>(initial.size()) != P || P > 64) {
@@ -639,254 +436,279 @@ FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o
                                 " parameters but " + std::to_string(initial.size()) +
                                 " initial values");
   }
-  if (!(o.confidence > 0 && o.confidence < 1)) {
-    throw std::invalid_argument("FitOptions::confidence must be in (0, 1), got " + Fmt(o.confidence));
-  }
-  if (o.loss != LossKind::kTrivial && !(o.loss_scale > 0)) {
-    throw std::invalid_argument("FitOptions::loss_scale must be > 0, got " + Fmt(o.loss_scale));
-  }
-  const Points pts = Prepare(data);
-
-  std::vector<double> theta = initial;
-  std::vector<double> lower = model.lower.empty() ? std::vector<double>(P, -kInf) : model.lower;
-  std::vector<double> upper = model.upper.empty() ? std::vector<double>(P, kInf) : model.upper;
-  for (const auto& [k, v] : o.lower_bounds) lower[IndexOf(model, k, "FitOptions::lower_bounds")] = v;
-  for (const auto& [k, v] : o.upper_bounds) upper[IndexOf(model, k, "FitOptions::upper_bounds")] = v;
-  for (const auto& [k, v] : o.initial) theta[IndexOf(model, k, "FitOptions::initial")] = v;
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument("FitOptions: " + why);
+  Setup u;
+  u.theta = initial;
+  u.lower = model.lower.empty() ? std::vector<double>(P, -kInf) : model.lower;
+  u.upper = model.upper.empty() ? std::vector<double>(P, kInf) : model.upper;
+  for (const auto& [k, v] : o.lower_bounds) u.lower[IndexOf(model, k, "FitOptions::lower_bounds")] = v;
+  for (const auto& [k, v] : o.upper_bounds) u.upper[IndexOf(model, k, "FitOptions::upper_bounds")] = v;
+  for (const auto& [k, v] : o.initial) u.theta[IndexOf(model, k, "FitOptions::initial")] = v;
   std::vector<bool> is_fixed(P, false);
-  FitSummary s;
-  s.model = model.name;
-  s.provenance = data.provenance;
-  s.confidence = o.confidence;
-  s.weighted = !data.sigma.empty();
   for (const auto& [k, v] : o.fixed) {
     const int j = IndexOf(model, k, "FitOptions::fixed");
-    if (!std::isfinite(v)) throw std::invalid_argument("FitOptions::fixed: '" + k + "' is not finite");
-    theta[j] = v;
+    u.theta[j] = v;
     is_fixed[j] = true;
-    s.fixed[k] = v;
+    s->fixed[k] = v;
   }
-  std::vector<int> free;
   for (int j = 0; j < P; ++j) {
     if (is_fixed[j]) continue;
-    if (lower[j] > upper[j]) {
+    if (u.lower[j] > u.upper[j]) {
       throw std::invalid_argument("bounds of '" + model.parameter_names[j] + "' are empty (" +
-                                  Fmt(lower[j]) + " > " + Fmt(upper[j]) + ")");
+                                  Fmt(u.lower[j]) + " > " + Fmt(u.upper[j]) + ")");
     }
-    theta[j] = std::clamp(theta[j], lower[j], upper[j]);  // Ceres needs a feasible start
-    free.push_back(j);
+    u.theta[j] = std::clamp(u.theta[j], u.lower[j], u.upper[j]);  // Ceres needs a feasible start
+    u.free.push_back(j);
   }
-  const std::vector<double> initial_theta = theta;
-  const int n = static_cast<int>(pts.y.size());
-  const int p = static_cast<int>(free.size());
-  s.n = n;
-  s.p = p;
-  if (o.absolute_sigma && !pts.weighted) {
-    s.warnings.push_back("absolute_sigma requested but no sigma given: unit sigma assumed");
-  }
+  u.start = u.theta;
+  return u;
+}
 
-  auto nan_estimates = [&](const std::string& why) {
-    for (int j : free) {
-      ParameterEstimate e;
-      e.name = model.parameter_names[j];
-      e.value = n > 0 ? theta[j] : kNaN;
-      e.se = e.ci_low = e.ci_high = e.t_low = e.t_high = kNaN;
-      s.parameters.push_back(e);
-    }
-    s.covariance = Eigen::MatrixXd::Constant(p, p, kNaN);
-    s.correlation = Eigen::MatrixXd::Constant(p, p, kNaN);
-    s.warnings.push_back(why);
-  };
-  if (n == 0) {
-    s.chi2 = s.chi2_dof = kNaN;
-    nan_estimates(model.name + ": no points; nothing was fitted");
-    return s;
+// Estimates without error bars (no points, or n <= p), with the reason.
+void ReportWithoutErrors(const Model& model, const Setup& u, const std::string& why, FitSummary* s) {
+  const int p = static_cast<int>(u.free.size());
+  for (int j : u.free) {
+    ParameterEstimate e;
+    e.name = model.parameter_names[j];
+    e.value = s->n > 0 ? u.theta[j] : kNaN;
+    e.se = e.ci_low = e.ci_high = e.t_low = e.t_high = kNaN;
+    e.lower = u.lower[j];
+    e.upper = u.upper[j];
+    e.start = u.start[j];
+    s->parameters.push_back(e);
   }
+  s->covariance = Eigen::MatrixXd::Constant(p, p, kNaN);
+  s->correlation = Eigen::MatrixXd::Constant(p, p, kNaN);
+  s->warnings.push_back(why);
+}
 
-  const SolveResult fit = Solve(model, pts, theta, free, lower, upper, o);
-  theta = fit.theta;
-  s.converged = fit.converged && fit.usable;
-  s.iterations = fit.iterations;
-  s.solver_message = fit.message;
-  s.objective = fit.objective;
-  if (!s.converged) {
-    s.warnings.push_back(model.name + ": the solver did not converge (" + fit.message + ")");
+// Stage 2: the least-squares solve, then residuals and chi^2 at the solution.
+void SolveStage(const Model& model, const Points& pts, const FitOptions& o, Setup* u, FitSummary* s) {
+  const SolveResult fit = Solve(model, pts, u->theta, u->free, u->lower, u->upper, o);
+  u->theta = fit.theta;
+  s->converged = fit.converged && fit.usable;
+  s->iterations = fit.iterations;
+  s->solver_message = fit.message;
+  s->objective = fit.objective;
+  if (!s->converged) s->warnings.push_back(model.name + ": the solver did not converge (" + fit.message + ")");
+  s->chi2 = 0;
+  for (int i = 0; i < s->n; ++i) {
+    const double r = (pts.y[i] - model.eval(u->theta.data(), pts.x[i], nullptr)) * pts.w[i];
+    s->residuals.push_back(r);
+    s->chi2 += r * r;
   }
-  s.chi2 = 0;
-  for (int i = 0; i < n; ++i) {
-    const double r = (pts.y[i] - model.eval(theta.data(), pts.x[i], nullptr)) * pts.w[i];
-    s.residuals.push_back(r);
-    s.chi2 += r * r;
-  }
-  s.chi2_dof = n > p ? s.chi2 / (n - p) : kNaN;
+  s->chi2_dof = s->n > s->p ? s->chi2 / (s->n - s->p) : kNaN;
+}
 
-  if (n <= p) {
-    nan_estimates(model.name + ": too few points to identify the law (n = " + std::to_string(n) +
-                  " <= p = " + std::to_string(p) +
-                  " free parameters); standard errors and intervals are not reported");
-    // Keep the solver's values: they fit the points, but are not estimates with errors.
-    for (int k = 0; k < p; ++k) s.parameters[k].value = theta[free[k]];
-    return s;
-  }
-
-  // Parameters on a bound are held there for the covariance (Ceres's
-  // covariance ignores bounds; a linearised SE at a bound is meaningless).
+// Stage 3: parameters on a bound are held there (Ceres's covariance ignores
+// bounds; a linearised SE at a bound is meaningless), the others get
+// V (J^T J)^-1 with V from ScaleOfCovariance. Returns the at-bound flags.
+std::vector<bool> CovarianceStage(const Model& model, const Points& pts, const FitOptions& o,
+                                  const Setup& u, VarianceScale* vs, FitSummary* s) {
+  const int P = static_cast<int>(model.parameter_names.size());
+  const int p = s->p;
   std::vector<bool> at_bound(P, false);
   std::vector<int> cov_free;
-  for (int j : free) {
-    const double tol = 1e-10 * std::max(1.0, std::abs(theta[j]));
-    if ((std::isfinite(lower[j]) && theta[j] - lower[j] <= tol) ||
-        (std::isfinite(upper[j]) && upper[j] - theta[j] <= tol)) {
+  for (int j : u.free) {
+    const double tol = 1e-10 * std::max(1.0, std::abs(u.theta[j]));
+    const bool low = std::isfinite(u.lower[j]) && u.theta[j] - u.lower[j] <= tol;
+    const bool high = std::isfinite(u.upper[j]) && u.upper[j] - u.theta[j] <= tol;
+    if (low || high) {
       at_bound[j] = true;
-      const bool low = std::isfinite(lower[j]) && theta[j] - lower[j] <= tol;
-      s.warnings.push_back(model.parameter_names[j] + " ended at its " +
-                           (low ? "lower" : "upper") + " bound " +
-                           Fmt(low ? lower[j] : upper[j]) +
-                           ": its SE and interval are not reported; the others are "
-                           "conditional on it");
+      s->warnings.push_back(model.parameter_names[j] + " ended at its " + (low ? "lower" : "upper") +
+                            " bound " + Fmt(low ? u.lower[j] : u.upper[j]) +
+                            ": its SE and interval are not reported; the others are conditional on it");
     } else {
       cov_free.push_back(j);
     }
   }
-
-  const VarianceScale vs = ScaleOfCovariance(s.residuals, n, p, o);
-  s.s2 = vs.factor;
-  if (!vs.note.empty()) s.warnings.push_back(vs.note);
+  *vs = ScaleOfCovariance(s->residuals, s->n, p, o);
+  s->s2 = vs->factor;
+  if (!vs->note.empty()) s->warnings.push_back(vs->note);
   // (J^T J)^-1 of the plain weighted residuals; the loss enters through s2.
   FitOptions plain = o;
   plain.loss = LossKind::kTrivial;
-  const CovResult cov = Covariance(model, pts, theta, cov_free, plain);
-  s.covariance_method = cov.method;
-  const bool cov_ok = (cov.ok || cov_free.empty()) && std::isfinite(s.s2);
+  const CovResult cov = Covariance(model, pts, u.theta, cov_free, plain);
+  s->covariance_method = cov.method;
+  const bool cov_ok = (cov.ok || cov_free.empty()) && std::isfinite(s->s2);
   if (cov.ok && cov.method != "DENSE_SVD") {
-    for (const auto& note : cov.notes) s.warnings.push_back("covariance: " + note + "; used " + cov.method);
+    for (const auto& note : cov.notes) s->warnings.push_back("covariance: " + note + "; used " + cov.method);
   }
-  s.identifiable = cov_ok && !cov_free.empty();
+  s->identifiable = cov_ok && !cov_free.empty();
   if (!cov_ok) {
-    s.warnings.push_back(model.name + ": singular covariance (" +
-                         (cov.notes.empty() ? std::string("unknown") : cov.notes.back()) +
-                         "): the parameters are not identifiable from these points; SEs and "
-                         "intervals are not reported");
+    s->warnings.push_back(model.name + ": singular covariance (" +
+                          (cov.notes.empty() ? std::string("unknown") : cov.notes.back()) +
+                          "): the parameters are not identifiable from these points; SEs and "
+                          "intervals are not reported");
   }
-
-  s.covariance = Eigen::MatrixXd::Constant(p, p, kNaN);
-  for (size_t a = 0; cov.ok && a < cov_free.size(); ++a) {
-    for (size_t b = 0; b < cov_free.size(); ++b) {
-      const int ia = static_cast<int>(std::find(free.begin(), free.end(), cov_free[a]) - free.begin());
-      const int ib = static_cast<int>(std::find(free.begin(), free.end(), cov_free[b]) - free.begin());
-      s.covariance(ia, ib) = s.s2 * cov.cov(a, b);
-    }
-  }
-  s.correlation = Eigen::MatrixXd::Constant(p, p, kNaN);
+  s->covariance = Eigen::MatrixXd::Constant(p, p, kNaN);
+  auto index = [&](int j) { return static_cast<int>(std::find(u.free.begin(), u.free.end(), j) - u.free.begin()); };
+  for (size_t a = 0; cov.ok && a < cov_free.size(); ++a)
+    for (size_t b = 0; b < cov_free.size(); ++b)
+      s->covariance(index(cov_free[a]), index(cov_free[b])) = s->s2 * cov.cov(a, b);
+  s->correlation = Eigen::MatrixXd::Constant(p, p, kNaN);
   for (int a = 0; a < p; ++a)
     for (int b = 0; b < p; ++b)
-      s.correlation(a, b) = s.covariance(a, b) / std::sqrt(s.covariance(a, a) * s.covariance(b, b));
+      s->correlation(a, b) = s->covariance(a, b) / std::sqrt(s->covariance(a, a) * s->covariance(b, b));
+  return at_bound;
+}
 
-  const double dof = o.absolute_sigma ? kInf : static_cast<double>(n - p);
+// Stage 4b: the profile-likelihood interval of free parameter j, into e.
+// An end that does not close stays open (+-inf); the one that closed is kept.
+void ProfileInterval(const Model& model, const Points& pts, const FitOptions& o, const Setup& u, int j,
+                     double threshold, ParameterEstimate* e, FitSummary* s) {
+  std::vector<int> others;
+  for (int f : u.free)
+    if (f != j) others.push_back(f);
+  std::vector<double> warm = u.theta;
+  // Refits only need S(v) to a small fraction of the threshold; S is
+  // quadratic near each refit's minimum, so looser tolerances suffice.
+  FitOptions ro = o;
+  ro.function_tolerance = std::max(o.function_tolerance, 1e-12);
+  ro.parameter_tolerance = std::max(o.parameter_tolerance, 1e-10);
+  bool lower_min = false;
+  std::string refit_message;
+  ProfileObjective objective = [&](double v, bool* ok) {
+    warm[j] = v;
+    const SolveResult r = Solve(model, pts, warm, others, u.lower, u.upper, ro);
+    *ok = r.usable;
+    if (!r.usable) refit_message = r.message;
+    if (r.usable) warm = r.theta;
+    if (r.usable && r.objective < s->objective - 1e-9 * std::max(1.0, s->objective)) lower_min = true;
+    return r.objective;
+  };
+  ProfileOptions po;
+  po.step = e->se;
+  warm = u.theta;
+  const ProfileEnd lo = FindProfileEnd(objective, e->value, s->objective, threshold, -1, u.lower[j], po);
+  warm = u.theta;
+  const ProfileEnd hi = FindProfileEnd(objective, e->value, s->objective, threshold, +1, u.upper[j], po);
+  if (lower_min) {
+    s->warnings.push_back("profile of " + e->name + " found a lower objective than the fit: "
+                          "the fit may not be at the global minimum; Student-t interval kept");
+    return;
+  }
+  e->ci_method = IntervalMethod::kProfileLikelihood;
+  e->ci_low = lo.ok ? lo.value : -kInf;
+  e->ci_high = hi.ok ? hi.value : kInf;
+  e->ci_low_open = !lo.ok;
+  e->ci_high_open = !hi.ok;
+  if (lo.ok && hi.ok) {
+    if (lo.at_bound || hi.at_bound)
+      s->warnings.push_back("profile interval of " + e->name + " extends to its bound " +
+                            Fmt(lo.at_bound ? lo.value : hi.value));
+    return;
+  }
+  const std::string side = !lo.ok && !hi.ok ? "both ends" : (!lo.ok ? "below" : "above");
+  s->warnings.push_back("profile interval of " + e->name + " is open " + side + " (" +
+                        (lo.ok ? hi.note : lo.note) + (refit_message.empty() ? "" : ": " + refit_message) +
+                        "): written as unbounded");
+}
+
+// Stage 4: per free parameter, SE, Student-t and profile intervals.
+void IntervalStage(const Model& model, const Points& pts, const FitOptions& o, const Setup& u,
+                   const std::vector<bool>& at_bound, const VarianceScale& vs, FitSummary* s) {
+  const double dof = o.absolute_sigma ? kInf : static_cast<double>(s->n - s->p);
   const double tq = StudentTTwoSided(o.confidence, dof);
   // S(v) - S_min ~ mean(psi') q^2 Var/[(J^T J)^-1]_jj, which is the classic
   // S_min/(n-p) F(1, n-p) (or chi2_1) for the trivial loss.
   const double quantile = o.absolute_sigma ? ChiSquareQuantile(o.confidence, 1.0)
-                                           : FQuantile(o.confidence, 1.0, n - p);
+                                           : FQuantile(o.confidence, 1.0, s->n - s->p);
   const double threshold = quantile * vs.factor * vs.mean_dpsi;
-  for (int k = 0; k < p; ++k) {
-    const int j = free[k];
+  for (int k = 0; k < s->p; ++k) {
+    const int j = u.free[k];
     ParameterEstimate e;
     e.name = model.parameter_names[j];
-    e.value = theta[j];
+    e.value = u.theta[j];
     e.at_bound = at_bound[j];
-    e.lower = lower[j];
-    e.upper = upper[j];
+    e.lower = u.lower[j];
+    e.upper = u.upper[j];
     e.dof = dof;
-    e.start = initial_theta[j];
-    e.se = std::sqrt(s.covariance(k, k));
+    e.start = u.start[j];
+    e.se = std::sqrt(s->covariance(k, k));
     e.t_low = e.value - tq * e.se;
     e.t_high = e.value + tq * e.se;
     e.ci_low = e.t_low;
     e.ci_high = e.t_high;
     e.ci_method = IntervalMethod::kStudentT;
-    if (o.profile_intervals && s.identifiable && !e.at_bound && std::isfinite(e.se) && e.se > 0 &&
-        threshold > 0) {
-      std::vector<int> others;
-      for (int f : free)
-        if (f != j) others.push_back(f);
-      std::vector<double> warm = theta;
-      // Refits only need S(v) to a small fraction of the threshold; S is
-      // quadratic near each refit's minimum, so looser tolerances suffice.
-      FitOptions ro = o;
-      ro.function_tolerance = std::max(o.function_tolerance, 1e-12);
-      ro.parameter_tolerance = std::max(o.parameter_tolerance, 1e-10);
-      bool lower_min = false;
-      std::string refit_message;
-      ProfileObjective objective = [&](double v, bool* ok) {
-        warm[j] = v;
-        const SolveResult r = Solve(model, pts, warm, others, lower, upper, ro);
-        *ok = r.usable;
-        if (!r.usable) refit_message = r.message;
-        if (r.usable) warm = r.theta;
-        if (r.usable && r.objective < s.objective - 1e-9 * std::max(1.0, s.objective)) lower_min = true;
-        return r.objective;
-      };
-      ProfileOptions po;
-      po.step = e.se;
-      warm = theta;
-      const ProfileEnd lo = FindProfileEnd(objective, e.value, s.objective, threshold, -1, lower[j], po);
-      warm = theta;
-      const ProfileEnd hi = FindProfileEnd(objective, e.value, s.objective, threshold, +1, upper[j], po);
-      if (lower_min) {
-        s.warnings.push_back("profile of " + e.name + " found a lower objective than the fit: "
-                             "the fit may not be at the global minimum; Student-t interval kept");
-      } else if (lo.ok && hi.ok) {
-        e.ci_low = lo.value;
-        e.ci_high = hi.value;
-        e.ci_method = IntervalMethod::kProfileLikelihood;
-        if (lo.at_bound || hi.at_bound) {
-          s.warnings.push_back("profile interval of " + e.name + " extends to its bound " +
-                               Fmt(lo.at_bound ? lo.value : hi.value));
-        }
-      } else {
-        // Keep the end that closed; the other is unbounded, never a Student-t
-        // end that may cross a bound.
-        e.ci_low = lo.ok ? lo.value : -kInf;
-        e.ci_high = hi.ok ? hi.value : kInf;
-        e.ci_low_open = !lo.ok;
-        e.ci_high_open = !hi.ok;
-        e.ci_method = IntervalMethod::kProfileLikelihood;
-        const std::string side = !lo.ok && !hi.ok ? "both ends" : (!lo.ok ? "below" : "above");
-        s.warnings.push_back("profile interval of " + e.name + " is open " + side + " (" +
-                             (lo.ok ? hi.note : lo.note) +
-                             (refit_message.empty() ? "" : ": " + refit_message) +
-                             "): written as unbounded");
-      }
-    }
+    if (o.profile_intervals && s->identifiable && !e.at_bound && std::isfinite(e.se) && e.se > 0 &&
+        threshold > 0)
+      ProfileInterval(model, pts, o, u, j, threshold, &e, s);
     e.ClampToBounds();
-    if (e.at_bound || !s.identifiable) {
-      e.se = e.ci_low = e.ci_high = e.t_low = e.t_high = kNaN;
-    }
-    s.parameters.push_back(e);
+    if (e.at_bound || !s->identifiable) e.se = e.ci_low = e.ci_high = e.t_low = e.t_high = kNaN;
+    s->parameters.push_back(e);
   }
+}
+
+}  // namespace
+
+bool FitOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(confidence > 0 && confidence < 1)) return fail("confidence must be in (0, 1), got " + Fmt(confidence));
+  if (loss != LossKind::kTrivial && !(loss_scale > 0)) return fail("loss_scale must be > 0, got " + Fmt(loss_scale));
+  if (max_iterations <= 0) return fail("max_iterations must be > 0");
+  if (!(function_tolerance > 0 && gradient_tolerance > 0 && parameter_tolerance > 0))
+    return fail("tolerances must be > 0");
+  for (const auto& [k, v] : fixed)
+    if (!std::isfinite(v)) return fail("fixed: '" + k + "' is not finite");
+  for (const auto& [k, v] : initial)
+    if (!std::isfinite(v)) return fail("initial: '" + k + "' is not finite");
+  for (const auto& [k, lo] : lower_bounds) {
+    const auto it = upper_bounds.find(k);
+    if (it != upper_bounds.end() && lo > it->second) return fail("bounds of '" + k + "' are empty");
+  }
+  return true;
+}
+
+// Set up, solve, covariance, intervals: each stage a function above.
+FitSummary FitModel(const Model& model, const LawData& data, const FitOptions& o,
+                    const std::vector<double>& initial) {
+  FitSummary s;
+  s.model = model.name;
+  s.provenance = data.provenance;
+  s.confidence = o.confidence;
+  s.weighted = !data.sigma.empty();
+  Setup u = SetUp(model, o, initial, &s);
+  const Points pts = Prepare(data);
+  s.n = static_cast<int>(pts.y.size());
+  s.p = static_cast<int>(u.free.size());
+  if (o.absolute_sigma && !pts.weighted)
+    s.warnings.push_back("absolute_sigma requested but no sigma given: unit sigma assumed");
+  if (s.n == 0) {
+    s.chi2 = s.chi2_dof = kNaN;
+    ReportWithoutErrors(model, u, model.name + ": no points; nothing was fitted", &s);
+    return s;
+  }
+  SolveStage(model, pts, o, &u, &s);
+  if (s.n <= s.p) {
+    // The solver's values fit the points, but are not estimates with errors.
+    ReportWithoutErrors(model, u,
+                        model.name + ": too few points to identify the law (n = " + std::to_string(s.n) +
+                            " <= p = " + std::to_string(s.p) +
+                            " free parameters); standard errors and intervals are not reported",
+                        &s);
+    return s;
+  }
+  VarianceScale vs;
+  const std::vector<bool> at_bound = CovarianceStage(model, pts, o, u, &vs, &s);
+  IntervalStage(model, pts, o, u, at_bound, vs, &s);
   return s;
 }
 
 FitSummary FitLaw(Law law, const LawData& data, const FitOptions& options) {
   ValidateLawData(law, data);
-  const Model model = LawModel(law);
-  FitOptions o = options;
-  auto need_fixed = [&](std::initializer_list<const char*> names, const char* why) {
-    for (const char* k : names) {
-      if (!o.fixed.count(k)) {
-        throw std::invalid_argument(LawName(law) + ": FitOptions::fixed must give '" + k + "' (" +
-                                    why + ")");
-      }
+  const LawSpec& spec = Spec(law);
+  for (const auto& k : spec.must_fix) {
+    if (!options.fixed.count(k)) {
+      throw std::invalid_argument(LawName(law) + ": FitOptions::fixed must give '" + k + "' (" +
+                                  spec.must_fix_why + ")");
     }
-  };
-  if (law == Law::kMuCohesive) {
-    need_fixed({"mu0", "mu2", "I0"}, "staged fit: mu_d from the C = 0 fit; use kMuJoint to fit all five");
   }
-  if (law == Law::kKappa) need_fixed({"F0"}, "F0(C) = 1 + alphac C at this C");
-  const Points pts = Prepare(data);
-  std::vector<double> start = StartFor(law, pts, o.fixed);
-  FitSummary s = FitModel(model, data, o, start);
+  FitSummary s = FitModel(LawModel(law), data, options, DefaultInitial(law, data, options.fixed));
   s.law = law;
   return s;
 }

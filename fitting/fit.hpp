@@ -80,6 +80,11 @@ struct FitOptions {
   double function_tolerance = 1e-15;
   double gradient_tolerance = 1e-15;
   double parameter_tolerance = 1e-13;
+
+  // false with the reason when an option is out of range (confidence,
+  // loss_scale, iterations, tolerances, non-finite fixed/initial values,
+  // empty bounds). FitModel checks it and throws std::invalid_argument.
+  bool IsValid(std::string* why) const;
 };
 
 enum class IntervalMethod { kProfileLikelihood, kStudentT };

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fitting/law_table.hpp"
 #include "fitting/statistics.hpp"
 
 namespace granrheo::fitting {
@@ -166,18 +167,21 @@ LawData Collect(const Columns& cols, const std::vector<std::size_t>& rows, const
 std::vector<std::string> ResolveLaws(const Dataset& ds, const PipelineOptions& o) {
   std::vector<std::string> in = o.laws;
   if (in.empty()) {
-    in = {"mu_d", "mu", "phi", "F0"};
-    for (const char* x : {"quasi_static", "acceleration", "kappa"})
-      if (DatasetSupportsLaw(ds, x)) in.push_back(x);
+    for (const auto& spec : LawTable())
+      if (spec.default_use == DefaultUse::kAlways ||
+          (spec.default_use == DefaultUse::kWhereColumnsExist && DatasetSupportsLaw(ds, spec.name)))
+        in.emplace_back(spec.name);
   }
   std::vector<std::string> out;
-  for (std::string l : in) {
-    if (!Contains(KnownLawNames(), l))
-      throw std::invalid_argument("unknown law '" + l +
-                                  "' (known: mu_d, mu (or g), mu_joint, phi, F0, quasi_static, "
-                                  "acceleration, kappa)");
-    if (l == "g") l = "mu";
-    if (l == "mu_joint" || (l == "mu" && o.mode == MuMode::kJoint)) l = "mu_joint";
+  for (const std::string& word : in) {
+    const LawSpec* spec = FindSpec(word);
+    if (!spec) {
+      std::string known;
+      for (const auto& k : KnownLawNames()) known += (known.empty() ? "" : ", ") + k;
+      throw std::invalid_argument("unknown law '" + word + "' (known: " + known + ")");
+    }
+    std::string l = spec->name;
+    if (l == "mu" && o.mode == MuMode::kJoint) l = "mu_joint";
     if (!Contains(out, l)) out.push_back(l);
   }
   if (o.mode == MuMode::kJoint || Contains(out, "mu_joint")) {
@@ -185,107 +189,59 @@ std::vector<std::string> ResolveLaws(const Dataset& ds, const PipelineOptions& o
     if (Contains(out, "mu_joint") || Contains(out, "mu"))
       out.erase(std::remove(out.begin(), out.end(), "mu_d"), out.end());
     std::replace(out.begin(), out.end(), std::string("mu"), std::string("mu_joint"));
-  } else if (Contains(out, "mu") && !Contains(out, "mu_d")) {
-    out.insert(out.begin(), "mu_d");  // staged mu needs the mu_d fit
   }
-  // Canonical order.
-  static const std::vector<std::string> order = {"mu_d", "mu", "mu_joint", "phi", "F0",
-                                                 "quasi_static", "acceleration", "kappa"};
+  // A staged law pulls in its upstream fit.
+  for (const auto& spec : LawTable()) {
+    if (!Contains(out, spec.name)) continue;
+    if (spec.upstream == Upstream::kMuD && !Contains(out, "mu_d")) out.push_back("mu_d");
+  }
+  // Table order.
   std::vector<std::string> sorted;
-  for (const auto& l : order)
-    if (Contains(out, l)) sorted.push_back(l);
+  for (const auto& spec : LawTable())
+    if (Contains(out, spec.name)) sorted.emplace_back(spec.name);
   return sorted;
 }
 
-PipelineResult RunPipeline(const Dataset& ds, const PipelineOptions& o) {
-  PipelineResult res;
-  res.laws = ResolveLaws(ds, o);
-  res.provenance = ds.Provenance();
-  ValidateForLaws(ds, res.laws);  // throws DatasetError: nothing is fitted
+namespace {
 
-  Columns cols{ds, {}};
-  const bool banded = ds.HasColumn("banded");
-  std::size_t n_banded = 0;
-  for (std::size_t r = 0; r < ds.rows(); ++r) {
-    const bool b = banded && std::isfinite(ds.Column("banded")[r]) && ds.Column("banded")[r] != 0;
-    n_banded += b;
-    if (!(b && o.drop_banded)) cols.rows.push_back(r);
+// The rows and groups of rows a law is fitted on (see RowSelection).
+class RowPlan {
+ public:
+  RowPlan(const Dataset& ds, const PipelineOptions& o, PipelineResult* res) : cols_{ds, {}}, o_(o) {
+    const bool banded = ds.HasColumn("banded");
+    std::size_t n_banded = 0;
+    for (std::size_t r = 0; r < ds.rows(); ++r) {
+      const bool b = banded && std::isfinite(ds.Column("banded")[r]) && ds.Column("banded")[r] != 0;
+      n_banded += b;
+      if (!(b && o.drop_banded)) cols_.rows.push_back(r);
+    }
+    if (n_banded > 0)
+      res->notes.push_back(std::to_string(n_banded) + " rows flagged banded " +
+                           (o.drop_banded ? "dropped (--drop-banded)" : "kept"));
   }
-  if (n_banded > 0)
-    res.notes.push_back(std::to_string(n_banded) + " rows flagged banded " +
-                        (o.drop_banded ? "dropped (--drop-banded)" : "kept"));
 
-  auto want = [&](const char* l) { return Contains(res.laws, l); };
-  auto select = [&](auto pred) {
+  const Columns& cols() const { return cols_; }
+  double C(std::size_t r) const { return cols_.Get("C", r); }
+
+  template <class Pred>
+  std::vector<std::size_t> Select(Pred pred) const {
     std::vector<std::size_t> out;
-    for (std::size_t r : cols.rows)
+    for (std::size_t r : cols_.rows)
       if (pred(r)) out.push_back(r);
     return out;
-  };
-  auto C = [&](std::size_t r) { return cols.Get("C", r); };
-
-  FitOptions base = o.fit;
-  base.fixed.clear();
-  base.initial.clear();
-
-  std::optional<FitSummary> mud_fit;
-  if (want("mu_d")) {
-    const auto rows = select([&](std::size_t r) { return C(r) <= o.mu_d_cmax; });
-    const std::string what = o.mu_d_cmax == 0 ? "mu_d: points with C = 0"
-                                              : "mu_d: points with C <= " + G(o.mu_d_cmax);
-    auto f = Run(Law::kMuD, "mu_d", Collect(cols, rows, "mu", "mu_se", what), base, {});
-    mud_fit = f.summary;
-    res.fits.push_back(std::move(f));
-  }
-  if (want("mu")) {
-    const auto rows = select([&](std::size_t r) { return C(r) > o.cohesive_cmin; });
-    FitOptions fo = base;
-    std::vector<std::string> notes;
-    for (const char* n : {"mu0", "mu2", "I0"}) {
-      const auto* e = mud_fit ? mud_fit->Find(n) : nullptr;
-      fo.fixed[n] = e ? e->value : kNaN;
-    }
-    notes.push_back("staged: mu0, mu2, I0 fixed at the mu_d fit");
-    const LawData d =
-        Collect(cols, rows, "mu", "mu_se", "mu: cohesive points with C > " + G(o.cohesive_cmin));
-    LawFit f = Run(Law::kMuCohesive, "mu", d, fo, notes);
-    if (o.propagate_upstream && mud_fit && mud_fit->parameters.size() == 3) {
-      Eigen::VectorXd up(3);
-      for (int j = 0; j < 3; ++j) up(j) = mud_fit->parameters[j].value;
-      const std::vector<std::string> names = {mud_fit->parameters[0].name,
-                                              mud_fit->parameters[1].name,
-                                              mud_fit->parameters[2].name};
-      PropagateUpstream(f, Law::kMuCohesive, d, fo, up, mud_fit->covariance,
-                        mud_fit->parameters[0].dof,
-                        [&](FitOptions& x, const Eigen::VectorXd& v) {
-                          for (int j = 0; j < 3; ++j) x.fixed[names[j]] = v(j);
-                        });
-    } else if (!o.propagate_upstream) {
-      f.notes.push_back("SE conditional on mu_d (upstream uncertainty not propagated)");
-    }
-    res.fits.push_back(std::move(f));
-  }
-  if (want("mu_joint")) {
-    res.fits.push_back(Run(Law::kMuJoint, "mu_joint",
-                           Collect(cols, cols.rows, "mu", "mu_se", "mu_joint: all points"), base,
-                           {"joint: mu0, mu2, I0, b, I1 fitted together on all points"}));
-  }
-  if (want("phi")) {
-    res.fits.push_back(
-        Run(Law::kPhi, "phi", Collect(cols, cols.rows, "phi", "phi_se", "phi: all points"), base, {}));
   }
 
-  // Figure-level fits at one K.
-  const bool figure = want("F0") || want("quasi_static") || want("acceleration") || want("kappa");
-  double figK = kNaN;
-  std::vector<std::size_t> at_K;
-  if (figure) {
-    if (o.figure_K) {
-      figK = *o.figure_K;
+  // Figure-level selections at one K: the rows there, the C values and the
+  // lowest-I row of each C (quasi-static), computed once.
+  void PrepareFigure(PipelineResult* res) {
+    if (figure_ready_) return;
+    figure_ready_ = true;
+    if (o_.figure_K) {
+      figK_ = *o_.figure_K;
     } else {
       std::vector<std::pair<double, int>> counts;
-      for (std::size_t r : cols.rows) {
-        const double k = cols.Get("K", r);
+      for (std::size_t r : cols_.rows) {
+        const double k = cols_.Get("K", r);
         auto it = std::find_if(counts.begin(), counts.end(), [&](auto& p) { return Same(p.first, k); });
         if (it == counts.end())
           counts.push_back({k, 1});
@@ -294,113 +250,220 @@ PipelineResult RunPipeline(const Dataset& ds, const PipelineOptions& o) {
       }
       int best = -1;
       for (const auto& [k, n] : counts)
-        if (n > best || (n == best && k > figK)) {
+        if (n > best || (n == best && k > figK_)) {
           best = n;
-          figK = k;
+          figK_ = k;
         }
     }
-    at_K = select([&](std::size_t r) { return Same(cols.Get("K", r), figK); });
-    res.notes.push_back("F0, quasi_static, acceleration, kappa use the " + std::to_string(at_K.size()) +
-                        " rows at K = " + G(figK) + (o.figure_K ? " (--figure-k)" : " (the K with most rows)"));
-  }
-  // Lowest-I row of each C at figure K.
-  std::vector<double> c_values;
-  std::map<std::size_t, std::size_t> lowest;  // index in c_values -> row
-  std::vector<std::string> skipped;
-  if (figure) {
+    at_K_ = Select([&](std::size_t r) { return Same(cols_.Get("K", r), figK_); });
+    res->notes.push_back("F0, quasi_static, acceleration, kappa use the " + std::to_string(at_K_.size()) +
+                         " rows at K = " + G(figK_) + (o_.figure_K ? " (--figure-k)" : " (the K with most rows)"));
     double imin = std::numeric_limits<double>::infinity();
-    for (std::size_t r : at_K) imin = std::min(imin, cols.Get("I", r));
-    const double imax = o.quasi_static_imax.value_or(imin * (1 + 1e-6));
-    for (std::size_t r : at_K) {
-      auto it = std::find_if(c_values.begin(), c_values.end(), [&](double c) { return Same(c, C(r)); });
-      std::size_t k = it - c_values.begin();
-      if (it == c_values.end()) c_values.push_back(C(r));
-      auto lt = lowest.find(k);
-      if (lt == lowest.end() || cols.Get("I", r) < cols.Get("I", lt->second)) lowest[k] = r;
+    for (std::size_t r : at_K_) imin = std::min(imin, cols_.Get("I", r));
+    const double imax = o_.quasi_static_imax.value_or(imin * (1 + 1e-6));
+    for (std::size_t r : at_K_) {
+      auto it = std::find_if(c_values_.begin(), c_values_.end(), [&](double c) { return Same(c, C(r)); });
+      const std::size_t k = it - c_values_.begin();
+      if (it == c_values_.end()) c_values_.push_back(C(r));
+      auto lt = lowest_.find(k);
+      if (lt == lowest_.end() || cols_.Get("I", r) < cols_.Get("I", lt->second)) lowest_[k] = r;
     }
-    for (auto it = lowest.begin(); it != lowest.end();) {
-      if (cols.Get("I", it->second) > imax) {
-        skipped.push_back("C = " + G(c_values[it->first]) + " (lowest I " + G(cols.Get("I", it->second)) + ")");
-        it = lowest.erase(it);
+    std::vector<std::string> skipped;
+    for (auto it = lowest_.begin(); it != lowest_.end();) {
+      if (cols_.Get("I", it->second) > imax) {
+        skipped.push_back("C = " + G(c_values_[it->first]) + " (lowest I " + G(cols_.Get("I", it->second)) + ")");
+        it = lowest_.erase(it);
       } else {
         ++it;
       }
     }
-  }
-  std::vector<std::size_t> low_rows;
-  for (const auto& [k, r] : lowest) low_rows.push_back(r);
-  std::vector<std::string> low_notes;
-  if (!skipped.empty()) {
-    std::string s = "skipped, lowest I above the quasi-static limit:";
-    for (const auto& x : skipped) s += " " + x;
-    low_notes.push_back(s);
-  }
-
-  std::optional<FitSummary> f0_fit;
-  if (want("F0")) {
-    auto f = Run(Law::kF0, "F0",
-                 Collect(cols, low_rows, "F", "F_se", "F0: F at the lowest I of each C, K = " + G(figK)),
-                 base, low_notes);
-    f0_fit = f.summary;
-    res.fits.push_back(std::move(f));
-  }
-  if (want("quasi_static")) {
-    res.fits.push_back(Run(
-        Law::kQuasiStatic, "quasi_static",
-        Collect(cols, low_rows, "mu", "mu_se", "quasi_static: mu at the lowest I of each C, K = " + G(figK)),
-        base, low_notes));
-  }
-  if (want("acceleration")) {
-    res.fits.push_back(Run(Law::kAcceleration, "acceleration",
-                           Collect(cols, at_K, "A", "A_se", "acceleration: all points at K = " + G(figK)),
-                           base, {}));
-  }
-  if (want("kappa")) {
-    const ParameterEstimate* alphac = f0_fit ? f0_fit->Find("alphac") : nullptr;
-    const bool law_ok = alphac && std::isfinite(alphac->value) && f0_fit->identifiable;
-    for (std::size_t k = 0; k < c_values.size(); ++k) {
-      const double c = c_values[k];
-      const auto rows = select([&](std::size_t r) { return Same(C(r), c) && Same(cols.Get("K", r), figK); });
-      if (static_cast<int>(rows.size()) < o.kappa_min_points) {
-        res.notes.push_back("kappa at C = " + G(c) + " skipped: " + std::to_string(rows.size()) +
-                            " points < " + std::to_string(o.kappa_min_points));
-        continue;
-      }
-      LawData d = Collect(cols, rows, "F", "F_se", "kappa: F vs A at C = " + G(c) + ", K = " + G(figK));
-      for (std::size_t r : rows) d.aux.push_back(cols.Get("A", r));
-      FitOptions fo = base;
-      std::vector<std::string> notes;
-      Eigen::VectorXd up(1);
-      Eigen::MatrixXd up_cov(1, 1);
-      double up_dof = std::numeric_limits<double>::infinity();  // a measured F: its SE is taken as known
-      std::function<void(FitOptions&, const Eigen::VectorXd&)> apply;
-      if (o.kappa_f0 == KappaF0::kLaw && law_ok) {
-        fo.fixed["F0"] = 1 + alphac->value * c;
-        notes.push_back("F0 = 1 + alphac C = " + G(fo.fixed["F0"]) + " from the F0 fit");
-        up(0) = alphac->value;
-        up_cov(0, 0) = alphac->se * alphac->se;
-        up_dof = alphac->dof;
-        apply = [c](FitOptions& x, const Eigen::VectorXd& v) { x.fixed["F0"] = 1 + v(0) * c; };
-      } else {
-        auto lt = lowest.find(k);
-        if (lt == lowest.end()) {
-          res.notes.push_back("kappa at C = " + G(c) + " skipped: no F0 (no F0 fit and no lowest-I point)");
-          continue;
-        }
-        fo.fixed["F0"] = cols.Get("F", lt->second);
-        notes.push_back("F0 = F measured at I = " + G(cols.Get("I", lt->second)) + ": " + G(fo.fixed["F0"]) +
-                        (o.kappa_f0 == KappaF0::kLaw ? " (F0 fit unavailable)" : ""));
-        up(0) = fo.fixed["F0"];
-        up_cov(0, 0) = cols.Has("F_se") ? std::pow(cols.Get("F_se", lt->second), 2) : kNaN;
-        apply = [](FitOptions& x, const Eigen::VectorXd& v) { x.fixed["F0"] = v(0); };
-      }
-      auto f = Run(Law::kKappa, "kappa_C" + G(c), d, fo, notes);
-      if (o.propagate_upstream)
-        PropagateUpstream(f, Law::kKappa, d, fo, up, up_cov, up_dof, apply);
-      f.param_suffix = "_C" + G(c);
-      res.fits.push_back(std::move(f));
+    for (const auto& [k, r] : lowest_) low_rows_.push_back(r);
+    if (!skipped.empty()) {
+      std::string text = "skipped, lowest I above the quasi-static limit:";
+      for (const auto& x : skipped) text += " " + x;
+      low_notes_.push_back(text);
     }
   }
+
+  double figK() const { return figK_; }
+  const std::vector<std::size_t>& at_K() const { return at_K_; }
+  const std::vector<double>& c_values() const { return c_values_; }
+  const std::vector<std::size_t>& low_rows() const { return low_rows_; }
+  const std::vector<std::string>& low_notes() const { return low_notes_; }
+  // Lowest-I row of c_values()[k], if it counts as quasi-static.
+  std::optional<std::size_t> Lowest(std::size_t k) const {
+    const auto it = lowest_.find(k);
+    if (it == lowest_.end()) return std::nullopt;
+    return it->second;
+  }
+
+ private:
+  Columns cols_;
+  const PipelineOptions& o_;
+  bool figure_ready_ = false;
+  double figK_ = kNaN;
+  std::vector<std::size_t> at_K_, low_rows_;
+  std::vector<double> c_values_;
+  std::map<std::size_t, std::size_t> lowest_;
+  std::vector<std::string> low_notes_;
+};
+
+LawData CollectFor(const LawSpec& spec, const RowPlan& plan, const std::vector<std::size_t>& rows,
+                   const std::string& what) {
+  LawData d = Collect(plan.cols(), rows, spec.y_column, spec.SigmaColumn(), what);
+  if (*spec.aux_column)
+    for (std::size_t r : rows) d.aux.push_back(plan.cols().Get(spec.aux_column, r));
+  return d;
+}
+
+const FitSummary* Fitted(const PipelineResult& res, const std::string& law) {
+  for (const auto& f : res.fits)
+    if (f.law == law) return &f.summary;
+  return nullptr;
+}
+
+// Staged on mu_d: mu0, mu2, I0 fixed at the mu_d fit, its covariance propagated.
+LawFit FitOnMuD(const LawSpec& spec, const LawData& d, const FitOptions& base,
+                const PipelineOptions& o, const PipelineResult& res) {
+  const FitSummary* mud = Fitted(res, "mu_d");
+  FitOptions fo = base;
+  for (const char* n : {"mu0", "mu2", "I0"}) {
+    const auto* e = mud ? mud->Find(n) : nullptr;
+    fo.fixed[n] = e ? e->value : kNaN;
+  }
+  LawFit f = Run(spec.law, spec.name, d, fo, {"staged: mu0, mu2, I0 fixed at the mu_d fit"});
+  if (o.propagate_upstream && mud && mud->parameters.size() == 3) {
+    Eigen::VectorXd up(3);
+    std::vector<std::string> names;
+    for (int j = 0; j < 3; ++j) {
+      up(j) = mud->parameters[j].value;
+      names.push_back(mud->parameters[j].name);
+    }
+    PropagateUpstream(f, spec.law, d, fo, up, mud->covariance, mud->parameters[0].dof,
+                      [names](FitOptions& x, const Eigen::VectorXd& v) {
+                        for (int j = 0; j < 3; ++j) x.fixed[names[j]] = v(j);
+                      });
+  } else if (!o.propagate_upstream) {
+    f.notes.push_back("SE conditional on mu_d (upstream uncertainty not propagated)");
+  }
+  return f;
+}
+
+// Staged on F0 at one C: F0 = 1 + alphac C from the F0 fit (or the F
+// measured at the lowest I), its uncertainty propagated. nullopt: no F0.
+std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOptions& base,
+                              const PipelineOptions& o, const RowPlan& plan, std::size_t k,
+                              PipelineResult* res) {
+  const double c = plan.c_values()[k];
+  const FitSummary* f0 = Fitted(*res, "F0");
+  const ParameterEstimate* alphac = f0 ? f0->Find("alphac") : nullptr;
+  const bool law_ok = alphac && std::isfinite(alphac->value) && f0->identifiable;
+  FitOptions fo = base;
+  std::vector<std::string> notes;
+  Eigen::VectorXd up(1);
+  Eigen::MatrixXd up_cov(1, 1);
+  double up_dof = std::numeric_limits<double>::infinity();  // a measured F: its SE is taken as known
+  std::function<void(FitOptions&, const Eigen::VectorXd&)> apply;
+  if (o.kappa_f0 == KappaF0::kLaw && law_ok) {
+    fo.fixed["F0"] = 1 + alphac->value * c;
+    notes.push_back("F0 = 1 + alphac C = " + G(fo.fixed["F0"]) + " from the F0 fit");
+    up(0) = alphac->value;
+    up_cov(0, 0) = alphac->se * alphac->se;
+    up_dof = alphac->dof;
+    apply = [c](FitOptions& x, const Eigen::VectorXd& v) { x.fixed["F0"] = 1 + v(0) * c; };
+  } else {
+    const auto low = plan.Lowest(k);
+    if (!low) {
+      res->notes.push_back(std::string(spec.name) + " at C = " + G(c) +
+                           " skipped: no F0 (no F0 fit and no lowest-I point)");
+      return std::nullopt;
+    }
+    const Columns& cols = plan.cols();
+    fo.fixed["F0"] = cols.Get("F", *low);
+    notes.push_back("F0 = F measured at I = " + G(cols.Get("I", *low)) + ": " + G(fo.fixed["F0"]) +
+                    (o.kappa_f0 == KappaF0::kLaw ? " (F0 fit unavailable)" : ""));
+    up(0) = fo.fixed["F0"];
+    up_cov(0, 0) = cols.Has("F_se") ? std::pow(cols.Get("F_se", *low), 2) : kNaN;
+    apply = [](FitOptions& x, const Eigen::VectorXd& v) { x.fixed["F0"] = v(0); };
+  }
+  LawFit f = Run(spec.law, std::string(spec.name) + "_C" + G(c), d, fo, notes);
+  if (o.propagate_upstream) PropagateUpstream(f, spec.law, d, fo, up, up_cov, up_dof, apply);
+  f.param_suffix = "_C" + G(c);
+  return f;
+}
+
+// One law of the table on its rows: a single fit, or one per C (kPerC).
+void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const PipelineOptions& o,
+               PipelineResult* res) {
+  const std::string name = spec.name;
+  const bool figure = spec.rows == RowSelection::kAtFigureK || spec.rows == RowSelection::kLowestIPerC ||
+                      spec.rows == RowSelection::kPerC;
+  if (figure) plan.PrepareFigure(res);
+  const std::string atK = ", K = " + G(plan.figK());
+  std::vector<std::size_t> rows;
+  std::string what;
+  std::vector<std::string> notes;
+  switch (spec.rows) {
+    case RowSelection::kNonCohesive:
+      rows = plan.Select([&](std::size_t r) { return plan.C(r) <= o.mu_d_cmax; });
+      what = name + (o.mu_d_cmax == 0 ? ": points with C = 0" : ": points with C <= " + G(o.mu_d_cmax));
+      break;
+    case RowSelection::kCohesive:
+      rows = plan.Select([&](std::size_t r) { return plan.C(r) > o.cohesive_cmin; });
+      what = name + ": cohesive points with C > " + G(o.cohesive_cmin);
+      break;
+    case RowSelection::kAll:
+      rows = plan.cols().rows;
+      what = name + ": all points";
+      break;
+    case RowSelection::kAtFigureK:
+      rows = plan.at_K();
+      what = name + ": all points" + atK;
+      break;
+    case RowSelection::kLowestIPerC:
+      rows = plan.low_rows();
+      what = name + ": " + spec.y_column + " at the lowest I of each C" + atK;
+      notes = plan.low_notes();
+      break;
+    case RowSelection::kPerC:
+      for (std::size_t k = 0; k < plan.c_values().size(); ++k) {
+        const double c = plan.c_values()[k];
+        const auto at_c = plan.Select(
+            [&](std::size_t r) { return Same(plan.C(r), c) && Same(plan.cols().Get("K", r), plan.figK()); });
+        if (static_cast<int>(at_c.size()) < o.kappa_min_points) {
+          res->notes.push_back(name + " at C = " + G(c) + " skipped: " + std::to_string(at_c.size()) +
+                               " points < " + std::to_string(o.kappa_min_points));
+          continue;
+        }
+        const LawData d = CollectFor(spec, plan, at_c,
+                                     name + ": " + spec.y_column + " vs " + spec.aux_column + " at C = " + G(c) + atK);
+        if (auto f = FitOnF0(spec, d, base, o, plan, k, res)) res->fits.push_back(std::move(*f));
+      }
+      return;
+  }
+  const LawData d = CollectFor(spec, plan, rows, what);
+  if (spec.upstream == Upstream::kMuD) {
+    res->fits.push_back(FitOnMuD(spec, d, base, o, *res));
+  } else {
+    if (*spec.note) notes.emplace_back(spec.note);
+    res->fits.push_back(Run(spec.law, name, d, base, notes));
+  }
+}
+
+}  // namespace
+
+PipelineResult RunPipeline(const Dataset& ds, const PipelineOptions& o) {
+  PipelineResult res;
+  res.laws = ResolveLaws(ds, o);
+  res.provenance = ds.Provenance();
+  ValidateForLaws(ds, res.laws);  // throws DatasetError: nothing is fitted
+
+  RowPlan plan(ds, o, &res);
+  FitOptions base = o.fit;
+  base.fixed.clear();
+  base.initial.clear();
+  for (const auto& spec : LawTable())
+    if (Contains(res.laws, spec.name)) FitOneLaw(spec, plan, base, o, &res);
   return res;
 }
 

@@ -1,0 +1,227 @@
+// The rows of the law registry and the laws' data-driven starting values.
+#include "fitting/law_table.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "fitting/laws.hpp"
+
+namespace granrheo::fitting {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Small dense least squares for starting values: min |A c - y|.
+Eigen::VectorXd LinearFit(const Eigen::MatrixXd& A, const Eigen::VectorXd& y) {
+  return A.colPivHouseholderQr().solve(y);
+}
+
+// Best (mu0, mu2) for a given I0 is linear; scan I0 on a log grid.
+std::array<double, 3> StartMuD(const std::vector<ModelPoint>& x, const std::vector<double>& y) {
+  const int n = static_cast<int>(y.size());
+  std::array<double, 3> best{0.3, 0.8, 0.03};
+  if (n == 0) return best;
+  double imin = kInf, imax = 0;
+  for (const auto& p : x) {
+    imin = std::min(imin, p.I);
+    imax = std::max(imax, p.I);
+  }
+  if (n < 2) {
+    best = {y[0], y[0], std::sqrt(imin * imax)};
+    return best;
+  }
+  double best_ss = kInf;
+  const double lo = std::log(imin / 10), hi = std::log(imax * 10);
+  for (int g = 0; g <= 60; ++g) {
+    const double I0 = std::exp(lo + (hi - lo) * g / 60.0);
+    Eigen::MatrixXd A(n, 2);
+    Eigen::VectorXd b(n);
+    for (int i = 0; i < n; ++i) {
+      const double u = x[i].I / (x[i].I + I0);
+      A(i, 0) = 1 - u;
+      A(i, 1) = u;
+      b(i) = y[i];
+    }
+    const Eigen::VectorXd c = LinearFit(A, b);
+    const double ss = (A * c - b).squaredNorm();
+    if (std::isfinite(ss) && ss < best_ss) {
+      best_ss = ss;
+      best = {c(0), c(1), I0};
+    }
+  }
+  return best;
+}
+
+// Given mu_d, y/mu_d - 1 = b W I/(I + I1) is linear in b; scan I1.
+std::array<double, 2> StartG(const std::vector<ModelPoint>& x, const std::vector<double>& y,
+                             const std::array<double, 3>& mud) {
+  std::array<double, 2> best{0.5, 0.06};
+  const int n = static_cast<int>(y.size());
+  if (n == 0) return best;
+  double imin = kInf, imax = 0;
+  for (const auto& p : x) {
+    imin = std::min(imin, p.I);
+    imax = std::max(imax, p.I);
+  }
+  double best_ss = kInf;
+  const double lo = std::log(imin / 10), hi = std::log(imax * 10);
+  for (int g = 0; g <= 60; ++g) {
+    const double I1 = std::exp(lo + (hi - lo) * g / 60.0);
+    double sab = 0, saa = 0;
+    std::vector<double> a(n), t(n);
+    for (int i = 0; i < n; ++i) {
+      const double m = laws::MuD::Eval(mud.data(), x[i]);
+      const double W = x[i].C * std::sqrt(x[i].K) / x[i].I;
+      a[i] = m * W * x[i].I / (x[i].I + I1);
+      t[i] = y[i] - m;
+      sab += a[i] * t[i];
+      saa += a[i] * a[i];
+    }
+    const double b = saa > 0 ? sab / saa : 0.0;
+    double ss = 0;
+    for (int i = 0; i < n; ++i) ss += std::pow(t[i] - b * a[i], 2);
+    if (std::isfinite(ss) && ss < best_ss) {
+      best_ss = ss;
+      best = {b, I1};
+    }
+  }
+  return best;
+}
+
+double Fixed(const StartInput& in, const char* k, double def) {
+  const auto it = in.fixed.find(k);
+  return it == in.fixed.end() ? def : it->second;
+}
+
+// Least-squares slope of (y - intercept) against u(x), through the origin.
+template <class U>
+double SlopeThrough(const StartInput& in, double intercept, U u) {
+  double sab = 0, saa = 0;
+  for (std::size_t i = 0; i < in.y.size(); ++i) {
+    sab += u(in.x[i]) * (in.y[i] - intercept);
+    saa += u(in.x[i]) * u(in.x[i]);
+  }
+  return saa > 0 ? sab / saa : 0.0;
+}
+
+// Linear least squares y = sum_k c_k basis_k(x).
+template <int M, class B>
+Eigen::VectorXd Linear(const StartInput& in, B basis) {
+  const int n = static_cast<int>(in.y.size());
+  Eigen::MatrixXd A(n, M);
+  Eigen::VectorXd b(n);
+  for (int i = 0; i < n; ++i) {
+    const std::array<double, M> row = basis(in.x[i]);
+    for (int k = 0; k < M; ++k) A(i, k) = row[k];
+    b(i) = in.y[i];
+  }
+  return LinearFit(A, b);
+}
+
+std::vector<double> StartMuDLaw(const StartInput& in) {
+  const auto s = StartMuD(in.x, in.y);
+  return {s[0], s[1], s[2]};
+}
+
+std::vector<double> StartMu(const StartInput& in) {
+  // mu_d from the non-cohesive points when there are enough of them.
+  std::vector<ModelPoint> x0;
+  std::vector<double> y0;
+  for (std::size_t i = 0; i < in.y.size(); ++i)
+    if (in.x[i].C == 0) {
+      x0.push_back(in.x[i]);
+      y0.push_back(in.y[i]);
+    }
+  auto mud = x0.size() >= 3 ? StartMuD(x0, y0) : StartMuD(in.x, in.y);
+  mud = {Fixed(in, "mu0", mud[0]), Fixed(in, "mu2", mud[1]), Fixed(in, "I0", mud[2])};
+  const auto g = StartG(in.x, in.y, mud);
+  return {mud[0], mud[1], mud[2], g[0], g[1]};
+}
+
+std::vector<double> StartPhi(const StartInput& in) {
+  // (phi0 - bphi I)(1 - cphi C) ~ phi0 - bphi I - phi0 cphi C.
+  if (in.y.size() < 3) return {in.y.empty() ? 0.8 : in.y[0], 0.0, 0.0};
+  const auto c = Linear<3>(in, [](const ModelPoint& p) { return std::array<double, 3>{1, p.I, p.C}; });
+  return {c(0), -c(1), c(0) != 0 ? -c(2) / c(0) : 0.0};
+}
+
+std::vector<double> StartF0(const StartInput& in) {
+  return {SlopeThrough(in, 1.0, [](const ModelPoint& p) { return p.C; })};
+}
+
+std::vector<double> StartQuasiStatic(const StartInput& in) {
+  if (in.y.size() < 2) return {in.y.empty() ? 0.0 : in.y[0], 0.0};
+  const auto c = Linear<2>(in, [](const ModelPoint& p) { return std::array<double, 2>{1, p.C}; });
+  return {c(0), c(1)};
+}
+
+std::vector<double> StartAcceleration(const StartInput& in) {
+  return {SlopeThrough(in, 0.0, [](const ModelPoint& p) { return p.I; })};
+}
+
+std::vector<double> StartKappa(const StartInput& in) {
+  const double f0 = Fixed(in, "F0", 1.0);
+  return {f0, SlopeThrough(in, f0, [](const ModelPoint& p) { return p.aux; })};
+}
+
+template <class F>
+Model Make(std::string name) {
+  return laws::MakeModel<F>(std::move(name));
+}
+
+}  // namespace
+
+const std::vector<LawSpec>& LawTable() {
+  // I0 and I1 are inertial-number scales: negative values make 1 + I0/I vanish.
+  static const std::vector<LawSpec> table = {
+      {Law::kMuD, "mu_d", {}, Make<laws::MuD>, {"mu0", "mu2", "I0"}, {}, "",
+       "mu", "", {"I", "C", "mu"}, {{"I", true}}, {{"I0", 0.0}}, StartMuDLaw,
+       RowSelection::kNonCohesive, Upstream::kNone, DefaultUse::kAlways},
+      {Law::kMuCohesive, "mu", {"g"}, Make<laws::MuCohesive>, {"b", "I1"}, {"mu0", "mu2", "I0"},
+       "staged fit: mu_d from the C = 0 fit; use kMuJoint to fit all five",
+       "mu", "", {"I", "C", "K", "mu"}, {{"I", true}, {"C", false}, {"K", false}},
+       {{"I0", 0.0}, {"I1", 0.0}}, StartMu,
+       RowSelection::kCohesive, Upstream::kMuD, DefaultUse::kAlways},
+      {Law::kMuJoint, "mu_joint", {}, Make<laws::MuCohesive>, {"mu0", "mu2", "I0", "b", "I1"}, {}, "",
+       "mu", "", {"I", "C", "K", "mu"}, {{"I", true}, {"C", false}, {"K", false}},
+       {{"I0", 0.0}, {"I1", 0.0}}, StartMu,
+       RowSelection::kAll, Upstream::kNone, DefaultUse::kOnRequest,
+       "joint: mu0, mu2, I0, b, I1 fitted together on all points"},
+      {Law::kPhi, "phi", {}, Make<laws::Phi>, {"phi0", "bphi", "cphi"}, {}, "",
+       "phi", "", {"I", "C", "phi"}, {{"I", false}, {"C", false}}, {}, StartPhi,
+       RowSelection::kAll, Upstream::kNone, DefaultUse::kAlways},
+      {Law::kF0, "F0", {}, Make<laws::F0>, {"alphac"}, {}, "",
+       "F", "", {"I", "C", "K", "F"}, {{"C", false}}, {}, StartF0,
+       RowSelection::kLowestIPerC, Upstream::kNone, DefaultUse::kAlways},
+      {Law::kQuasiStatic, "quasi_static", {}, Make<laws::QuasiStatic>, {"qs_a", "qs_s"}, {}, "",
+       "mu", "", {"I", "C", "K", "mu"}, {{"C", false}}, {}, StartQuasiStatic,
+       RowSelection::kLowestIPerC, Upstream::kNone, DefaultUse::kWhereColumnsExist},
+      {Law::kAcceleration, "acceleration", {}, Make<laws::Acceleration>, {"aA"}, {}, "",
+       "A", "", {"I", "K", "A"}, {{"I", true}}, {}, StartAcceleration,
+       RowSelection::kAtFigureK, Upstream::kNone, DefaultUse::kWhereColumnsExist},
+      {Law::kKappa, "kappa", {}, Make<laws::Kappa>, {"kappa"}, {"F0"}, "F0(C) = 1 + alphac C at this C",
+       "F", "A", {"I", "C", "K", "F", "A"}, {{"aux", false}}, {}, StartKappa,
+       RowSelection::kPerC, Upstream::kF0, DefaultUse::kWhereColumnsExist},
+  };
+  return table;
+}
+
+const LawSpec& Spec(Law law) {
+  for (const auto& s : LawTable())
+    if (s.law == law) return s;
+  throw std::logic_error("law " + std::to_string(static_cast<int>(law)) + " has no row in LawTable()");
+}
+
+const LawSpec* FindSpec(const std::string& name) {
+  for (const auto& s : LawTable())
+    if (name == s.name || std::find(s.aliases.begin(), s.aliases.end(), name) != s.aliases.end())
+      return &s;
+  return nullptr;
+}
+
+}  // namespace granrheo::fitting
