@@ -18,6 +18,7 @@
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "app/simulate_request.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
 #include "dem/run.hpp"
@@ -100,14 +101,18 @@ class ProgressPrinter {
 
 }  // namespace
 
-int granrheo::app::RunSimulate(int argc, char** argv) {
-  gd::Scene scene;
+int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request) {
+  request = SimulateRequest{};
+  gd::Scene& scene = request.scene;
   scene.grains = 2000;  // CLI default: a run of minutes; the paper used 10,000
-  gd::SimulationOptions sim;
-  gd::RunOptions run;
-  std::string out_path, csv_path, config_path, coulomb = "repulsive";
+  gd::SimulationOptions& sim = request.sim;
+  gd::RunOptions& run = request.run;
+  std::string& out_path = request.out_path;
+  std::string& csv_path = request.csv_path;
+  std::string config_path, coulomb = "repulsive";
   std::uint64_t seed = 1;
-  bool quiet = false, dry_run = false;
+  bool& quiet = request.quiet;
+  bool& dry_run = request.dry_run;
 
   po::options_description scene_opts("Scene (dimensionless, d = rho = P = 1; defaults are the paper's unless noted)");
   scene_opts.add_options()
@@ -151,7 +156,9 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
   po::options_description io_opts("Input and output");
   io_opts.add_options()
       ("out", po::value(&out_path), "HDF5 run file to write (parameters, version, series, means, final state)")
-      ("csv", po::value(&csv_path), "measurements CSV to append one row to (created with header if absent)")
+      ("csv", po::value(&csv_path),
+       "measurements CSV to add this case's row to (created with header if absent); a row of the same "
+       "case (I, C, K, seed) is replaced, never duplicated; concurrent writers take turns (file lock)")
       ("config", po::value(&config_path),
        "INI file of the same options as 'name = value' (no leading --); flags given on the command line win")
       ("quiet", po::bool_switch(&quiet), "no progress on stderr (progress only shows on a terminal anyway)")
@@ -213,9 +220,20 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
   if (!out_path.empty() && !csv_path.empty() && fs::absolute(out_path) == fs::absolute(csv_path))
     return BadInput("--out and --csv name the same file");
 
-  if (dry_run) return 0;
+  return -1;
+}
 
-  ProgressPrinter printer(!quiet && ::isatty(STDERR_FILENO));
+int granrheo::app::RunSimulate(int argc, char** argv) {
+  SimulateRequest request;
+  if (const int code = ParseSimulate(argc, argv, request); code >= 0) return code;
+  if (request.dry_run) return 0;
+  const gd::Scene& scene = request.scene;
+  const gd::SimulationOptions& sim = request.sim;
+  gd::RunOptions& run = request.run;
+  const std::string& out_path = request.out_path;
+  const std::string& csv_path = request.csv_path;
+
+  ProgressPrinter printer(!request.quiet && ::isatty(STDERR_FILENO));
   run.progress = [&](const gd::RunProgress& p) { printer(p); };
 
   gd::RunResult result;
@@ -247,8 +265,10 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
       std::cout << "wrote " << out_path << "\n";
     }
     if (!csv_path.empty()) {
-      gd::io::AppendMeasurementsCsv(csv_path, result.measurements);
-      std::cout << "appended a row to " << csv_path << "\n";
+      const auto added = gd::io::AppendMeasurementsCsv(csv_path, result.measurements);
+      std::cout << (added == gd::io::AppendResult::kReplaced ? "replaced this case's row in "
+                                                             : "appended a row to ")
+                << csv_path << "\n";
     }
   } catch (const std::exception& e) {
     std::cerr << kName << ": " << e.what() << "\n";

@@ -1,8 +1,14 @@
 #include "dem/io/measurements_csv.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -11,9 +17,7 @@
 
 namespace granrheo::dem::io {
 
-namespace {
-
-std::string Format(double v, bool integer) {
+std::string FormatCsvNumber(double v, bool integer) {
   if (integer) {
     char buf[32];
     const auto r = std::to_chars(buf, buf + sizeof buf, static_cast<long long>(std::llround(v)));
@@ -23,6 +27,8 @@ std::string Format(double v, bool integer) {
   const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip form
   return std::string(buf, r.ptr);
 }
+
+namespace {
 
 std::vector<std::string> SplitCsvLine(std::string line) {
   if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -91,7 +97,7 @@ std::string MeasurementsCsvRow(const Measurements& m) {
     if (i) row += ',';
     const std::string_view name = kMeasurementColumns[i].name;
     // The seed is exact as an integer even beyond 2^53.
-    row += name == "seed" ? std::to_string(m.seed) : Format(v[i], IsIntegerColumn(name));
+    row += name == "seed" ? std::to_string(m.seed) : FormatCsvNumber(v[i], IsIntegerColumn(name));
   }
   return row;
 }
@@ -131,17 +137,36 @@ std::string CheckMeasurementsCsv(const std::filesystem::path& path) {
   return ReadAndCheck(path, content);
 }
 
-void AppendMeasurementsCsv(const std::filesystem::path& path, const Measurements& m) {
-  const std::string where = "measurements CSV '" + path.string() + "'";
-  std::string content;
-  if (const std::string bad = ReadAndCheck(path, content); !bad.empty()) throw std::runtime_error(bad);
-  if (!content.empty()) {
-    if (content.back() != '\n') content += '\n';
-  } else {
-    content = MeasurementsCsvHeader() + "\n";
-  }
-  content += MeasurementsCsvRow(m) + "\n";
+namespace {
 
+// Holds an exclusive flock() on the directory of `path` for its lifetime:
+// concurrent writers (sweep jobs, array tasks, MPI ranks) take turns, so none
+// reads a file another is about to replace. Locking the directory leaves no
+// lock file behind (the file itself is replaced by rename, so it cannot hold
+// the lock).
+class CsvLock {
+ public:
+  explicit CsvLock(const std::filesystem::path& path) {
+    const std::filesystem::path dir = path.parent_path().empty() ? "." : path.parent_path();
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd_ < 0) throw std::runtime_error("measurements CSV '" + path.string() + "': cannot open directory '" + dir.string() + "'");
+    while (::flock(fd_, LOCK_EX) != 0) {
+      if (errno != EINTR) {
+        ::close(fd_);
+        throw std::runtime_error("measurements CSV '" + path.string() + "': cannot lock directory '" + dir.string() + "'");
+      }
+    }
+  }
+  ~CsvLock() { ::close(fd_); }  // closing releases the lock
+  CsvLock(const CsvLock&) = delete;
+  CsvLock& operator=(const CsvLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+void WriteWhole(const std::filesystem::path& path, const std::string& content) {
+  const std::string where = "measurements CSV '" + path.string() + "'";
   AtomicFile out(path);
   {
     std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
@@ -151,6 +176,57 @@ void AppendMeasurementsCsv(const std::filesystem::path& path, const Measurements
     if (!f) throw std::runtime_error(where + ": write failed");
   }
   out.Commit();
+}
+
+// The case key of a row: its I, C, K and seed cells (shortest digits, so equal
+// numbers have equal text).
+std::string RowKey(const std::vector<std::string>& cells) {
+  static const std::vector<std::size_t> key = [] {
+    std::vector<std::size_t> idx;
+    for (const std::string_view c : {"I", "C", "K", "seed"})
+      for (std::size_t i = 0; i < kMeasurementColumnCount; ++i)
+        if (kMeasurementColumns[i].name == c) idx.push_back(i);
+    return idx;
+  }();
+  std::string k;
+  for (const std::size_t i : key) k += (i < cells.size() ? cells[i] : std::string()) + ",";
+  return k;
+}
+
+}  // namespace
+
+AppendResult AppendMeasurementsCsv(const std::filesystem::path& path, const Measurements& m) {
+  const CsvLock lock(path);
+  std::string content;
+  if (const std::string bad = ReadAndCheck(path, content); !bad.empty()) throw std::runtime_error(bad);
+  const std::string row = MeasurementsCsvRow(m);
+  const std::string key = RowKey(SplitCsvLine(row));
+  std::string out = MeasurementsCsvHeader() + "\n";
+  AppendResult result = AppendResult::kAppended;
+  std::istringstream in(content);
+  std::string line;
+  std::getline(in, line);  // the header, checked above
+  while (std::getline(in, line)) {
+    if (line.empty() || line == "\r") continue;
+    if (RowKey(SplitCsvLine(line)) == key) {
+      if (result == AppendResult::kAppended) out += row + "\n";  // in place of the first
+      result = AppendResult::kReplaced;
+      continue;
+    }
+    out += line + "\n";
+  }
+  if (result == AppendResult::kAppended) out += row + "\n";
+  WriteWhole(path, out);
+  return result;
+}
+
+void WriteMeasurementsCsv(const std::filesystem::path& path,
+                          const std::function<std::vector<std::string>()>& rows_under_lock) {
+  const CsvLock lock(path);
+  const std::vector<std::string> rows = rows_under_lock();
+  std::string content = MeasurementsCsvHeader() + "\n";
+  for (const auto& r : rows) content += r + "\n";
+  WriteWhole(path, content);
 }
 
 }  // namespace granrheo::dem::io

@@ -4,15 +4,23 @@
 //
 //   io::AppendMeasurementsCsv("out/measurements.csv", result.measurements);
 //
+// One header line, no comment line: the file loads with the defaults of
+// pandas.read_csv, csv.DictReader and numpy.genfromtxt(names=True). Numbers
+// print with the shortest digits that round-trip (0.1, not 0.10000000000000001).
+//
 // The file is created with the header when absent or empty. When present, its
 // header must equal the schema's, or the append is refused (nothing written).
-// The append writes a complete copy beside the file and renames it over the
-// old one, so a crash leaves the old file or the new one, never half a row.
-// Concurrent appenders to one file must be serialised by the caller.
+// One row per case key (I, C, K, seed): appending a case already present
+// replaces its row in place. Every write is a complete copy beside the file
+// renamed over the old one, under an exclusive flock() on its directory: a
+// crash leaves the old file or the new one, and concurrent writers (processes
+// or threads) never lose or interleave rows.
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "dem/steady_state.hpp"
 #include "fitting/measurement_schema.hpp"
@@ -27,6 +35,9 @@ bool IsIntegerColumn(std::string_view name);
 // Values in schema order. "strain" is the averaging window actually used.
 std::array<double, kMeasurementColumnCount> MeasurementValues(const Measurements& m);
 
+// One cell: shortest round-trip digits, or an integer for integer columns.
+std::string FormatCsvNumber(double v, bool integer);
+
 std::string MeasurementsCsvHeader();                 // "I,C,K,...,banded" (no newline)
 std::string MeasurementsCsvRow(const Measurements& m);  // shortest round-trip decimals
 
@@ -34,8 +45,17 @@ std::string MeasurementsCsvRow(const Measurements& m);  // shortest round-trip d
 // otherwise why an append would be refused (to check before a long run).
 std::string CheckMeasurementsCsv(const std::filesystem::path& path);
 
+enum class AppendResult { kAppended, kReplaced };
+
 // Throws std::runtime_error naming the file (and the first mismatching column
 // for a foreign header, or the I/O failure).
-void AppendMeasurementsCsv(const std::filesystem::path& path, const Measurements& m);
+AppendResult AppendMeasurementsCsv(const std::filesystem::path& path, const Measurements& m);
+
+// Writes the header and the rows `rows_under_lock()` returns (MeasurementsCsvRow
+// texts) as the whole file. The rows are gathered while the lock is held, so
+// a writer that lists the files it builds them from cannot overwrite a later
+// listing with an older one. Throws std::runtime_error.
+void WriteMeasurementsCsv(const std::filesystem::path& path,
+                          const std::function<std::vector<std::string>()>& rows_under_lock);
 
 }  // namespace granrheo::dem::io

@@ -217,4 +217,26 @@ TEST_F(Simulate, ShortRunWritesBothFiles) {
   EXPECT_EQ(ds.Column("mu")[1], mu);
 }
 
+// simulate --csv keeps one row per case (I, C, K, seed): a rerun of the same
+// case replaces its row in place; another case gets its own row.
+TEST_F(Simulate, CsvHoldsOneRowPerCaseARerunReplacesIt) {
+  const std::string tiny = "--grains 100 --min-transient-strain 0.5 --threads 1 --I 0.3 --csv m.csv";
+  ASSERT_EQ(Run(tiny + " --strain 0.5 --seed 1").code, 0);
+  ASSERT_EQ(Run(tiny + " --strain 0.5 --seed 2").code, 0);
+  const std::string before = Slurp(dir_ / "work" / "m.csv");
+  const Result r = Run(tiny + " --strain 0.6 --seed 1");  // same case, other window: new values
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("replaced"), std::string::npos) << r.out;
+  std::istringstream csv(Slurp(dir_ / "work" / "m.csv"));
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(csv, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 3u) << "a rerun of the same case must not add a row";
+  std::istringstream old(before);
+  std::vector<std::string> old_lines;
+  for (std::string l; std::getline(old, l);) old_lines.push_back(l);
+  EXPECT_NE(lines[1], old_lines[1]) << "seed 1's row was not replaced";
+  EXPECT_NE(lines[1].find(",1,0"), std::string::npos) << lines[1];  // still seed 1, in first place
+  EXPECT_EQ(lines[2], old_lines[2]) << "seed 2's row must be untouched";
+}
+
 }  // namespace

@@ -1,4 +1,5 @@
 // Measurements CSV and HDF5 run file: layout, round trips, and no partial files.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <H5Cpp.h>
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -189,6 +191,60 @@ TEST(MeasurementsCsv, EmptyFileGetsHeaderAndMissingNewlineIsRepaired) {
   const auto lines = Split(Slurp(noeol), '\n');
   ASSERT_EQ(lines.size(), 3u);
   EXPECT_EQ(Split(lines[2]).size(), granrheo::kMeasurementColumns.size());
+}
+
+TEST(MeasurementsCsv, OneRowPerCaseKeyAppendReplaces) {
+  TempDir dir;
+  const fs::path csv = dir.path() / "m.csv";
+  auto a = SomeMeasurements(1), b = SomeMeasurements(2);
+  EXPECT_EQ(io::AppendMeasurementsCsv(csv, a), io::AppendResult::kAppended);
+  EXPECT_EQ(io::AppendMeasurementsCsv(csv, b), io::AppendResult::kAppended);
+  a.mu.mean += 0.125;
+  EXPECT_EQ(io::AppendMeasurementsCsv(csv, a), io::AppendResult::kReplaced);
+  const auto lines = Split(Slurp(csv), '\n');
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[1], io::MeasurementsCsvRow(a));  // replaced in place
+  EXPECT_EQ(lines[2], io::MeasurementsCsvRow(b));
+}
+
+// Writers in separate processes (sweep jobs, array tasks, MPI ranks) append
+// to one file at once: every row must survive, whole. Without the lock the
+// read-modify-rename of one writer drops the rows of another.
+TEST(MeasurementsCsv, ConcurrentWritersLoseNoRow) {
+  TempDir dir;
+  const fs::path csv = dir.path() / "m.csv";
+  constexpr int kWriters = 4, kRows = 40;
+  std::vector<pid_t> children;
+  for (int w = 0; w < kWriters; ++w) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      int code = 0;
+      try {
+        for (int r = 0; r < kRows; ++r) io::AppendMeasurementsCsv(csv, SomeMeasurements(1000 * (w + 1) + r));
+      } catch (...) {
+        code = 1;
+      }
+      ::_exit(code);
+    }
+    children.push_back(pid);
+  }
+  for (const pid_t pid : children) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  const auto lines = Split(Slurp(csv), '\n');
+  ASSERT_EQ(lines.size(), 1u + kWriters * kRows) << "rows were lost";
+  const auto names = Split(lines[0]);
+  const std::size_t seed_col = std::find(names.begin(), names.end(), "seed") - names.begin();
+  std::set<std::string> seeds;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto cells = Split(lines[i]);
+    ASSERT_EQ(cells.size(), names.size()) << "interleaved row: " << lines[i];
+    seeds.insert(cells[seed_col]);
+  }
+  EXPECT_EQ(seeds.size(), static_cast<std::size_t>(kWriters * kRows));
 }
 
 TEST(MeasurementsCsv, MissingDirectoryIsAClearError) {
