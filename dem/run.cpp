@@ -81,6 +81,13 @@ void AnalyzeRun(RunResult& r) {
     r.warnings.push_back("mu: block averaging found no plateau; its SE is a lower bound");
 }
 
+SimulationOptions SimulationOptionsAsUsed(const SimulationOptions& simulation_options,
+                                          const RunOptions& run_options) {
+  SimulationOptions used = simulation_options;
+  if (run_options.profile_bins > 0) used.profile_bins = run_options.profile_bins;
+  return used;
+}
+
 RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
                          const RunOptions& run_options) {
   if (const std::string bad = scene.Validate(); !bad.empty()) throw std::invalid_argument(bad);
@@ -91,8 +98,7 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
   r.scene = scene;
   r.options = run_options;
   r.options.progress = nullptr;
-  r.simulation_options = simulation_options;
-  if (run_options.profile_bins > 0) r.simulation_options.profile_bins = run_options.profile_bins;
+  r.simulation_options = SimulationOptionsAsUsed(simulation_options, run_options);
   const RunOptions& o = r.options;
 
   auto sim = std::make_shared<Simulation>(scene, r.simulation_options);

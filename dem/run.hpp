@@ -87,6 +87,11 @@ struct RunResult {
   std::string Summary() const;  // a few readable lines
 };
 
+// The simulation options RunSteadyShear runs with (and records): profile_bins
+// taken from run_options when it sets them.
+SimulationOptions SimulationOptionsAsUsed(const SimulationOptions& simulation_options,
+                                          const RunOptions& run_options);
+
 // Throws std::invalid_argument (bad scene or options, naming the field) and
 // SimulationError (the flow blew up).
 RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <ctime>
 #include <stdexcept>
+#include <charconv>
 #include <utility>
 
 #include "dem/io/atomic_file.hpp"
@@ -114,64 +115,21 @@ std::string UtcNow() {
   return buf;
 }
 
-void WriteScene(H5::Group g, const Scene& s) {
-  Attr(g, "I", s.I);
-  Attr(g, "C", s.C);
-  Attr(g, "K", s.K);
-  Attr(g, "W", s.C * std::sqrt(s.K) / s.I);
-  AttrInt(g, "grains", s.grains);
-  Attr(g, "polydispersity", s.polydispersity);
-  Attr(g, "restitution", s.restitution);
-  Attr(g, "friction", s.friction);
-  Attr(g, "kt_over_k", s.kt_over_k);
-  AttrStr(g, "coulomb_base", s.coulomb_base == CoulombBase::kRepulsive ? "repulsive" : "total");
-  AttrInt(g, "steps_per_collision", s.steps_per_collision);
-  Attr(g, "barostat_gain", s.barostat_gain);
-  Attr(g, "barostat_max_rate", s.barostat_max_rate);
-  AttrU64(g, "seed", s.seed);
-  const PhysicalParameters p = DeriveParameters(s);
-  Attr(g, "shear_rate", p.shear_rate);
-  Attr(g, "k_n", p.k_n);
-  Attr(g, "k_t", p.k_t);
-  Attr(g, "f0", p.f0);
-  Attr(g, "dt", p.dt);
-  Attr(g, "collision_time", p.collision_time);
-  Attr(g, "d_min", p.d_min);
-  Attr(g, "d_max", p.d_max);
+void WriteParameter(H5::Group& g, const RecordedParameter& p) {
+  if (const auto* d = std::get_if<double>(&p.value)) Attr(g, p.name, *d);
+  else if (const auto* i = std::get_if<long long>(&p.value)) AttrInt(g, p.name, *i);
+  else if (const auto* u = std::get_if<std::uint64_t>(&p.value)) AttrU64(g, p.name, *u);
+  else AttrStr(g, p.name, std::get<std::string>(p.value));
 }
 
-void WriteRun(H5::Group g, const RunResult& r) {
-  const RunOptions& o = r.options;
-  Attr(g, "sample_strain", o.sample_strain);
-  Attr(g, "window_strain", o.window_strain);
-  Attr(g, "max_transient_strain", o.max_transient_strain);
-  Attr(g, "target_mu_rel_se", o.target_mu_rel_se);
-  Attr(g, "min_window_strain", o.min_window_strain);
-  Attr(g, "check_strain", o.check_strain);
-  AttrInt(g, "profile_bins", o.profile_bins);
-  AttrInt(g, "steady.batch_size", o.steady.batch_size);
-  Attr(g, "steady.max_truncation_fraction", o.steady.max_truncation_fraction);
-  Attr(g, "steady.min_transient_strain", o.steady.min_transient_strain);
-  Attr(g, "steady.transient_safety_factor", o.steady.transient_safety_factor);
-  AttrInt(g, "blocking.min_blocks", o.blocking.min_blocks);
-  Attr(g, "blocking.significance", o.blocking.significance);
-  AttrInt(g, "blocking.safety_levels", o.blocking.safety_levels);
-  Attr(g, "banding.max_deviation", o.banding.max_deviation);
-  Attr(g, "banding.z_threshold", o.banding.z_threshold);
-  const SimulationOptions& so = r.simulation_options;
-  AttrInt(g, "simulation.threads", so.threads);
-  AttrInt(g, "simulation.profile_bins", so.profile_bins);
-  Attr(g, "simulation.skin", so.skin);
-  Attr(g, "simulation.max_overlap", so.max_overlap);
-  Attr(g, "simulation.prepare_loose_fraction", so.prepare_loose_fraction);
-  Attr(g, "simulation.prepare_final_fraction", so.prepare_final_fraction);
-  Attr(g, "simulation.prepare_compression_rate", so.prepare_compression_rate);
-  Attr(g, "simulation.prepare_min_strain", so.prepare_min_strain);
-  Attr(g, "simulation.prepare_max_strain", so.prepare_max_strain);
-  Attr(g, "simulation.prepare_window", so.prepare_window);
-  Attr(g, "simulation.prepare_tolerance", so.prepare_tolerance);
-  AttrInt(g, "simulation.sort_every", so.sort_every);
+// Every parameter of the request (RecordedParameters), under /scene or /run.
+void WriteParameters(H5::Group& scene, H5::Group& run, const RunResult& r) {
+  for (const auto& p : RecordedParameters(r.scene, r.simulation_options, r.options))
+    WriteParameter(p.group == "scene" ? scene : run, p);
+}
 
+// The run's outcome (not a parameter of the request).
+void WriteRunOutcome(H5::Group g, const RunResult& r) {
   AttrInt(g, "steady_index", static_cast<long long>(r.steady_index));
   Attr(g, "steady_strain", r.steady_strain);
   AttrInt(g, "steady_state_reached", r.steady_state_reached);
@@ -256,6 +214,110 @@ auto WithFile(const std::filesystem::path& path, const std::string& what, F&& f)
 
 }  // namespace
 
+std::vector<RecordedParameter> RecordedParameters(const Scene& s, const SimulationOptions& so,
+                                                  const RunOptions& o) {
+  std::vector<RecordedParameter> v;
+  auto scene = [&](const char* name, RecordedParameter::Value x) { v.push_back({"scene", name, std::move(x)}); };
+  auto run = [&](const char* name, RecordedParameter::Value x) { v.push_back({"run", name, std::move(x)}); };
+  using LL = long long;
+  scene("I", s.I);
+  scene("C", s.C);
+  scene("K", s.K);
+  scene("W", s.C * std::sqrt(s.K) / s.I);
+  scene("grains", LL{s.grains});
+  scene("polydispersity", s.polydispersity);
+  scene("restitution", s.restitution);
+  scene("friction", s.friction);
+  scene("kt_over_k", s.kt_over_k);
+  scene("coulomb_base", std::string(s.coulomb_base == CoulombBase::kRepulsive ? "repulsive" : "total"));
+  scene("steps_per_collision", LL{s.steps_per_collision});
+  scene("barostat_gain", s.barostat_gain);
+  scene("barostat_max_rate", s.barostat_max_rate);
+  scene("seed", s.seed);
+  const PhysicalParameters p = DeriveParameters(s);
+  scene("shear_rate", p.shear_rate);
+  scene("k_n", p.k_n);
+  scene("k_t", p.k_t);
+  scene("f0", p.f0);
+  scene("dt", p.dt);
+  scene("collision_time", p.collision_time);
+  scene("d_min", p.d_min);
+  scene("d_max", p.d_max);
+
+  run("sample_strain", o.sample_strain);
+  run("window_strain", o.window_strain);
+  run("max_transient_strain", o.max_transient_strain);
+  run("target_mu_rel_se", o.target_mu_rel_se);
+  run("min_window_strain", o.min_window_strain);
+  run("check_strain", o.check_strain);
+  run("profile_bins", LL{o.profile_bins});
+  run("steady.batch_size", static_cast<LL>(o.steady.batch_size));
+  run("steady.max_truncation_fraction", o.steady.max_truncation_fraction);
+  run("steady.min_transient_strain", o.steady.min_transient_strain);
+  run("steady.transient_safety_factor", o.steady.transient_safety_factor);
+  run("blocking.min_blocks", static_cast<LL>(o.blocking.min_blocks));
+  run("blocking.significance", o.blocking.significance);
+  run("blocking.safety_levels", static_cast<LL>(o.blocking.safety_levels));
+  run("banding.max_deviation", o.banding.max_deviation);
+  run("banding.z_threshold", o.banding.z_threshold);
+  run("simulation.threads", LL{so.threads});
+  run("simulation.profile_bins", LL{so.profile_bins});
+  run("simulation.skin", so.skin);
+  run("simulation.max_overlap", so.max_overlap);
+  run("simulation.prepare_loose_fraction", so.prepare_loose_fraction);
+  run("simulation.prepare_final_fraction", so.prepare_final_fraction);
+  run("simulation.prepare_compression_rate", so.prepare_compression_rate);
+  run("simulation.prepare_min_strain", so.prepare_min_strain);
+  run("simulation.prepare_max_strain", so.prepare_max_strain);
+  run("simulation.prepare_window", so.prepare_window);
+  run("simulation.prepare_tolerance", so.prepare_tolerance);
+  run("simulation.sort_every", LL{so.sort_every});
+  return v;
+}
+
+std::string RecordedParameter::Text() const {
+  if (const auto* d = std::get_if<double>(&value)) {
+    char buf[64];
+    return std::string(buf, std::to_chars(buf, buf + sizeof buf, *d).ptr);
+  }
+  if (const auto* i = std::get_if<long long>(&value)) return std::to_string(*i);
+  if (const auto* u = std::get_if<std::uint64_t>(&value)) return std::to_string(*u);
+  return "'" + std::get<std::string>(value) + "'";
+}
+
+std::string FirstParameterDifference(const std::filesystem::path& path, const Scene& scene,
+                                     const SimulationOptions& simulation, const RunOptions& run) {
+  const auto want = RecordedParameters(scene, SimulationOptionsAsUsed(simulation, run), run);
+  return WithFile(path, "its parameters", [&](H5::H5File& file) -> std::string {
+    for (const auto& p : want) {
+      const std::string where = p.group + "." + p.name;
+      H5::Group g = file.openGroup("/" + p.group);
+      if (!g.attrExists(p.name)) return where + ": not recorded in the run file (requested " + p.Text() + ")";
+      H5::Attribute a = g.openAttribute(p.name);
+      RecordedParameter have = p;
+      if (std::holds_alternative<std::string>(p.value)) {
+        std::string x;
+        a.read(a.getStrType(), x);
+        have.value = x;
+      } else if (std::holds_alternative<double>(p.value)) {
+        double x = 0;
+        a.read(H5::PredType::NATIVE_DOUBLE, &x);
+        have.value = x;
+      } else if (std::holds_alternative<long long>(p.value)) {
+        std::int64_t x = 0;
+        a.read(H5::PredType::NATIVE_INT64, &x);
+        have.value = static_cast<long long>(x);
+      } else {
+        std::uint64_t x = 0;
+        a.read(H5::PredType::NATIVE_UINT64, &x);
+        have.value = x;
+      }
+      if (have.value != p.value) return where + ": run file has " + have.Text() + ", requested " + p.Text();
+    }
+    return std::string();
+  });
+}
+
 std::vector<std::string> TimeSeriesFields() {
   std::vector<std::string> out;
   for (const auto& f : kSampleFields) out.emplace_back(f.name);
@@ -275,8 +337,10 @@ void WriteRunFile(const std::filesystem::path& path, const RunResult& r, const R
       AttrStr(root, "git_describe", granrheo::kGitDescribe);
       AttrStr(root, "created_utc", UtcNow());
       AttrStr(root, "command_line", options.command_line);
-      WriteScene(file.createGroup("/scene"), r.scene);
-      WriteRun(file.createGroup("/run"), r);
+      H5::Group scene = file.createGroup("/scene");
+      H5::Group run = file.createGroup("/run");
+      WriteParameters(scene, run, r);
+      WriteRunOutcome(run, r);
       WriteTimeSeries(file.createGroup("/timeseries"), r.samples);
       WriteSteady(file.createGroup("/steady"), r.measurements);
       WriteMeasurements(file.createGroup("/measurements"), r.measurements);
@@ -309,6 +373,35 @@ std::map<std::string, std::vector<double>> ReadMeasurementsGroup(const std::file
       out.emplace(name, std::move(v));
     }
     return out;
+  });
+}
+
+std::string MeasurementsCsvRowOfRunFile(const std::filesystem::path& path) {
+  return WithFile(path, "/measurements", [&](H5::H5File& file) {
+    H5::Group g = file.openGroup("/measurements");
+    std::string row;
+    for (std::size_t i = 0; i < kMeasurementColumnCount; ++i) {
+      const std::string name(kMeasurementColumns[i].name);
+      if (!g.nameExists(name))
+        throw std::runtime_error("run file '" + path.string() + "': /measurements has no column '" + name + "'");
+      H5::DataSet ds = g.openDataSet(name);
+      hsize_t dims[1] = {0};
+      ds.getSpace().getSimpleExtentDims(dims);
+      if (dims[0] != 1)
+        throw std::runtime_error("run file '" + path.string() + "': /measurements/" + name + " is not one value");
+      if (i) row += ',';
+      if (IsIntegerColumn(name)) {
+        std::int64_t x = 0;  // exact, also for seeds beyond 2^53
+        ds.read(&x, H5::PredType::NATIVE_INT64);
+        // The seed was stored as the int64 of its uint64 bits (WriteMeasurements).
+        row += name == "seed" ? std::to_string(static_cast<std::uint64_t>(x)) : std::to_string(x);
+      } else {
+        double x = 0;
+        ds.read(&x, H5::PredType::NATIVE_DOUBLE);
+        row += FormatCsvNumber(x, false);
+      }
+    }
+    return row;
   });
 }
 

@@ -26,6 +26,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "dem/run.hpp"
@@ -47,11 +48,35 @@ void WriteRunFile(const std::filesystem::path& path, const RunResult& result,
 
 // Readers (for tests and tools). Throw std::runtime_error naming file and object.
 std::map<std::string, std::vector<double>> ReadMeasurementsGroup(const std::filesystem::path& path);
+// The run's measurements-CSV row (io::MeasurementsCsvRow of its /measurements),
+// formatted exactly as simulate --csv writes it.
+std::string MeasurementsCsvRowOfRunFile(const std::filesystem::path& path);
 std::vector<double> ReadTimeSeries(const std::filesystem::path& path, const std::string& field);
 double ReadAttribute(const std::filesystem::path& path, const std::string& object,
                      const std::string& attribute);
 std::string ReadStringAttribute(const std::filesystem::path& path, const std::string& object,
                                 const std::string& attribute);
+
+// One scene or run parameter as the run file records it, under /<group>.
+struct RecordedParameter {
+  using Value = std::variant<double, long long, std::uint64_t, std::string>;
+  std::string group;  // "scene" or "run"
+  std::string name;   // attribute name, e.g. "grains", "steady.min_transient_strain"
+  Value value;
+  std::string Text() const;  // shortest round-trip digits; strings quoted
+};
+
+// Every parameter of a request (scene, simulation options as used, run
+// options) in the order written; derived scene parameters included.
+std::vector<RecordedParameter> RecordedParameters(const Scene& scene, const SimulationOptions& simulation,
+                                                  const RunOptions& run);
+
+// Empty when every parameter the run file records equals the request (so the
+// file answers it); otherwise the first difference, e.g.
+//   "scene.grains: run file has 100, requested 200".
+// Throws std::runtime_error when the file cannot be read.
+std::string FirstParameterDifference(const std::filesystem::path& path, const Scene& scene,
+                                     const SimulationOptions& simulation, const RunOptions& run);
 
 // Names of the scalar Sample fields written under /timeseries.
 std::vector<std::string> TimeSeriesFields();
