@@ -21,6 +21,12 @@ find_package(GSL REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# Optional: `mpirun -n R granrheo sweep` hands cases to ranks (Debian libopenmpi-dev).
+# Without an MPI library the binary builds and runs as before.
+option(GRANRHEO_WITH_MPI "Build the sweep's MPI mode when an MPI library is found" ON)
+if(GRANRHEO_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
 
 # Version string recorded in every output file, so results can be traced to code.
 # git describe runs at every build, not only at configure time.

@@ -1,29 +1,61 @@
 // granrheo sweep: the grid I x C x K x seed of `granrheo simulate` runs, one
-// HDF5 run file per point in DIR, and DIR/measurements.csv rebuilt from every
-// run file present, so the dataset always matches the files. Existing run
-// files are kept (an interrupted sweep resumes where it stopped). Every
-// point is checked before the first one runs. Exit: 0 all points ok,
-// 1 some point failed (the others still ran), 2 bad input.
+// HDF5 run file per case in DIR, and DIR/measurements.csv rebuilt from every
+// run file in DIR, so the dataset always matches the files.
+//
+// Every case is checked before the first one runs: its options, and, when its
+// run file exists, that the file records exactly the requested parameters (a
+// finished file is reused only then). Cases run --jobs at a time, each in its
+// own `granrheo simulate` process (fork + exec: no state shared between
+// cases, HDF5 stays single-threaded), longest expected first. Under mpirun,
+// rank 0 hands cases to the other ranks one at a time (and runs some itself)
+// and writes the combined files. Exit: 0 all cases ok, 1 some case failed (the others still
+// ran), 2 bad input.
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <boost/program_options.hpp>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <deque>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
+
+#ifdef GRANRHEO_WITH_MPI
+#include <mpi.h>
+#endif
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
-#include "fitting/dataset.hpp"
+#include "app/simulate_request.hpp"
+#include "app/sweep_files.hpp"
+#include "dem/io/run_file.hpp"
+#include "dem/scene.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
+namespace gd = granrheo::dem;
 
 namespace {
 
 constexpr const char* kName = "granrheo sweep";
+
+using granrheo::app::Text;
 
 int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
@@ -43,36 +75,441 @@ std::vector<double> ParseList(const std::string& flag, const std::string& text) 
   return out;
 }
 
-using granrheo::app::Text;
+std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
+  std::vector<std::uint64_t> out;
+  for (double s : ParseList("--seeds", text)) {
+    if (!(s >= 0) || s != std::floor(s) || s >= 18446744073709551616.0)
+      throw std::invalid_argument("--seeds: '" + Text(s) + "' is not a non-negative integer");
+    out.push_back(static_cast<std::uint64_t>(s));
+  }
+  return out;
+}
 
-struct Point {
+// "i/n", 1 <= i <= n; throws std::invalid_argument.
+std::pair<std::size_t, std::size_t> ParseShard(const std::string& text) {
+  std::size_t i = 0, n = 0;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%zu/%zu%c", &i, &n, &tail) != 2 || n < 1 || i < 1 || i > n)
+    throw std::invalid_argument("--shard: '" + text + "' is not i/n with 1 <= i <= n (e.g. 1/4)");
+  return {i, n};
+}
+
+struct Case {
+  std::size_t grid_index;  // position in the grid (K, C, I, seed nested)
   double I, C, K;
   std::uint64_t seed;
-  std::string file;
+  std::string name;  // run file name
+  fs::path file;
+  std::vector<std::string> words;  // simulate's arguments
+  granrheo::app::SimulateRequest request;
+  double cost = 0;  // expected, relative
+
+  std::string Label() const {
+    return "I = " + Text(I) + ", C = " + Text(C) + ", K = " + Text(K) + ", seed = " + Text(seed);
+  }
 };
 
-// Runs `granrheo simulate` in-process with the given words.
-int Simulate(std::vector<std::string> words) {
-  words.insert(words.begin(), "simulate");
+// Expected cost in grain-steps: the strain to run (window plus the least
+// transient) over gammadot dt. Low I and stiff grains (small K) cost most.
+double ExpectedCost(const granrheo::app::SimulateRequest& r) {
+  const gd::PhysicalParameters p = gd::DeriveParameters(r.scene);
+  return r.scene.grains * (r.run.window_strain + r.run.steady.min_transient_strain) / (p.shear_rate * p.dt);
+}
+
+bool HasFlag(const std::vector<std::string>& words, std::string_view flag) {
+  for (const std::string_view w : words)
+    if (w.starts_with(flag) && (w.size() == flag.size() || w[flag.size()] == '=')) return true;
+  return false;
+}
+
+std::vector<char*> Argv(std::vector<std::string>& words) {
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
+  return argv;
+}
+
+// `granrheo simulate WORDS` in this process.
+int SimulateInProcess(std::vector<std::string> words) {
+  words.insert(words.begin(), "simulate");
+  auto argv = Argv(words);
   return granrheo::app::RunSimulate(static_cast<int>(words.size()), argv.data());
+}
+
+int CountCores() {
+  const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
+  return n > 0 ? static_cast<int>(n) : 1;
+}
+
+std::string Duration(double seconds) {
+  const long s = std::lround(std::max(0.0, seconds));
+  char buf[32];
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", s / 3600, s / 60 % 60);
+  else if (s >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
+  else std::snprintf(buf, sizeof buf, "%lds", s);
+  return buf;
+}
+
+// The last lines of a case's log, for a failure message.
+std::string Tail(const fs::path& log, std::size_t lines) {
+  std::ifstream in(log);
+  std::deque<std::string> last;
+  std::string line;
+  while (std::getline(in, line)) {
+    last.push_back(line);
+    if (last.size() > lines) last.pop_front();
+  }
+  std::string out;
+  for (const auto& l : last) out += "    " + l + "\n";
+  return out;
+}
+
+// ----------------------------------------------------------------- runners
+
+// Runs cases on a fixed number of slots; WaitOne blocks until one ends.
+class Runner {
+ public:
+  virtual ~Runner() = default;
+  virtual std::size_t Slots() const = 0;
+  virtual void Start(std::size_t slot, std::size_t case_index) = 0;
+  struct Done {
+    std::size_t slot;
+    int code;  // simulate's exit code
+  };
+  virtual Done WaitOne() = 0;
+  // Where the case's own output went (empty: this process's stdout).
+  virtual fs::path LogOf(std::size_t case_index) const = 0;
+};
+
+// Each case in a child process `granrheo simulate ...` (this very binary),
+// its stdout and stderr in DIR/logs/<case>.log.
+class ProcessRunner : public Runner {
+ public:
+  ProcessRunner(const std::vector<Case>& cases, std::size_t jobs, fs::path log_dir)
+      : cases_(cases), jobs_(jobs), log_dir_(std::move(log_dir)) {
+    std::error_code ec;
+    exe_ = fs::read_symlink("/proc/self/exe", ec);
+    if (ec) throw std::runtime_error("cannot find this program's path (/proc/self/exe): " + ec.message());
+    fs::create_directories(log_dir_, ec);
+    if (ec) throw std::runtime_error("cannot create '" + log_dir_.string() + "': " + ec.message());
+    // Side-by-side OpenMP runs stall on libgomp's spin-waits (README).
+    ::setenv("OMP_WAIT_POLICY", "passive", /*overwrite=*/0);
+  }
+  std::size_t Slots() const override { return jobs_; }
+  fs::path LogOf(std::size_t k) const override { return log_dir_ / (fs::path(cases_[k].name).stem().string() + ".log"); }
+
+  void Start(std::size_t slot, std::size_t k) override {
+    std::vector<std::string> words = {"granrheo", "simulate"};
+    words.insert(words.end(), cases_[k].words.begin(), cases_[k].words.end());
+    if (!HasFlag(words, "--quiet")) words.push_back("--quiet");
+    auto argv = Argv(words);  // built before fork: the child only calls async-signal-safe functions
+    const std::string log = LogOf(k).string();
+    std::cout << std::flush;
+    std::cerr << std::flush;
+    const pid_t pid = ::fork();
+    if (pid < 0) throw std::runtime_error("fork failed for case " + cases_[k].name);
+    if (pid == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (fd >= 0) {
+        ::dup2(fd, STDOUT_FILENO);
+        ::dup2(fd, STDERR_FILENO);
+      }
+      ::execv(exe_.c_str(), argv.data());
+      ::_exit(127);
+    }
+    slot_of_[pid] = slot;
+  }
+
+  Done WaitOne() override {
+    std::optional<Done> d;
+    while (!(d = TryWait(/*block=*/true))) {
+    }
+    return *d;
+  }
+
+  // One ended child, if any (block: wait for one).
+  std::optional<Done> TryWait(bool block) {
+    for (;;) {
+      int status = 0;
+      const pid_t pid = ::waitpid(-1, &status, block ? 0 : WNOHANG);
+      if (pid == 0) return std::nullopt;
+      if (pid < 0) {
+        if (errno == EINTR) continue;
+        if (errno == ECHILD && !block) return std::nullopt;
+        throw std::runtime_error("waitpid failed (no case running?)");
+      }
+      const auto it = slot_of_.find(pid);
+      if (it == slot_of_.end()) continue;
+      const std::size_t slot = it->second;
+      slot_of_.erase(it);
+      return Done{slot, WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status)};
+    }
+  }
+
+ private:
+  const std::vector<Case>& cases_;
+  std::size_t jobs_;
+  fs::path log_dir_, exe_;
+  std::map<pid_t, std::size_t> slot_of_;
+};
+
+#ifdef GRANRHEO_WITH_MPI
+constexpr int kTagCase = 1, kTagDone = 2;
+
+// Rank 0 hands case indices to ranks 1..R-1 (slots 1..R-1) and runs cases
+// itself too, in a child process (slot 0), so that -n R keeps R cases
+// running. It polls with a short sleep rather than a busy MPI wait, so the
+// dispatching costs next to no CPU.
+class MpiRunner : public Runner {
+ public:
+  MpiRunner(int world, const std::vector<Case>& cases, fs::path log_dir)
+      : world_(world), local_(cases, 1, std::move(log_dir)) {}
+  ~MpiRunner() override {
+    int stop = -1;
+    for (int r = 1; r < world_; ++r) MPI_Send(&stop, 1, MPI_INT, r, kTagCase, MPI_COMM_WORLD);
+  }
+  std::size_t Slots() const override { return static_cast<std::size_t>(world_); }
+  fs::path LogOf(std::size_t k) const override { return local_case_.count(k) ? local_.LogOf(k) : fs::path(); }
+  void Start(std::size_t slot, std::size_t k) override {
+    if (slot == 0) {
+      local_case_.insert(k);
+      local_.Start(0, k);
+      return;
+    }
+    local_case_.erase(k);
+    int index = static_cast<int>(k);
+    MPI_Send(&index, 1, MPI_INT, static_cast<int>(slot), kTagCase, MPI_COMM_WORLD);
+  }
+  Done WaitOne() override {
+    for (;;) {
+      if (const auto d = local_.TryWait(/*block=*/false)) return *d;
+      int flag = 0;
+      MPI_Status st;
+      MPI_Iprobe(MPI_ANY_SOURCE, kTagDone, MPI_COMM_WORLD, &flag, &st);
+      if (flag) {
+        int code = 0;
+        MPI_Recv(&code, 1, MPI_INT, st.MPI_SOURCE, kTagDone, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        return {static_cast<std::size_t>(st.MPI_SOURCE), code};
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+
+ private:
+  int world_;
+  ProcessRunner local_;
+  std::set<std::size_t> local_case_;  // cases run by slot 0, whose log is a file
+};
+
+// Ranks 1..R-1: run the cases rank 0 sends, in this process, until told to stop.
+void MpiWorker(const std::vector<Case>& cases) {
+  for (;;) {
+    int index = -1;
+    MPI_Recv(&index, 1, MPI_INT, 0, kTagCase, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (index < 0) return;
+    auto words = cases[static_cast<std::size_t>(index)].words;
+    if (!HasFlag(words, "--quiet")) words.push_back("--quiet");
+    int code = 1;
+    try {
+      code = SimulateInProcess(words);
+    } catch (const std::exception& e) {
+      std::cerr << kName << ": case " << cases[index].name << ": " << e.what() << "\n";
+    }
+    MPI_Send(&code, 1, MPI_INT, 0, kTagDone, MPI_COMM_WORLD);
+  }
+}
+#endif
+
+// MPI_Init only when started by mpirun/srun (their environment), so that a
+// plain `granrheo sweep` never needs an MPI runtime.
+class MpiSession {
+ public:
+  MpiSession() {
+#ifdef GRANRHEO_WITH_MPI
+    if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_RANK")) {
+      MPI_Init(nullptr, nullptr);
+      active_ = true;
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+      MPI_Comm_size(MPI_COMM_WORLD, &size_);
+    }
+#endif
+  }
+  ~MpiSession() {
+#ifdef GRANRHEO_WITH_MPI
+    if (active_) MPI_Finalize();
+#endif
+  }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  // Rank 0's decision (go on: -1, or an exit code) made every rank's.
+  int Share(int code) const {
+#ifdef GRANRHEO_WITH_MPI
+    if (active_) MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
+#endif
+    return code;
+  }
+
+ private:
+  bool active_ = false;
+  int rank_ = 0, size_ = 1;
+};
+
+// ---------------------------------------------------------------- progress
+
+// Whole-sweep progress: cases done, running and left, and an ETA from the
+// expected cost of what is left at the rate the finished cases ran. A status
+// line on a terminal; one line per finished case otherwise (logs, batch jobs).
+class SweepProgress {
+ public:
+  SweepProgress(const std::vector<Case>& cases, const std::vector<std::size_t>& todo, bool terminal)
+      : cases_(cases), left_(todo.size()), terminal_(terminal), t0_(std::chrono::steady_clock::now()) {
+    for (const std::size_t k : todo) cost_left_ += cases[k].cost;
+  }
+  void Started(std::size_t k) {
+    --left_;
+    ++running_;
+    started_[k] = std::chrono::steady_clock::now();
+    if (terminal_) Status("");
+  }
+  void Finished(std::size_t k, bool ok) {
+    --running_;
+    ++done_;
+    cost_done_ += cases_[k].cost;
+    cost_left_ -= cases_[k].cost;
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_[k]).count();
+    const std::string what = cases_[k].Label() + (ok ? ": done in " : ": FAILED after ") + Duration(took);
+    if (terminal_ && ok) Status(what);
+    else Line(what);
+  }
+  void Close() {
+    if (terminal_ && shown_) std::cout << "\n" << std::flush;
+  }
+
+ private:
+  std::string Counts() const {
+    std::string eta = "ETA ?";
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    if (cost_done_ > 0) eta = "ETA " + Duration(elapsed * cost_left_ / cost_done_);
+    if (running_ == 0 && left_ == 0) eta = "took " + Duration(elapsed);
+    return "[" + std::to_string(done_) + " done, " + std::to_string(running_) + " running, " +
+           std::to_string(left_) + " left; " + eta + "]";
+  }
+  void Status(const std::string& last) {
+    std::string s = Counts() + (last.empty() ? "" : " " + last);
+    if (s.size() < 100) s += std::string(100 - s.size(), ' ');
+    std::cout << "\r" << s << std::flush;
+    shown_ = true;
+  }
+  void Line(const std::string& what) {
+    if (terminal_ && shown_) std::cout << "\n";
+    std::cout << Counts() << " " << what << "\n" << std::flush;
+    shown_ = false;
+  }
+
+  const std::vector<Case>& cases_;
+  std::size_t left_, running_ = 0, done_ = 0;
+  double cost_left_ = 0, cost_done_ = 0;
+  bool terminal_, shown_ = false;
+  std::chrono::steady_clock::time_point t0_;
+  std::map<std::size_t, std::chrono::steady_clock::time_point> started_;
+};
+
+// Runs `todo` (already in the order to start them) on the runner's slots;
+// returns the number of failed cases.
+int RunCases(Runner& runner, const std::vector<Case>& cases, const std::vector<std::size_t>& todo,
+             SweepProgress& progress) {
+  std::vector<std::size_t> running(runner.Slots());  // case index per busy slot
+  std::vector<std::size_t> free_slots(runner.Slots());
+  std::iota(free_slots.rbegin(), free_slots.rend(), std::size_t{0});
+  std::size_t next = 0, busy = 0;
+  int failed = 0;
+  while (next < todo.size() || busy > 0) {
+    while (next < todo.size() && !free_slots.empty()) {
+      const std::size_t slot = free_slots.back();
+      free_slots.pop_back();
+      running[slot] = todo[next++];
+      runner.Start(slot, running[slot]);
+      progress.Started(running[slot]);
+      ++busy;
+    }
+    const Runner::Done d = runner.WaitOne();
+    --busy;
+    free_slots.push_back(d.slot);
+    const std::size_t k = running[d.slot];
+    progress.Finished(k, d.code == 0);
+    if (d.code != 0) {
+      ++failed;
+      std::cerr << kName << ": case " << cases[k].name << " failed (exit " << d.code << ")";
+      const fs::path log = runner.LogOf(k);
+      if (log.empty()) std::cerr << "; its messages are above\n";
+      else std::cerr << "; the end of " << log.string() << ":\n" << Tail(log, 8);
+    }
+  }
+  return failed;
+}
+
+// Which cases to run: missing run files, all with --rerun, and with
+// --rerun-changed those whose file records other parameters. Without it,
+// such a file stops the sweep: returns the exit code 2 after naming every
+// differing case and its first differing parameter; -1 to go on.
+int PlanRuns(const std::vector<Case>& cases, const std::vector<std::size_t>& mine, bool rerun,
+             bool rerun_changed, std::vector<std::size_t>& todo, std::size_t& kept) {
+  std::vector<std::string> changed;
+  for (const std::size_t k : mine) {
+    const Case& c = cases[k];
+    if (!fs::exists(c.file) || rerun) {
+      todo.push_back(k);
+      continue;
+    }
+    std::string diff;
+    try {
+      diff = gd::io::FirstParameterDifference(c.file, c.request.scene, c.request.sim, c.request.run);
+    } catch (const std::exception& e) {
+      diff = e.what();
+    }
+    if (diff.empty()) {
+      ++kept;
+    } else if (rerun_changed) {
+      std::cout << "case " << c.name << ": run file differs from the request (" << diff << "); running it again\n";
+      todo.push_back(k);
+    } else {
+      changed.push_back("  " + c.file.string() + ": " + diff);
+    }
+  }
+  if (changed.empty()) return -1;
+  std::cerr << kName << ": " << changed.size()
+            << " finished run file(s) do not answer this request (first differing parameter):\n";
+  for (const auto& line : changed) std::cerr << line << "\n";
+  std::cerr << "nothing was run; --rerun-changed runs these cases again and replaces their files\n";
+  return 2;
 }
 
 }  // namespace
 
 int granrheo::app::RunSweep(int argc, char** argv) {
-  std::string I_list, C_list = "0", K_list = "1e-3", seed_list = "1", dir;
-  bool rerun = false;
+  const MpiSession mpi;
+  std::string I_list, C_list = "0", K_list = "1e-3", seed_list = "1", dir, shard_text = "1/1";
+  bool rerun = false, rerun_changed = false;
+  int jobs = 0;
   po::options_description opts("Sweep");
   opts.add_options()
       ("I", po::value(&I_list)->required(), "inertial numbers, comma list (e.g. 0.01,0.03,0.1,0.3)")
       ("C", po::value(&C_list)->default_value(C_list), "cohesion numbers, comma list")
       ("K", po::value(&K_list)->default_value(K_list), "stiffness numbers, comma list")
-      ("seeds", po::value(&seed_list)->default_value(seed_list), "seeds, comma list (repeats of every point)")
-      ("dir", po::value(&dir)->required(), "output directory: one run file per point + measurements.csv")
-      ("rerun", po::bool_switch(&rerun), "run points whose run file exists again (default: keep it)")
+      ("seeds", po::value(&seed_list)->default_value(seed_list), "seeds, comma list (repeats of every case)")
+      ("dir", po::value(&dir)->required(), "output directory: one run file per case + measurements.csv")
+      ("jobs", po::value(&jobs)->default_value(jobs, "0"),
+       "cases run at once, each its own process (0 = the number of cores); with more than one, "
+       "every case gets --threads 1 unless --threads is given. Not with mpirun (one case per rank)")
+      ("shard", po::value(&shard_text)->default_value(shard_text),
+       "run only shard i of n (1 <= i <= n) of the grid: a deterministic, cost-balanced subset, for "
+       "job arrays; join the shards' directories with 'granrheo merge'")
+      ("rerun", po::bool_switch(&rerun), "run every case again, even when its run file answers the request")
+      ("rerun-changed", po::bool_switch(&rerun_changed),
+       "run again (and replace) the cases whose run file records other parameters than requested "
+       "(default: stop before running anything, naming them)")
       ("help,h", "show this help");
 
   po::variables_map vm;
@@ -82,14 +519,21 @@ int granrheo::app::RunSweep(int argc, char** argv) {
     passthrough = po::collect_unrecognized(parsed.options, po::include_positional);
     po::store(parsed, vm);
     if (vm.count("help")) {
-      std::cout << "usage: granrheo sweep --I LIST [--C LIST] [--K LIST] [--seeds LIST] --dir DIR\n"
-                   "                      [any 'granrheo simulate' option]\n\n"
-                   "Runs 'granrheo simulate' on every point of the grid, writes DIR/I<I>_C<C>_K<K>_s<seed>.h5\n"
-                   "per point and rebuilds DIR/measurements.csv from all run files present (the\n"
-                   "dataset 'granrheo fit --data DIR/measurements.csv' reads). Existing run files are\n"
-                   "kept, so an interrupted sweep resumes. Options not listed here go to every\n"
-                   "simulate run (e.g. --grains 2000 --strain 15 --threads 2).\n\n"
-                << opts << "\n";
+      if (mpi.rank() == 0)
+        std::cout << "usage: granrheo sweep --I LIST [--C LIST] [--K LIST] [--seeds LIST] --dir DIR\n"
+                     "                      [--jobs N] [--shard i/n] [any 'granrheo simulate' option]\n"
+                     "       mpirun -n R granrheo sweep ...   (R cases at a time, handed out by rank 0)\n\n"
+                     "Runs 'granrheo simulate' on every case of the grid, longest expected first, and\n"
+                     "writes DIR/I<I>_C<C>_K<K>_s<seed>.h5 per case (its output in DIR/logs/). Then\n"
+                     "DIR/measurements.csv is rebuilt with one row per granrheo run file present in\n"
+                     "DIR -- this grid's first, in grid order, then any other by name -- and\n"
+                     "DIR/measurements.json names the run file of each row. DIR/sweep.json records\n"
+                     "the plan. A finished run file is kept (an interrupted sweep resumes) only when\n"
+                     "every scene and run parameter it records equals the request; otherwise the\n"
+                     "sweep stops before running anything and names the case and the parameter\n"
+                     "(--rerun-changed replaces such cases). Options not listed here go to every\n"
+                     "simulate run (e.g. --grains 2000 --strain 15).\n\n"
+                  << opts << "\n";
       return 0;
     }
     po::notify(vm);
@@ -98,82 +542,136 @@ int granrheo::app::RunSweep(int argc, char** argv) {
   }
   for (const auto& w : passthrough) {
     for (const std::string_view own : {"--out", "--csv", "--seed", "--dry-run"}) {
-      const std::string_view v(w);
-      if (v.starts_with(own) && (v.size() == own.size() || v[own.size()] == '='))
-        return BadInput(w + ": set by the sweep itself (use --dir, --seeds)");
+      if (HasFlag({w}, own)) return BadInput(w + ": set by the sweep itself (use --dir, --seeds)");
     }
   }
+  if (jobs < 0) return BadInput("--jobs: must be >= 0 (0 = the number of cores)");
+  if (mpi.size() > 1 && !vm["jobs"].defaulted())
+    return BadInput("--jobs: not under mpirun (each rank runs one case at a time; choose -n)");
+  if (jobs == 0) jobs = CountCores();
+  const bool side_by_side = jobs > 1 || mpi.size() > 1;
+  if (side_by_side && !HasFlag(passthrough, "--threads")) {
+    passthrough.push_back("--threads");
+    passthrough.push_back("1");
+  }
 
-  std::vector<Point> points;
+  SweepPlan plan;
   try {
-    for (double K : ParseList("--K", K_list))
-      for (double C : ParseList("--C", C_list))
-        for (double I : ParseList("--I", I_list))
-          for (double s : ParseList("--seeds", seed_list)) {
-            if (!(s >= 0) || s != std::floor(s))
-              throw std::invalid_argument("--seeds: '" + Text(s) + "' is not a non-negative integer");
-            const auto seed = static_cast<std::uint64_t>(s);
-            std::ostringstream file;
-            file << "I" << I << "_C" << C << "_K" << K << "_s" << seed << ".h5";
-            points.push_back({I, C, K, seed, (fs::path(dir) / file.str()).string()});
-          }
+    plan.K = ParseList("--K", K_list);
+    plan.C = ParseList("--C", C_list);
+    plan.I = ParseList("--I", I_list);
+    plan.seeds = ParseSeeds(seed_list);
+    std::tie(plan.shard_index, plan.shard_count) = ParseShard(shard_text);
   } catch (const std::invalid_argument& e) {
     return BadInput(e.what());
   }
+  plan.simulate_options = passthrough;
 
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) return BadInput("--dir: cannot create directory '" + dir + "'");
 
-  auto words = [&](const Point& p) {
-    std::vector<std::string> w = passthrough;
-    for (const std::string& x : {std::string("--I"), Text(p.I), std::string("--C"), Text(p.C),
-                                 std::string("--K"), Text(p.K), std::string("--seed"), Text(p.seed),
-                                 std::string("--out"), p.file})
-      w.push_back(x);
-    return w;
-  };
-  // Refuse the whole grid before running any of it.
-  for (const auto& p : points) {
-    auto w = words(p);
-    w.push_back("--dry-run");
-    if (Simulate(w) != 0) {
-      std::cerr << kName << ": point I = " << p.I << ", C = " << p.C << ", K = " << p.K
-                << ", seed = " << p.seed << " is refused (message above); nothing was run\n";
-      return 2;
-    }
+  // The grid, each case checked as simulate would check it, before any runs.
+  std::vector<Case> cases;
+  for (double K : plan.K)
+    for (double C : plan.C)
+      for (double I : plan.I)
+        for (std::uint64_t seed : plan.seeds) {
+          Case c{cases.size(), I, C, K, seed, CaseFileName(I, C, K, seed), {}, {}, {}, 0};
+          c.file = fs::path(dir) / c.name;
+          c.words = passthrough;
+          for (const std::string& x : {std::string("--I"), Text(I), std::string("--C"), Text(C), std::string("--K"),
+                                       Text(K), std::string("--seed"), Text(seed), std::string("--out"), c.file.string()})
+            c.words.push_back(x);
+          std::vector<std::string> words = c.words;
+          words.insert(words.begin(), "simulate");
+          auto av = Argv(words);
+          if (ParseSimulate(static_cast<int>(words.size()), av.data(), c.request) != -1) {
+            std::cerr << kName << ": case " << c.Label() << " is refused (message above); nothing was run\n";
+            return 2;
+          }
+          c.cost = ExpectedCost(c.request);
+          plan.grid.push_back(c.name);
+          cases.push_back(std::move(c));
+        }
+
+  // Longest first; shard s of n takes every n-th case of that order, so each
+  // shard gets a similar share of long and short cases.
+  std::vector<std::size_t> by_cost(cases.size());
+  std::iota(by_cost.begin(), by_cost.end(), std::size_t{0});
+  std::stable_sort(by_cost.begin(), by_cost.end(),
+                   [&](std::size_t a, std::size_t b) { return cases[a].cost > cases[b].cost; });
+  std::vector<std::size_t> mine;
+  for (std::size_t p = 0; p < by_cost.size(); ++p)
+    if (p % plan.shard_count == plan.shard_index - 1) mine.push_back(by_cost[p]);
+  {
+    std::vector<std::size_t> in_grid_order = mine;
+    std::sort(in_grid_order.begin(), in_grid_order.end());
+    for (const std::size_t k : in_grid_order) plan.cases.push_back(cases[k].name);
   }
 
-  int failed = 0;
-  std::vector<std::string> present;
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const auto& p = points[k];
-    std::cout << "[" << k + 1 << "/" << points.size() << "] I = " << p.I << ", C = " << p.C
-              << ", K = " << p.K << ", seed = " << p.seed << ": ";
-    if (fs::exists(p.file) && !rerun) {
-      std::cout << "kept existing " << p.file << "\n";
-    } else {
-      std::cout << "running\n" << std::flush;
-      if (Simulate(words(p)) != 0) {
-        ++failed;
-        std::cerr << kName << ": point " << k + 1 << " failed (message above)\n";
+  std::vector<std::size_t> todo;
+  std::size_t kept = 0;
+  int go = -1;
+  if (mpi.rank() == 0) {
+    go = PlanRuns(cases, mine, rerun, rerun_changed, todo, kept);
+    if (go == -1) {
+      try {
+        WritePlan(dir, plan);
+      } catch (const std::exception& e) {
+        std::cerr << kName << ": " << e.what() << "\n";
+        go = 1;
       }
     }
-    if (fs::exists(p.file)) present.push_back(p.file);
   }
+  if (const int code = mpi.Share(go); code != -1) return code;
 
-  const std::string csv = (fs::path(dir) / "measurements.csv").string();
-  if (!present.empty()) {
+#ifdef GRANRHEO_WITH_MPI
+  if (mpi.size() > 1 && mpi.rank() != 0) {
+    MpiWorker(cases);
+    return 0;
+  }
+#endif
+
+  std::cout << kName << ": " << mine.size() << " case(s)"
+            << (plan.shard_count > 1 ? " in shard " + shard_text + " of " + Text(cases.size()) : "") << "; "
+            << kept << " kept (run file answers the request), " << todo.size() << " to run";
+  if (mpi.size() > 1) std::cout << " on " << mpi.size() << " MPI ranks\n";
+  else std::cout << ", " << std::min<std::size_t>(jobs, std::max<std::size_t>(todo.size(), 1)) << " at a time\n";
+
+  int failed = 0;
+  if (!todo.empty()) {
     try {
-      granrheo::fitting::WriteCsv(granrheo::fitting::ReadDatasets(present), csv);
-      std::cout << "wrote " << csv << " (" << present.size() << " rows, one per run file)\n";
+      std::unique_ptr<Runner> runner;
+#ifdef GRANRHEO_WITH_MPI
+      if (mpi.size() > 1) runner = std::make_unique<MpiRunner>(mpi.size(), cases, fs::path(dir) / "logs");
+#endif
+      if (!runner) runner = std::make_unique<ProcessRunner>(cases, static_cast<std::size_t>(jobs), fs::path(dir) / "logs");
+      SweepProgress progress(cases, todo, ::isatty(STDOUT_FILENO));
+      failed = RunCases(*runner, cases, todo, progress);
+      progress.Close();
     } catch (const std::exception& e) {
       std::cerr << kName << ": " << e.what() << "\n";
       return 1;
     }
+  } else if (mpi.size() > 1) {
+#ifdef GRANRHEO_WITH_MPI
+    MpiRunner stop_workers(mpi.size(), cases, fs::path(dir) / "logs");  // its destructor releases the workers
+#endif
+  }
+
+  try {
+    std::ostringstream notes;
+    const std::size_t rows = WriteDataset(dir, plan.grid, notes);
+    std::cout << notes.str();
+    std::cout << "wrote " << (fs::path(dir) / "measurements.csv").string() << " (" << rows
+              << " rows, one per run file in " << dir << ")\n";
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": " << e.what() << "\n";
+    return 1;
   }
   if (failed) {
-    std::cerr << kName << ": " << failed << " of " << points.size() << " points failed\n";
+    std::cerr << kName << ": " << failed << " of " << todo.size() << " cases failed\n";
     return 1;
   }
   return 0;

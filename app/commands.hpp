@@ -8,5 +8,6 @@ namespace granrheo::app {
 int RunSimulate(int argc, char** argv);  // app/cmd_simulate.cpp
 int RunFit(int argc, char** argv);       // app/cmd_fit.cpp
 int RunSweep(int argc, char** argv);     // app/cmd_sweep.cpp
+int RunMerge(int argc, char** argv);     // app/cmd_merge.cpp
 
 }  // namespace granrheo::app

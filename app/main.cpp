@@ -18,6 +18,7 @@ struct Command {
 constexpr Command kCommands[] = {
     {"simulate", "run one steady plane-shear DEM experiment", granrheo::app::RunSimulate},
     {"sweep", "run simulate over a grid of I, C, K, seeds; one dataset of all points", granrheo::app::RunSweep},
+    {"merge", "join the output directories of sweep shards (--shard i/n) into one dataset", granrheo::app::RunMerge},
     {"fit", "fit the paper's laws to measurements (CSV/HDF5)", granrheo::app::RunFit},
 };
 

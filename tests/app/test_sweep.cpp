@@ -31,17 +31,28 @@ class Sweep : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  int Run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" GRANRHEO_BINARY "' sweep " + args +
+  int Run(const std::string& args) { return RunCommand("sweep " + args); }
+  // Any subcommand line (e.g. "merge --dir m a b"), in dir_.
+  int RunCommand(const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" GRANRHEO_BINARY "' " + args +
                             " >stdout.txt 2>stderr.txt";
     const int status = std::system(cmd.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-  std::string Err() const {
-    std::ifstream in(dir_ / "stderr.txt");
+  std::string Err() const { return Slurp(dir_ / "stderr.txt"); }
+  std::string Out() const { return Slurp(dir_ / "stdout.txt"); }
+  std::string Csv(const std::string& sub) const { return Slurp(dir_ / sub / "measurements.csv"); }
+  static std::string Slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();
+  }
+  static std::vector<std::string> Lines(const std::string& text) {
+    std::vector<std::string> out;
+    std::istringstream in(text);
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
   }
 
   fs::path dir_;
@@ -93,6 +104,113 @@ TEST_F(Sweep, ABadPointRefusesTheGridBeforeRunning) {
   EXPECT_NE(Err().find("--out"), std::string::npos) << Err();
   EXPECT_EQ(Run("--I 0.3 --dir out --grains 5 --quiet"), 2);
   EXPECT_NE(Err().find("--grains"), std::string::npos) << Err();
+}
+
+// One header line and no comment above it (pandas/csv/numpy defaults), shortest
+// round-trip digits (0.2, not 0.20000000000000001), and a sidecar naming each
+// row's run file.
+TEST_F(Sweep, MeasurementsCsvIsPlainCsvWithShortestDigits) {
+  ASSERT_EQ(Run(std::string("--I 0.2,0.3 --dir out") + kTiny), 0) << Err();
+  const auto lines = Lines(Csv("out"));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0].rfind("I,C,K,W,mu,", 0), 0u) << "first line must be the header: " << lines[0];
+  EXPECT_EQ(lines[1].rfind("0.2,0,0.001,0,", 0), 0u) << lines[1];
+  EXPECT_EQ(lines[2].rfind("0.3,0,0.001,0,", 0), 0u) << lines[2];
+  const std::string json = Slurp(dir_ / "out" / "measurements.json");
+  EXPECT_NE(json.find("\"row_files\": [\"I0.2_C0_K0.001_s1.h5\", \"I0.3_C0_K0.001_s1.h5\"]"), std::string::npos)
+      << json;
+}
+
+// measurements.csv lists every run file in the directory (as --help says),
+// also those of an earlier sweep with another grid: this grid's first.
+TEST_F(Sweep, MeasurementsCsvListsEveryRunFileInTheDirectory) {
+  ASSERT_EQ(Run(std::string("--I 0.3 --dir out") + kTiny), 0) << Err();
+  ASSERT_EQ(Run(std::string("--I 0.2 --dir out") + kTiny), 0) << Err();
+  const auto lines = Lines(Csv("out"));
+  ASSERT_EQ(lines.size(), 3u) << Csv("out");
+  EXPECT_EQ(lines[1].rfind("0.2,", 0), 0u);
+  EXPECT_EQ(lines[2].rfind("0.3,", 0), 0u);
+  ASSERT_EQ(Run("--help"), 0);
+  EXPECT_NE(Out().find("one row per granrheo run file present"), std::string::npos) << Out();
+}
+
+// A finished run file is reused only when every recorded parameter equals the
+// request; otherwise nothing runs and the case and parameter are named, until
+// --rerun-changed replaces the case.
+TEST_F(Sweep, ChangedParametersStopTheSweepBeforeAnythingRuns) {
+  ASSERT_EQ(Run(std::string("--I 0.3 --dir out") + kTiny), 0) << Err();
+  const fs::path file = dir_ / "out" / "I0.3_C0_K0.001_s1.h5";
+  const auto stamp = fs::last_write_time(file);
+
+  // A new case (seed 2) and a changed one: the new one must not run either.
+  EXPECT_EQ(Run("--I 0.3 --seeds 1,2 --dir out --grains 120 --strain 1 --threads 1 --quiet"), 2);
+  EXPECT_NE(Err().find("I0.3_C0_K0.001_s1.h5: scene.grains: run file has 100, requested 120"), std::string::npos)
+      << Err();
+  EXPECT_NE(Err().find("--rerun-changed"), std::string::npos) << Err();
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "I0.3_C0_K0.001_s2.h5"));
+  EXPECT_EQ(fs::last_write_time(file), stamp);
+
+  // A run option (the window) and a simulation option (threads) count too.
+  EXPECT_EQ(Run("--I 0.3 --dir out --grains 100 --strain 1.5 --threads 1 --quiet"), 2);
+  EXPECT_NE(Err().find("run.window_strain: run file has 1, requested 1.5"), std::string::npos) << Err();
+  EXPECT_EQ(Run("--I 0.3 --dir out --grains 100 --strain 1 --threads 2 --quiet"), 2);
+  EXPECT_NE(Err().find("run.simulation.threads"), std::string::npos) << Err();
+  EXPECT_EQ(fs::last_write_time(file), stamp);
+
+  ASSERT_EQ(Run("--I 0.3 --dir out --grains 120 --strain 1 --threads 1 --quiet --rerun-changed"), 0) << Err();
+  const auto lines = Lines(Csv("out"));
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_NE(lines[1].find(",120,"), std::string::npos) << lines[1];  // grains 120 now
+}
+
+// --jobs N runs cases side by side; at the same seeds and threads the rows
+// are those of --jobs 1, byte for byte.
+TEST_F(Sweep, JobsGiveTheRowsOfOneJob) {
+  const std::string grid = "--I 0.2,0.3 --C 0,1 --seeds 1,2";
+  ASSERT_EQ(Run(grid + " --jobs 1 --dir one" + kTiny), 0) << Err();
+  ASSERT_EQ(Run(grid + " --jobs 3 --dir three" + kTiny), 0) << Err();
+  EXPECT_EQ(Lines(Csv("one")).size(), 9u);
+  EXPECT_EQ(Csv("three"), Csv("one"));
+  // Progress names done, running and left, per case when not on a terminal.
+  EXPECT_NE(Out().find("[8 done, 0 running, 0 left; took"), std::string::npos) << Out();
+  EXPECT_NE(Out().find("[1 done, "), std::string::npos) << Out();
+}
+
+// Shards are disjoint and cover the grid; merged, they give the rows of the
+// single-process sweep.
+TEST_F(Sweep, ShardsMergedGiveTheRowsOfOneProcess) {
+  const std::string grid = "--I 0.2,0.3 --C 0,1 --seeds 1";
+  ASSERT_EQ(Run(grid + " --dir all" + kTiny), 0) << Err();
+  ASSERT_EQ(Run(grid + " --shard 1/3 --dir s1" + kTiny), 0) << Err();
+  ASSERT_EQ(Run(grid + " --shard 2/3 --dir s2" + kTiny), 0) << Err();
+  ASSERT_EQ(Run(grid + " --shard 3/3 --dir s3" + kTiny), 0) << Err();
+  EXPECT_EQ(Lines(Csv("s1")).size() + Lines(Csv("s2")).size() + Lines(Csv("s3")).size(), 4u + 3u);
+  ASSERT_EQ(RunCommand("merge --dir merged s1 s3 s2"), 0) << Err();
+  EXPECT_EQ(Csv("merged"), Csv("all"));
+  EXPECT_EQ(Lines(Csv("merged")).size(), 5u);
+}
+
+TEST_F(Sweep, MergeRefusesOverlapsAndMismatchedPlansNamingThem) {
+  const std::string grid = "--I 0.2,0.3 --seeds 1";
+  ASSERT_EQ(Run(grid + " --shard 1/2 --dir a1" + kTiny), 0) << Err();
+  ASSERT_EQ(Run(grid + " --shard 2/2 --dir a2" + kTiny), 0) << Err();
+  ASSERT_EQ(Run(grid + " --shard 2/2 --dir b2 --grains 120 --strain 1 --threads 1 --quiet"), 0) << Err();
+  ASSERT_EQ(Run(grid + " --shard 2/2 --dir again" + kTiny), 0) << Err();
+
+  EXPECT_EQ(RunCommand("merge --dir m a1 b2"), 2);
+  EXPECT_NE(Err().find("'b2' is not a shard of the sweep in 'a1': plans differ in simulate_options"),
+            std::string::npos) << Err();
+  EXPECT_EQ(RunCommand("merge --dir m a1 a2 again"), 2);
+  EXPECT_NE(Err().find("'a2' and 'again' are both shard 2/2"), std::string::npos) << Err();
+  // A case file copied into another shard's directory: an overlap.
+  for (const auto& e : fs::directory_iterator(dir_ / "a2"))
+    if (e.path().extension() == ".h5") fs::copy_file(e.path(), dir_ / "a1" / e.path().filename());
+  EXPECT_EQ(RunCommand("merge --dir m a1 a2"), 2);
+  EXPECT_NE(Err().find("is in two shard directories: 'a1' and 'a2'"), std::string::npos) << Err();
+  EXPECT_FALSE(fs::exists(dir_ / "m" / "measurements.csv"));
+
+  EXPECT_EQ(Run(grid + " --shard 3/2 --dir x" + kTiny), 2);
+  EXPECT_NE(Err().find("--shard: '3/2'"), std::string::npos) << Err();
 }
 
 }  // namespace
