@@ -4,3 +4,13 @@ granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/dem dem granrheo_dem)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/fitting fitting granrheo_fitting)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/validation validation granrheo_dem granrheo_fitting)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app app granrheo_dem granrheo_fitting)
+# The sweep's MPI mode, only when the binary has it: mpirun -n 2 against one process.
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  add_executable(app_test_sweep_mpi ${CMAKE_CURRENT_SOURCE_DIR}/app/mpi_test_sweep.cpp)
+  target_link_libraries(app_test_sweep_mpi PRIVATE GTest::gtest GTest::gtest_main)
+  target_compile_definitions(app_test_sweep_mpi PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>"
+                             GRANRHEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(app_test_sweep_mpi granrheo)
+  gtest_discover_tests(app_test_sweep_mpi TEST_PREFIX "app." PROPERTIES LABELS "app;mpi"
+                       ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_TIMEOUT 60)
+endif()
