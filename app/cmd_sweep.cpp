@@ -29,7 +29,6 @@
 #include <memory>
 #include <numeric>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -269,14 +268,12 @@ class MpiRunner : public Runner {
     for (int r = 1; r < world_; ++r) MPI_Send(&stop, 1, MPI_INT, r, kTagCase, MPI_COMM_WORLD);
   }
   std::size_t Slots() const override { return static_cast<std::size_t>(world_); }
-  fs::path LogOf(std::size_t k) const override { return local_case_.count(k) ? local_.LogOf(k) : fs::path(); }
+  fs::path LogOf(std::size_t k) const override { return local_.LogOf(k); }  // workers write the same name
   void Start(std::size_t slot, std::size_t k) override {
     if (slot == 0) {
-      local_case_.insert(k);
       local_.Start(0, k);
       return;
     }
-    local_case_.erase(k);
     int index = static_cast<int>(k);
     MPI_Send(&index, 1, MPI_INT, static_cast<int>(slot), kTagCase, MPI_COMM_WORLD);
   }
@@ -298,23 +295,42 @@ class MpiRunner : public Runner {
  private:
   int world_;
   ProcessRunner local_;
-  std::set<std::size_t> local_case_;  // cases run by slot 0, whose log is a file
 };
 
-// Ranks 1..R-1: run the cases rank 0 sends, in this process, until told to stop.
-void MpiWorker(const std::vector<Case>& cases) {
+// Ranks 1..R-1: run the cases rank 0 sends, in this process, until told to
+// stop. Each case's output goes to its log file, as for a child process.
+void MpiWorker(const std::vector<Case>& cases, const fs::path& log_dir) {
+  std::error_code ec;
+  fs::create_directories(log_dir, ec);
   for (;;) {
     int index = -1;
     MPI_Recv(&index, 1, MPI_INT, 0, kTagCase, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (index < 0) return;
-    auto words = cases[static_cast<std::size_t>(index)].words;
+    const Case& c = cases[static_cast<std::size_t>(index)];
+    auto words = c.words;
     if (!HasFlag(words, "--quiet")) words.push_back("--quiet");
+    const std::string log = (log_dir / (fs::path(c.name).stem().string() + ".log")).string();
+    std::cout << std::flush;
+    std::cerr << std::flush;
+    const int saved_out = ::dup(STDOUT_FILENO), saved_err = ::dup(STDERR_FILENO);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+      ::close(fd);
+    }
     int code = 1;
     try {
       code = SimulateInProcess(words);
     } catch (const std::exception& e) {
-      std::cerr << kName << ": case " << cases[index].name << ": " << e.what() << "\n";
+      std::cerr << kName << ": case " << c.name << ": " << e.what() << "\n";
     }
+    std::cout << std::flush;
+    std::cerr << std::flush;
+    ::dup2(saved_out, STDOUT_FILENO);
+    ::dup2(saved_err, STDERR_FILENO);
+    ::close(saved_out);
+    ::close(saved_err);
     MPI_Send(&code, 1, MPI_INT, 0, kTagDone, MPI_COMM_WORLD);
   }
 }
@@ -628,7 +644,7 @@ int granrheo::app::RunSweep(int argc, char** argv) {
 
 #ifdef GRANRHEO_WITH_MPI
   if (mpi.size() > 1 && mpi.rank() != 0) {
-    MpiWorker(cases);
+    MpiWorker(cases, fs::path(dir) / "logs");
     return 0;
   }
 #endif
@@ -647,7 +663,8 @@ int granrheo::app::RunSweep(int argc, char** argv) {
       if (mpi.size() > 1) runner = std::make_unique<MpiRunner>(mpi.size(), cases, fs::path(dir) / "logs");
 #endif
       if (!runner) runner = std::make_unique<ProcessRunner>(cases, static_cast<std::size_t>(jobs), fs::path(dir) / "logs");
-      SweepProgress progress(cases, todo, ::isatty(STDOUT_FILENO));
+      // mpirun hands rank 0 a pseudo-terminal even in a batch job: per-case lines there.
+      SweepProgress progress(cases, todo, ::isatty(STDOUT_FILENO) && mpi.size() == 1);
       failed = RunCases(*runner, cases, todo, progress);
       progress.Close();
     } catch (const std::exception& e) {

@@ -11,6 +11,6 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   target_compile_definitions(app_test_sweep_mpi PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>"
                              GRANRHEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(app_test_sweep_mpi granrheo)
-  gtest_discover_tests(app_test_sweep_mpi TEST_PREFIX "app." PROPERTIES LABELS "app;mpi"
+  gtest_discover_tests(app_test_sweep_mpi TEST_PREFIX "app." PROPERTIES LABELS app
                        ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_TIMEOUT 60)
 endif()

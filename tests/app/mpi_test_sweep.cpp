@@ -54,11 +54,10 @@ TEST_F(MpiSweep, TwoRanksGiveTheRowsOfOneProcess) {
   const std::string one = Slurp(dir_ / "one" / "measurements.csv");
   EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 9);
   EXPECT_EQ(Slurp(dir_ / "mpi" / "measurements.csv"), one);
-  // Both ranks ran cases: rank 0 its own in child processes (their logs), rank 1 the rest.
+  // Every case, whichever rank ran it, left its output in its log.
   std::size_t logs = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "mpi" / "logs")) logs += e.path().extension() == ".log";
-  EXPECT_GT(logs, 0u);
-  EXPECT_LT(logs, 8u);
+  EXPECT_EQ(logs, 8u);
 }
 
 }  // namespace
