@@ -281,6 +281,50 @@ gd::RunResult SomeResult() {
 
 }  // namespace
 
+// A run file answers a request only when every recorded parameter is equal;
+// the first one that differs is named with both values.
+TEST(RunFile, FirstParameterDifferenceNamesTheParameter) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  auto r = SomeResult();
+  r.simulation_options = gd::SimulationOptionsAsUsed(r.simulation_options, r.options);  // as RunSteadyShear records
+  io::WriteRunFile(h5, r);
+  EXPECT_EQ(io::FirstParameterDifference(h5, r.scene, r.simulation_options, r.options), "");
+
+  auto scene = r.scene;
+  scene.friction = 0.4;
+  EXPECT_EQ(io::FirstParameterDifference(h5, scene, r.simulation_options, r.options),
+            "scene.friction: run file has 0.5, requested 0.4");
+  scene = r.scene;
+  scene.coulomb_base = gd::CoulombBase::kTotal;
+  EXPECT_EQ(io::FirstParameterDifference(h5, scene, r.simulation_options, r.options),
+            "scene.coulomb_base: run file has 'repulsive', requested 'total'");
+  scene = r.scene;
+  scene.seed = 43;
+  EXPECT_EQ(io::FirstParameterDifference(h5, scene, r.simulation_options, r.options),
+            "scene.seed: run file has 42, requested 43");
+  auto run = r.options;
+  run.steady.transient_safety_factor += 1;
+  EXPECT_NE(io::FirstParameterDifference(h5, r.scene, r.simulation_options, run)
+                .find("run.steady.transient_safety_factor: run file has"),
+            std::string::npos);
+  auto sim = r.simulation_options;
+  sim.skin = 0.25;
+  EXPECT_EQ(io::FirstParameterDifference(h5, r.scene, sim, r.options),
+            "run.simulation.skin: run file has 0.3, requested 0.25");
+  // Every recorded parameter is compared: each one, when the file lacks it, is named.
+  for (const auto& p : io::RecordedParameters(r.scene, r.simulation_options, r.options)) {
+    H5::H5File f(h5.string(), H5F_ACC_RDWR);
+    f.openGroup("/" + p.group).removeAttr(p.name);
+    f.close();
+    EXPECT_NE(io::FirstParameterDifference(h5, r.scene, r.simulation_options, r.options)
+                  .find(p.group + "." + p.name + ": not recorded"),
+              std::string::npos)
+        << p.name;
+    io::WriteRunFile(h5, r);
+  }
+}
+
 TEST(RunFile, LayoutAndRoundTrip) {
   TempDir dir;
   const fs::path h5 = dir.path() / "run.h5";
