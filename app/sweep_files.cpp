@@ -106,6 +106,18 @@ bool IsRunFile(const fs::path& p) {
   }
 }
 
+// The options as "--flag value" groups in sorted order, so that the same
+// options given in another order compare equal.
+std::vector<std::string> CanonicalOptions(const std::vector<std::string>& words) {
+  std::vector<std::string> groups;
+  for (const auto& w : words) {
+    if (groups.empty() || w.starts_with("--")) groups.push_back(w);
+    else groups.back() += " " + w;
+  }
+  std::sort(groups.begin(), groups.end());
+  return groups;
+}
+
 }  // namespace
 
 std::string CaseFileName(double I, double C, double K, std::uint64_t seed) {
@@ -124,7 +136,8 @@ std::string SweepPlan::Difference(const SweepPlan& o) const {
       {"C", {numbers(C), numbers(o.C)}},
       {"K", {numbers(K), numbers(o.K)}},
       {"seeds", {seeds_text(seeds), seeds_text(o.seeds)}},
-      {"simulate_options", {StringArray(simulate_options), StringArray(o.simulate_options)}},
+      {"simulate_options",
+       {StringArray(CanonicalOptions(simulate_options)), StringArray(CanonicalOptions(o.simulate_options))}},
       {"shard count", {std::to_string(shard_count), std::to_string(o.shard_count)}},
       {"grid", {StringArray(grid), StringArray(o.grid)}},
   };

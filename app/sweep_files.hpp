@@ -32,7 +32,7 @@ struct SweepPlan {
   std::vector<std::string> cases;  // this shard's cases, in grid order
 
   // Empty when `other` is a shard of the same sweep (everything but the shard
-  // index and its cases equal); otherwise the first field that differs, with
+  // index and its cases equal; the simulate options in any order); otherwise the first field that differs, with
   // both values, e.g. "simulate_options: [...] vs [...]".
   std::string Difference(const SweepPlan& other) const;
 };

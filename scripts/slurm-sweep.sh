@@ -2,7 +2,7 @@
 # A SLURM job array running one sweep in shards (README "Sweeps at scale"):
 #   jid=$(sbatch --parsable scripts/slurm-sweep.sh)
 #   sbatch --dependency=afterok:$jid --wrap 'build/granrheo merge --dir runs/all runs/shard*'
-# Every task must get the same options in the same order (merge compares the plans).
+# Every task must get the same options (merge compares the plans).
 #SBATCH --job-name=granrheo-sweep
 #SBATCH --array=1-8                 # shard i of 8 = $SLURM_ARRAY_TASK_ID
 #SBATCH --cpus-per-task=4

@@ -183,7 +183,8 @@ TEST_F(Sweep, ShardsMergedGiveTheRowsOfOneProcess) {
   ASSERT_EQ(Run(grid + " --dir all" + kTiny), 0) << Err();
   ASSERT_EQ(Run(grid + " --shard 1/3 --dir s1" + kTiny), 0) << Err();
   ASSERT_EQ(Run(grid + " --shard 2/3 --dir s2" + kTiny), 0) << Err();
-  ASSERT_EQ(Run(grid + " --shard 3/3 --dir s3" + kTiny), 0) << Err();
+  // The same options in another order: still the same plan.
+  ASSERT_EQ(Run(grid + " --shard 3/3 --dir s3 --quiet --threads 1 --strain 1 --grains 100"), 0) << Err();
   EXPECT_EQ(Lines(Csv("s1")).size() + Lines(Csv("s2")).size() + Lines(Csv("s3")).size(), 4u + 3u);
   ASSERT_EQ(RunCommand("merge --dir merged s1 s3 s2"), 0) << Err();
   EXPECT_EQ(Csv("merged"), Csv("all"));
