@@ -3,6 +3,7 @@
 // feed `granrheo fit`. Tiny runs (100 grains, strain 1): seconds, not physics.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -25,7 +26,8 @@ int Sh(const std::string& cmd) {
 }  // namespace
 
 TEST(FitDemFiles, SimulateOutputsReadBackAndFit) {
-  const fs::path dir = fs::temp_directory_path() / "granrheo_fit_dem_files";
+  // Per process: two build trees' suites may run at once on one machine.
+  const fs::path dir = fs::temp_directory_path() / ("granrheo_fit_dem_files_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string bin = GRANRHEO_BINARY;
