@@ -1,4 +1,5 @@
 // Measurements CSV and HDF5 run file: layout, round trips, and no partial files.
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <H5Cpp.h>
@@ -9,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -191,6 +193,60 @@ TEST(MeasurementsCsv, EmptyFileGetsHeaderAndMissingNewlineIsRepaired) {
   EXPECT_EQ(Split(lines[2]).size(), granrheo::kMeasurementColumns.size());
 }
 
+TEST(MeasurementsCsv, OneRowPerCaseKeyAppendReplaces) {
+  TempDir dir;
+  const fs::path csv = dir.path() / "m.csv";
+  auto a = SomeMeasurements(1), b = SomeMeasurements(2);
+  EXPECT_EQ(io::AppendMeasurementsCsv(csv, a), io::AppendResult::kAppended);
+  EXPECT_EQ(io::AppendMeasurementsCsv(csv, b), io::AppendResult::kAppended);
+  a.mu.mean += 0.125;
+  EXPECT_EQ(io::AppendMeasurementsCsv(csv, a), io::AppendResult::kReplaced);
+  const auto lines = Split(Slurp(csv), '\n');
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[1], io::MeasurementsCsvRow(a));  // replaced in place
+  EXPECT_EQ(lines[2], io::MeasurementsCsvRow(b));
+}
+
+// Writers in separate processes (sweep jobs, array tasks, MPI ranks) append
+// to one file at once: every row must survive, whole. Without the lock the
+// read-modify-rename of one writer drops the rows of another.
+TEST(MeasurementsCsv, ConcurrentWritersLoseNoRow) {
+  TempDir dir;
+  const fs::path csv = dir.path() / "m.csv";
+  constexpr int kWriters = 4, kRows = 40;
+  std::vector<pid_t> children;
+  for (int w = 0; w < kWriters; ++w) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      int code = 0;
+      try {
+        for (int r = 0; r < kRows; ++r) io::AppendMeasurementsCsv(csv, SomeMeasurements(1000 * (w + 1) + r));
+      } catch (...) {
+        code = 1;
+      }
+      ::_exit(code);
+    }
+    children.push_back(pid);
+  }
+  for (const pid_t pid : children) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  }
+  const auto lines = Split(Slurp(csv), '\n');
+  ASSERT_EQ(lines.size(), 1u + kWriters * kRows) << "rows were lost";
+  const auto names = Split(lines[0]);
+  const std::size_t seed_col = std::find(names.begin(), names.end(), "seed") - names.begin();
+  std::set<std::string> seeds;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto cells = Split(lines[i]);
+    ASSERT_EQ(cells.size(), names.size()) << "interleaved row: " << lines[i];
+    seeds.insert(cells[seed_col]);
+  }
+  EXPECT_EQ(seeds.size(), static_cast<std::size_t>(kWriters * kRows));
+}
+
 TEST(MeasurementsCsv, MissingDirectoryIsAClearError) {
   TempDir dir;
   const fs::path csv = dir.path() / "no" / "such" / "m.csv";
@@ -224,6 +280,50 @@ gd::RunResult SomeResult() {
 }
 
 }  // namespace
+
+// A run file answers a request only when every recorded parameter is equal;
+// the first one that differs is named with both values.
+TEST(RunFile, FirstParameterDifferenceNamesTheParameter) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  auto r = SomeResult();
+  r.simulation_options = gd::SimulationOptionsAsUsed(r.simulation_options, r.options);  // as RunSteadyShear records
+  io::WriteRunFile(h5, r);
+  EXPECT_EQ(io::FirstParameterDifference(h5, r.scene, r.simulation_options, r.options), "");
+
+  auto scene = r.scene;
+  scene.friction = 0.4;
+  EXPECT_EQ(io::FirstParameterDifference(h5, scene, r.simulation_options, r.options),
+            "scene.friction: run file has 0.5, requested 0.4");
+  scene = r.scene;
+  scene.coulomb_base = gd::CoulombBase::kTotal;
+  EXPECT_EQ(io::FirstParameterDifference(h5, scene, r.simulation_options, r.options),
+            "scene.coulomb_base: run file has 'repulsive', requested 'total'");
+  scene = r.scene;
+  scene.seed = 43;
+  EXPECT_EQ(io::FirstParameterDifference(h5, scene, r.simulation_options, r.options),
+            "scene.seed: run file has 42, requested 43");
+  auto run = r.options;
+  run.steady.transient_safety_factor += 1;
+  EXPECT_NE(io::FirstParameterDifference(h5, r.scene, r.simulation_options, run)
+                .find("run.steady.transient_safety_factor: run file has"),
+            std::string::npos);
+  auto sim = r.simulation_options;
+  sim.skin = 0.25;
+  EXPECT_EQ(io::FirstParameterDifference(h5, r.scene, sim, r.options),
+            "run.simulation.skin: run file has 0.3, requested 0.25");
+  // Every recorded parameter is compared: each one, when the file lacks it, is named.
+  for (const auto& p : io::RecordedParameters(r.scene, r.simulation_options, r.options)) {
+    H5::H5File f(h5.string(), H5F_ACC_RDWR);
+    f.openGroup("/" + p.group).removeAttr(p.name);
+    f.close();
+    EXPECT_NE(io::FirstParameterDifference(h5, r.scene, r.simulation_options, r.options)
+                  .find(p.group + "." + p.name + ": not recorded"),
+              std::string::npos)
+        << p.name;
+    io::WriteRunFile(h5, r);
+  }
+}
 
 TEST(RunFile, LayoutAndRoundTrip) {
   TempDir dir;
