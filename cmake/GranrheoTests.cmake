@@ -1,6 +1,6 @@
 # granrheo_add_test_dir(<dir> <label> <libs...>)
 # Every test_*.cpp in <dir> becomes one GoogleTest executable, registered with ctest
-# under <label>. Files named test_*_slow.cpp also get the label "slow" (CI still runs them).
+# under <label>. Files named test_*_slow.cpp get <label>_slow instead (CI still runs them).
 function(granrheo_add_test_dir dir label)
   file(GLOB sources CONFIGURE_DEPENDS ${dir}/test_*.cpp)
   foreach(src ${sources})
@@ -11,9 +11,12 @@ function(granrheo_add_test_dir dir label)
     # CLI tests run the real binary.
     target_compile_definitions(${target} PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>")
     add_dependencies(${target} granrheo)
+    # One label per test: gtest_discover_tests writes PROPERTIES unquoted, so
+    # a list "fitting;slow" would lose "slow". ctest -L takes a regex:
+    # -L fitting matches fitting_slow, -L slow and -LE slow work too.
     set(labels ${label})
     if(name MATCHES "_slow$")
-      list(APPEND labels slow)
+      set(labels ${label}_slow)
     endif()
     gtest_discover_tests(${target}
       TEST_PREFIX "${label}."
