@@ -79,15 +79,6 @@ std::vector<std::string> ParseNumberArray(const std::string& text) {
   return out;
 }
 
-std::string UtcNow() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 void WriteAtomically(const fs::path& path, const std::string& text) {
   io::AtomicFile out(path);
   {
@@ -242,7 +233,7 @@ std::size_t WriteDataset(const fs::path& dir, const std::vector<std::string>& gr
       << "  \"row_files\": " << StringArray(names) << ",\n"
       << "  \"granrheo_version\": " << Quote(granrheo::kVersion) << ",\n"
       << "  \"git_describe\": " << Quote(granrheo::kGitDescribe) << ",\n"
-      << "  \"written_utc\": \"" << UtcNow() << "\"\n"
+      << "  \"written_utc\": \"" << io::UtcNow() << "\"\n"
       << "}\n";
     WriteAtomically(dir / "measurements.json", j.str());
     rows = csv.size();

@@ -226,15 +226,15 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
         r.verdict = "not identifiable";
       } else if (e.at_bound) {
         r.verdict = "at bound";
-      } else if (!r.paper) {
-        r.verdict = "no paper value";
-      } else if (!r.paper_se && options.missing_paper_se == MissingPaperSe::kNoVerdict) {
-        r.verdict = "no paper SE";
       } else {
+        // A misfit law's parameters say so whether or not the paper has a number.
+        const bool has_z = r.paper && (r.paper_se || options.missing_paper_se == MissingPaperSe::kTreatAsZero);
         const double q = StudentTTwoSided(s.confidence, e.dof);
-        const double q_tension = StudentTTwoSided(options.tension_confidence, e.dof);
-        r.z = IntervalZ(e, *r.diff, r.paper_se.value_or(0.0), q);
-        r.verdict = rec.misfit ? "misfit" : VerdictForZ(*r.z, q, q_tension);
+        if (has_z) r.z = IntervalZ(e, *r.diff, r.paper_se.value_or(0.0), q);
+        if (rec.misfit) r.verdict = "misfit";
+        else if (!r.paper) r.verdict = "no paper value";
+        else if (!has_z) r.verdict = "no paper SE";
+        else r.verdict = VerdictForZ(*r.z, q, StudentTTwoSided(options.tension_confidence, e.dof));
       }
       // An estimate from a fit that did not converge or cannot identify it is
       // no number to stand behind: the table shows n/a (FullReport has the rest).

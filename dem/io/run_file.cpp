@@ -106,15 +106,6 @@ void DatasetInt(H5::Group& g, const std::string& name, const std::vector<std::in
   if (!v.empty()) ds.write(v.data(), H5::PredType::NATIVE_INT64);
 }
 
-std::string UtcNow() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 void WriteParameter(H5::Group& g, const RecordedParameter& p) {
   if (const auto* d = std::get_if<double>(&p.value)) Attr(g, p.name, *d);
   else if (const auto* i = std::get_if<long long>(&p.value)) AttrInt(g, p.name, *i);
@@ -435,6 +426,15 @@ std::string ReadStringAttribute(const std::filesystem::path& path, const std::st
     a.read(a.getStrType(), v);
     return v;
   });
+}
+
+std::string UtcNow() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
 }
 
 }  // namespace granrheo::dem::io

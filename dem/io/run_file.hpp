@@ -81,4 +81,7 @@ std::string FirstParameterDifference(const std::filesystem::path& path, const Sc
 // Names of the scalar Sample fields written under /timeseries.
 std::vector<std::string> TimeSeriesFields();
 
+// "2026-12-16T15:30:09Z": the UTC time stamp every output file records.
+std::string UtcNow();
+
 }  // namespace granrheo::dem::io

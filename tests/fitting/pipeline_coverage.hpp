@@ -31,7 +31,7 @@ inline PipelineCoverage RunPipelineCoverage(MuMode mode, bool profile, int trial
   const auto sampling = ReadPaperSampling(SamplingPathFor(DefaultPaperConstantsPath()));
   PipelineOptions po;
   po.mode = mode;
-  po.laws = {"mu_d", "mu"};
+  po.laws = {"mu_d", "mu", "phi", "F0"};  // every constant of the paper's table
   po.fit.profile_intervals = profile;
   PipelineCoverage c;
   for (int t = 0; t < trials; ++t) {

@@ -223,7 +223,7 @@ TEST(Compare, ImplausibleChiSquareMarksTheFitAndItsParametersAsMisfit) {
   // alphac "agreed" at chi2/dof = 4100. A weighted fit with chi2 far beyond
   // its dof is a misfit in the table, the JSON (fit and every parameter),
   // and its large residuals are listed with their source lines.
-  auto f = MakeFit("L", {Est("x", 1.05, 0.1)}, 5);
+  auto f = MakeFit("L", {Est("x", 1.05, 0.1), Est("y", 2.1, 0.1), Est("none", 3, 0.1)}, 5);
   f.summary.weighted = true;
   f.summary.chi2 = 4100.0 * 4;
   f.summary.chi2_dof = 4100;
@@ -233,8 +233,11 @@ TEST(Compare, ImplausibleChiSquareMarksTheFitAndItsParametersAsMisfit) {
   f.data.sigma = {0.1, 0.1, 0.1, 0.1, 0.1};
   f.data.source = {"a.csv:2", "a.csv:3", "a.csv:4", "b.csv:2", "b.csv:3"};
   const auto t = Compare({f}, Paper(), {});
-  EXPECT_EQ(Row(t, "x").verdict, "misfit");
-  EXPECT_TRUE(Row(t, "x").misfit);
+  // Every parameter of the law, also those without a paper SE or value.
+  for (const char* name : {"x", "y", "none"}) {
+    EXPECT_EQ(Row(t, name).verdict, "misfit") << name;
+    EXPECT_TRUE(Row(t, name).misfit) << name;
+  }
   ASSERT_EQ(t.fits[0].outliers.size(), 2u);
   EXPECT_EQ(t.fits[0].outliers[0], "a.csv:2: residual +120 sigma");
   EXPECT_EQ(t.fits[0].outliers[1], "b.csv:2: residual -60 sigma");
@@ -242,11 +245,12 @@ TEST(Compare, ImplausibleChiSquareMarksTheFitAndItsParametersAsMisfit) {
   EXPECT_TRUE(root->obj["fits"]->arr[0]->obj["misfit"]->b);
   EXPECT_TRUE(root->obj["parameters"]->arr[0]->obj["misfit"]->b);
   EXPECT_NE(t.Markdown().find("MISFIT"), std::string::npos);
-  // A plausible chi2 on the same dof is no misfit (p = 0.44 for chi2 = 3.76 on 4).
+  // A plausible chi2 on the same dof is no misfit (p = 0.15 for chi2 = 3.76 on 2).
   f.summary.chi2 = 3.76;
   f.summary.chi2_dof = 0.94;
   f.summary.residuals = {1, -1, 1, -1, 0.5};
   EXPECT_EQ(Row(Compare({f}, Paper(), {}), "x").verdict, "agrees");
+  EXPECT_EQ(Row(Compare({f}, Paper(), {}), "y").verdict, "no paper SE");
   // Unweighted fits have no chi2 test.
   f.summary.weighted = false;
   f.summary.chi2 = 1e6;

@@ -1,4 +1,5 @@
-// Staged and joint intervals of mu_d and g cover 95% +- 2% over 1000
+// Staged and joint intervals of mu_d, g, phi and F0 (the nine constants of
+// the paper's table) cover 95% +- 2% over 1000
 // synthetic datasets in which mu_d is estimated (Student-t intervals; the
 // default profile intervals are checked in test_pipeline_coverage_slow.cpp).
 // Before the Welch-Satterthwaite dof, staged b and I1 covered 0.91-0.92;
