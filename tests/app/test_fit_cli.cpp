@@ -2,6 +2,7 @@
 // values beside the fitted ones, the files written by --out, and bad inputs
 // (exit 2, message naming flag or file/line/column, no output files).
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -34,7 +35,8 @@ class FitCli : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           (std::string("granrheo_fit_cli_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           (std::string("granrheo_fit_cli_") + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

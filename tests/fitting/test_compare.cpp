@@ -1,6 +1,7 @@
 // Comparison table: z and verdict thresholds, missing-SE handling, the three
 // renderings, and the JSON contract (parsed back with a small checker here).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cmath>
@@ -438,7 +439,8 @@ TEST(Compare, JsonFollowsTheContract) {
 }
 
 TEST(Compare, FilesAreWrittenCompletelyAndWithoutTemporaries) {
-  const fs::path dir = fs::temp_directory_path() / "granrheo_compare_test_out" / "nested";
+  const fs::path dir = fs::temp_directory_path() /
+                        ("granrheo_compare_test_out_" + std::to_string(::getpid())) / "nested";
   fs::remove_all(dir.parent_path());
   const auto t = Compare({MakeFit("L", {Est("x", 1.8, 0.4)})}, Paper(), {}, "prov");
   WriteComparisonFiles(t, dir.string());

@@ -3,6 +3,7 @@
 // line and column.
 #include <H5Cpp.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -27,7 +28,8 @@ class TempDir {
  public:
   TempDir() {
     path_ = fs::temp_directory_path() /
-            ("granrheo_ds_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            ("granrheo_ds_" + std::to_string(::getpid()) + "_" +
+             std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
              "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(path_);
     fs::create_directories(path_);

@@ -2,6 +2,7 @@
 // computed here from the constants file with the formulas written out in the
 // test, never copied from the audit's output.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -16,7 +17,7 @@ using namespace granrheo::fitting;
 namespace {
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("granrheo_paper_test_" + name);
+  const fs::path p = fs::temp_directory_path() / ("granrheo_paper_test_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(p) << text;
   return p.string();
 }
