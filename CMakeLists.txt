@@ -14,6 +14,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(GRANRHEO_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
 option(GRANRHEO_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRANRHEO_BUILD_BENCH "Build the benchmark target" ON)
+# libFuzzer targets with AddressSanitizer and UBSan (clang only; scripts/run-fuzz.sh).
+option(GRANRHEO_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -56,6 +58,16 @@ add_subdirectory(dem)
 add_subdirectory(fitting)
 add_subdirectory(app)
 
+if(GRANRHEO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GRANRHEO_FUZZ needs clang (CXX=clang++)")
+  endif()
+  # Instrument our own code (the libraries stay as Debian built them).
+  target_compile_options(granrheo_options INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(granrheo_options INTERFACE -fsanitize=address,undefined)
+  add_subdirectory(tests/fuzz)
+endif()
 if(GRANRHEO_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

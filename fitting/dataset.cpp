@@ -187,6 +187,10 @@ std::vector<CsvRecord> ReadCsvRecords(std::istream& in) {
 Dataset ReadCsv(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw DatasetError(path, 0, "", "cannot open file for reading");
+  return ReadCsvStream(in, path);
+}
+
+Dataset ReadCsvStream(std::istream& in, const std::string& path) {
   Dataset ds;
   SourceFile src{path, "csv", {}, 0};
   std::vector<int> field_to_column;  // -1: ignored

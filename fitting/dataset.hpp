@@ -63,6 +63,8 @@ struct Dataset {
 // hold numbers ("nan"/"inf" parse and are rejected later by validation; an
 // empty field reads as NaN). Throws DatasetError.
 Dataset ReadCsv(const std::string& path);
+// The same from a stream; `path` names it in messages and provenance.
+Dataset ReadCsvStream(std::istream& in, const std::string& path);
 // HDF5: group "/measurements", one 1-D dataset per column, equal lengths;
 // integer datasets are converted to double. Throws DatasetError.
 Dataset ReadHdf5(const std::string& path);
