@@ -5,6 +5,7 @@
 #include <H5Cpp.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -400,15 +401,18 @@ void WriteCsv(const Dataset& ds, const std::string& path) {
   {
     std::ofstream out(tmp);
     if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    out.precision(17);
-    out << "# " << ds.Provenance() << "\n";
+    // One header line and no comment above it (pandas, csv.DictReader and
+    // numpy.genfromtxt read it with their defaults); shortest round-trip digits.
     for (std::size_t k = 0; k < cols.size(); ++k) out << (k ? "," : "") << cols[k];
     out << "\n";
     for (std::size_t r = 0; r < ds.rows(); ++r) {
       for (std::size_t k = 0; k < cols.size(); ++k) {
         if (k) out << ",";
         const double v = ds.columns.at(cols[k])[r];
-        if (!std::isnan(v)) out << v;
+        if (std::isnan(v)) continue;
+        char buf[32];
+        const auto res = std::to_chars(buf, buf + sizeof buf, v);
+        out.write(buf, res.ptr - buf);
       }
       out << "\n";
     }

@@ -293,6 +293,14 @@ TEST(Dataset, WriteCsvRoundTrips) {
     for (std::size_t r = 0; r < v.size(); ++r) EXPECT_EQ(b.Column(name)[r], v[r]) << name;
   for (const auto& e : fs::directory_iterator(fs::path(p).parent_path()))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  // pandas-default friendly: the first line is the header, numbers are the
+  // shortest that round-trip (0.1, not 0.10000000000000001).
+  std::ifstream in(p);
+  std::string first, all((std::istreambuf_iterator<char>(in)), {});
+  first = all.substr(0, all.find('\n'));
+  EXPECT_EQ(first.rfind("I,", 0), 0u) << first;
+  EXPECT_EQ(all.find('#'), std::string::npos);
+  EXPECT_EQ(all.find("00000000"), std::string::npos) << all;
 }
 
 TEST(Dataset, UnknownLawIsRejected) {
