@@ -283,7 +283,13 @@ int granrheo::app::RunFit(int argc, char** argv) {
       std::cout << "\n";
     }
   }
-  gf::ComparisonTable table = gf::Compare(result.fits, paper, copt, result.provenance);
+  gf::ComparisonTable table;
+  try {
+    table = gf::Compare(result.fits, paper, copt, result.provenance);
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": comparison failed: " << e.what() << "\n";
+    return 1;
+  }
   table.notes = result.notes;
   table.settings = Settings(argc, argv, popt, mode, loss, synthetic ? std::to_string(seed) : "");
   std::cout << table.Markdown();

@@ -1,5 +1,6 @@
 // granrheo: measure and fit the rheology of cohesive granular flows.
 #include <cstring>
+#include <exception>
 #include <iostream>
 #include <string_view>
 
@@ -53,7 +54,17 @@ int main(int argc, char** argv) {
     return 0;
   }
   for (const auto& c : kCommands) {
-    if (c.name == name) return c.run(argc - 1, argv + 1);
+    if (c.name != name) continue;
+    // Last line of defence: a failure no subcommand anticipated is still a
+    // named error with exit 1, never std::terminate's abort.
+    try {
+      return c.run(argc - 1, argv + 1);
+    } catch (const std::exception& e) {
+      std::cerr << "granrheo " << name << ": internal error: " << e.what() << "\n";
+    } catch (...) {
+      std::cerr << "granrheo " << name << ": internal error (unknown exception)\n";
+    }
+    return 1;
   }
   std::cerr << "granrheo: unknown command '" << name << "'\n\n";
   PrintUsage(std::cerr);
