@@ -90,6 +90,11 @@ SimulationOptions SimulationOptionsAsUsed(const SimulationOptions& simulation_op
 
 RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
                          const RunOptions& run_options) {
+  return RunSteadyShear(scene, simulation_options, run_options, RunControl{});
+}
+
+RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
+                         const RunOptions& run_options, const RunControl& control) {
   if (const std::string bad = scene.Validate(); !bad.empty()) throw std::invalid_argument(bad);
   if (const std::string bad = run_options.Validate(); !bad.empty()) throw std::invalid_argument(bad);
 
@@ -101,40 +106,86 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
   r.simulation_options = SimulationOptionsAsUsed(simulation_options, run_options);
   const RunOptions& o = r.options;
 
-  auto sim = std::make_shared<Simulation>(scene, r.simulation_options);
-  sim->Prepare();
-  r.prepare_seconds = Seconds(t0);
+  // The loop state lives in `st` (samples moved into r at the end), so that a
+  // checkpoint can be taken at the top of any iteration.
+  RunLoopState st;
+  std::shared_ptr<Simulation> sim;
+  double earlier_seconds = 0;  // wall time of earlier sessions of this run
+  if (control.resume_simulation) {
+    sim = control.resume_simulation;
+    if (!sim->prepared()) throw std::invalid_argument("RunSteadyShear: resume_simulation is not loaded");
+    st = control.resume_state;
+    if (st.samples.empty()) throw std::invalid_argument("RunSteadyShear: resume_state holds no samples");
+    earlier_seconds = st.elapsed_seconds;
+    r.prepare_seconds = st.prepare_seconds;
+    r.resumed = true;
+    r.resumed_strain = st.samples.back().strain - st.base_strain;
+  } else {
+    sim = std::make_shared<Simulation>(scene, r.simulation_options);
+    sim->Prepare();
+    r.prepare_seconds = Seconds(t0);
+    st.prepare_seconds = r.prepare_seconds;
+    const std::size_t expected =
+        static_cast<std::size_t>((o.window_strain + 2 * o.steady.min_transient_strain) / o.sample_strain) + 2;
+    st.samples.reserve(expected);
+    st.samples.push_back(sim->Observe());
+    st.base_strain = st.samples.front().strain;  // 0 after Prepare()
+    st.next_check = st.base_strain + o.check_strain;
+    st.planned = st.base_strain + std::max(o.steady.min_transient_strain, 0.0) + o.window_strain;
+    st.steady_strain = o.steady.min_transient_strain;
+  }
   const auto t_shear = std::chrono::steady_clock::now();
-
-  const std::size_t expected =
-      static_cast<std::size_t>((o.window_strain + 2 * o.steady.min_transient_strain) / o.sample_strain) + 2;
-  r.samples.reserve(expected);
-  r.samples.push_back(sim->Observe());
+  const double session_start_strain = st.samples.back().strain - st.base_strain;
 
   const double cap = o.max_transient_strain + o.window_strain;
-  const double base_strain = r.samples.front().strain;  // 0 after Prepare()
-  double next_check = base_strain + o.check_strain;
-  double planned = base_strain + std::max(o.steady.min_transient_strain, 0.0) + o.window_strain;
-  double steady_strain = o.steady.min_transient_strain;
   const std::size_t min_for_mser = 4 * static_cast<std::size_t>(std::max(1, o.steady.batch_size));
+  auto last_checkpoint_time = r.resumed ? t_shear : t0;
+  double last_checkpoint_strain = session_start_strain;
+  auto& samples = st.samples;
 
   for (;;) {
+    // Top of the loop: `sim` and `st` are the whole state of the run here.
+    {
+      const double strain = samples.back().strain - st.base_strain;
+      const bool stop = control.stop && *control.stop != 0;
+      const bool due_time = control.checkpoint_every_seconds > 0 &&
+                            Seconds(last_checkpoint_time) >= control.checkpoint_every_seconds;
+      const bool due_strain = control.checkpoint_every_strain > 0 &&
+                              strain - last_checkpoint_strain >= control.checkpoint_every_strain - 1e-12;
+      if (control.checkpoint && (stop || ((due_time || due_strain) && strain > session_start_strain))) {
+        st.elapsed_seconds = earlier_seconds + Seconds(t0);
+        try {
+          control.checkpoint(*sim, st);
+        } catch (const std::exception& e) {
+          if (stop || !control.checkpoint_failed) throw;
+          control.checkpoint_failed(e.what());
+        }
+        last_checkpoint_time = std::chrono::steady_clock::now();
+        last_checkpoint_strain = strain;
+      }
+      if (stop) {
+        r.interrupted = true;
+        r.interrupted_strain = strain;
+        break;
+      }
+    }
+
     sim->Advance(o.sample_strain);
-    r.samples.push_back(sim->Observe());
-    const double strain = r.samples.back().strain - base_strain;
+    samples.push_back(sim->Observe());
+    const double strain = samples.back().strain - st.base_strain;
 
     const bool at_cap = strain >= cap - 0.5 * o.sample_strain;
-    if ((strain >= next_check || strain >= planned - 0.5 * o.sample_strain || at_cap) &&
-        r.samples.size() >= min_for_mser) {
-      next_check = strain + o.check_strain;
-      const SteadyStart st = DetectSteadyStart(r.samples, o.steady);
-      steady_strain = st.index < r.samples.size() ? r.samples[st.index].strain - base_strain : strain;
-      planned = std::min(cap, steady_strain + o.window_strain);
-      const double window = strain - steady_strain;
-      if (st.index < r.samples.size() && window >= o.window_strain - 0.5 * o.sample_strain) break;
+    if ((strain >= st.next_check || strain >= st.planned - 0.5 * o.sample_strain || at_cap) &&
+        samples.size() >= min_for_mser) {
+      st.next_check = strain + o.check_strain;
+      const SteadyStart ss = DetectSteadyStart(samples, o.steady);
+      st.steady_strain = ss.index < samples.size() ? samples[ss.index].strain - st.base_strain : strain;
+      st.planned = std::min(cap, st.steady_strain + o.window_strain);
+      const double window = strain - st.steady_strain;
+      if (ss.index < samples.size() && window >= o.window_strain - 0.5 * o.sample_strain) break;
       if (o.target_mu_rel_se > 0 && window >= o.min_window_strain &&
-          r.samples.size() - st.index >= 2 * static_cast<std::size_t>(o.blocking.min_blocks) &&
-          MuRelativeSE(r.samples, st.index, r.samples.size(), o.blocking) <= o.target_mu_rel_se) {
+          samples.size() - ss.index >= 2 * static_cast<std::size_t>(o.blocking.min_blocks) &&
+          MuRelativeSE(samples, ss.index, samples.size(), o.blocking) <= o.target_mu_rel_se) {
         r.stopped_on_target = true;
         break;
       }
@@ -143,17 +194,18 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
     if (run_options.progress) {
       RunProgress p;
       p.strain = strain;
-      p.planned_strain = planned;
-      p.steady_strain = steady_strain;
-      p.elapsed_seconds = Seconds(t0);
-      const double rate = strain / std::max(1e-9, Seconds(t_shear));
-      p.eta_seconds = strain > 0 ? (planned - strain) / rate : -1.0;
+      p.planned_strain = st.planned;
+      p.steady_strain = st.steady_strain;
+      p.elapsed_seconds = earlier_seconds + Seconds(t0);
+      const double rate = (strain - session_start_strain) / std::max(1e-9, Seconds(t_shear));
+      p.eta_seconds = strain > session_start_strain ? (st.planned - strain) / rate : -1.0;
       run_options.progress(p);
     }
   }
 
-  AnalyzeRun(r);
-  r.wall_seconds = Seconds(t0);
+  r.samples = std::move(st.samples);
+  if (!r.interrupted) AnalyzeRun(r);
+  r.wall_seconds = earlier_seconds + Seconds(t0);
   r.steps = sim->steps();
   r.neighbour_rebuilds = sim->neighbour_rebuilds();
   r.simulation = std::move(sim);

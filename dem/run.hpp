@@ -14,6 +14,7 @@
 //                                                              reached in time).
 // The steady start is re-detected at every check (dem/steady_state.hpp).
 
+#include <csignal>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -84,7 +85,48 @@ struct RunResult {
   // result was not produced by RunSteadyShear.
   std::shared_ptr<const Simulation> simulation;
 
+  // RunControl::stop was raised: the run ended early at `interrupted_strain`
+  // after a checkpoint; samples hold the series so far, nothing is analysed.
+  bool interrupted = false;
+  double interrupted_strain = 0;
+  bool resumed = false;          // started from RunControl::resume_simulation
+  double resumed_strain = 0;     // ... at this strain
+
   std::string Summary() const;  // a few readable lines
+};
+
+// Everything the run loop carries from one sample to the next besides the
+// Simulation's own state. A run continued from a Simulation::Load() and this
+// ends bit-identically to one that was never stopped (same thread count).
+struct RunLoopState {
+  std::vector<Sample> samples;  // the series so far, from the start of shear
+  double base_strain = 0;       // strain of samples.front()
+  double next_check = 0;        // next steady-state re-detection
+  double planned = 0;           // current estimate of the final strain
+  double steady_strain = 0;     // current estimate of the steady start
+  double prepare_seconds = 0;   // wall time, for the record only
+  double elapsed_seconds = 0;   // wall time of the run so far (all sessions)
+};
+
+// Checkpoints and interruption (all optional).
+struct RunControl {
+  // Checked between samples; when it is nonzero the run writes a checkpoint
+  // and returns with RunResult::interrupted (e.g. a flag set by a signal handler).
+  const volatile std::sig_atomic_t* stop = nullptr;
+  // Write a checkpoint when this much wall time (s) / strain has passed since
+  // the last one (0 = never). The first comes right after Prepare() if due.
+  double checkpoint_every_seconds = 0;
+  double checkpoint_every_strain = 0;
+  // Writes the checkpoint (atomically: temp file, then rename). Empty: no
+  // checkpoints at all (stop still ends the run). An exception from it ends
+  // the run, except for periodic checkpoints when `checkpoint_failed` is set:
+  // it is told the message and the run goes on.
+  std::function<void(const Simulation&, const RunLoopState&)> checkpoint;
+  std::function<void(const std::string&)> checkpoint_failed;
+  // Continue a run from a checkpoint instead of preparing a new one: a loaded
+  // Simulation (Simulation::Load) and the loop state saved with it.
+  std::shared_ptr<Simulation> resume_simulation;
+  RunLoopState resume_state;
 };
 
 // The simulation options RunSteadyShear runs with (and records): profile_bins
@@ -96,6 +138,8 @@ SimulationOptions SimulationOptionsAsUsed(const SimulationOptions& simulation_op
 // SimulationError (the flow blew up).
 RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
                          const RunOptions& run_options);
+RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
+                         const RunOptions& run_options, const RunControl& control);
 
 // The analysis part of RunSteadyShear, for a series already in hand: detects
 // the steady start and computes the measurements. `result.samples`,

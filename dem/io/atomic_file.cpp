@@ -1,5 +1,6 @@
 #include "dem/io/atomic_file.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -31,6 +32,12 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::Commit() {
+  // On disk before the rename, so that a crash leaves the old file or the
+  // new one, whole (best effort: a file system without fsync still renames).
+  if (const int fd = ::open(temp_.c_str(), O_RDONLY | O_CLOEXEC); fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
   std::error_code ec;
   std::filesystem::rename(temp_, target_, ec);
   if (ec) {
@@ -38,6 +45,11 @@ void AtomicFile::Commit() {
                              "': " + ec.message());
   }
   committed_ = true;
+  const std::filesystem::path dir = target_.parent_path().empty() ? "." : target_.parent_path();
+  if (const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
 }
 
 }  // namespace granrheo::dem::io

@@ -48,6 +48,10 @@ constexpr SampleField kSampleFields[] = {
     {"kinetic_energy", &Sample::kinetic_energy},
 };
 
+// A new Sample field must be added to kSampleFields (run files, checkpoints).
+static_assert(sizeof(Sample) == std::size(kSampleFields) * sizeof(double) + sizeof(std::vector<double>),
+              "kSampleFields must list every scalar field of Sample");
+
 struct EstimateField {
   const char* name;
   Estimate Measurements::*member;
@@ -120,12 +124,6 @@ void WriteParameter(H5::Group& g, const RecordedParameter& p) {
   else if (const auto* i = std::get_if<long long>(&p.value)) AttrInt(g, p.name, *i);
   else if (const auto* u = std::get_if<std::uint64_t>(&p.value)) AttrU64(g, p.name, *u);
   else AttrStr(g, p.name, std::get<std::string>(p.value));
-}
-
-// Every parameter of the request (RecordedParameters), under /scene or /run.
-void WriteParameters(H5::Group& scene, H5::Group& run, const RunResult& r) {
-  for (const auto& p : RecordedParameters(r.scene, r.simulation_options, r.options))
-    WriteParameter(p.group == "scene" ? scene : run, p);
 }
 
 // The run's outcome (not a parameter of the request).
@@ -318,6 +316,39 @@ std::string FirstParameterDifference(const std::filesystem::path& path, const Sc
   });
 }
 
+void WriteParameterGroups(H5::Group& scene_group, H5::Group& run_group, const Scene& scene,
+                          const SimulationOptions& simulation, const RunOptions& run) {
+  for (const auto& p : RecordedParameters(scene, simulation, run))
+    WriteParameter(p.group == "scene" ? scene_group : run_group, p);
+}
+
+void WriteTimeSeriesGroup(H5::Group& group, const std::vector<Sample>& samples) { WriteTimeSeries(group, samples); }
+
+std::vector<Sample> ReadTimeSeriesGroup(const H5::Group& group) {
+  std::vector<Sample> samples;
+  for (const auto& f : kSampleFields) {
+    H5::DataSet ds = group.openDataSet(f.name);
+    hsize_t dims[1] = {0};
+    ds.getSpace().getSimpleExtentDims(dims);
+    std::vector<double> v(dims[0]);
+    if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+    if (samples.empty()) samples.resize(v.size());
+    if (v.size() != samples.size()) throw std::runtime_error(std::string("time series '") + f.name + "' has the wrong length");
+    for (std::size_t i = 0; i < v.size(); ++i) samples[i].*(f.member) = v[i];
+  }
+  if (group.nameExists("velocity_profile")) {
+    H5::DataSet ds = group.openDataSet("velocity_profile");
+    hsize_t dims[2] = {0, 0};
+    ds.getSpace().getSimpleExtentDims(dims);
+    if (dims[0] != samples.size()) throw std::runtime_error("velocity_profile has the wrong number of rows");
+    std::vector<double> flat(dims[0] * dims[1]);
+    if (!flat.empty()) ds.read(flat.data(), H5::PredType::NATIVE_DOUBLE);
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      samples[i].velocity_profile.assign(flat.begin() + i * dims[1], flat.begin() + (i + 1) * dims[1]);
+  }
+  return samples;
+}
+
 std::vector<std::string> TimeSeriesFields() {
   std::vector<std::string> out;
   for (const auto& f : kSampleFields) out.emplace_back(f.name);
@@ -339,7 +370,7 @@ void WriteRunFile(const std::filesystem::path& path, const RunResult& r, const R
       AttrStr(root, "command_line", options.command_line);
       H5::Group scene = file.createGroup("/scene");
       H5::Group run = file.createGroup("/run");
-      WriteParameters(scene, run, r);
+      WriteParameterGroups(scene, run, r.scene, r.simulation_options, r.options);
       WriteRunOutcome(run, r);
       WriteTimeSeries(file.createGroup("/timeseries"), r.samples);
       WriteSteady(file.createGroup("/steady"), r.measurements);

@@ -78,6 +78,13 @@ std::vector<RecordedParameter> RecordedParameters(const Scene& scene, const Simu
 std::string FirstParameterDifference(const std::filesystem::path& path, const Scene& scene,
                                      const SimulationOptions& simulation, const RunOptions& run);
 
+// Pieces shared with the checkpoint file (dem/io/checkpoint.hpp): the
+// parameter attributes of /scene and /run, and a lossless time series.
+void WriteParameterGroups(H5::Group& scene_group, H5::Group& run_group, const Scene& scene,
+                          const SimulationOptions& simulation, const RunOptions& run);
+void WriteTimeSeriesGroup(H5::Group& group, const std::vector<Sample>& samples);
+std::vector<Sample> ReadTimeSeriesGroup(const H5::Group& group);  // throws on a malformed group
+
 // Names of the scalar Sample fields written under /timeseries.
 std::vector<std::string> TimeSeriesFields();
 

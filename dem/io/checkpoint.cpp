@@ -1,0 +1,98 @@
+#include "dem/io/checkpoint.hpp"
+
+#include <H5Cpp.h>
+
+#include "dem/h5util.hpp"
+#include "dem/io/atomic_file.hpp"
+#include "dem/io/run_file.hpp"
+#include "granrheo/version.hpp"
+
+namespace granrheo::dem::io {
+
+void WriteCheckpoint(const std::filesystem::path& path, const Scene& scene, const SimulationOptions& simulation,
+                     const RunOptions& run, const Simulation& state, const RunLoopState& loop,
+                     const std::string& command_line) {
+  H5::Exception::dontPrint();
+  AtomicFile out(path);
+  try {
+    H5::H5File file(out.temp_path().string(), H5F_ACC_TRUNC);
+    H5::Group root = file.openGroup("/");
+    h5::WriteString(root, "format", "granrheo-checkpoint");
+    h5::WriteScalar<std::int64_t>(root, "format_version", 1);
+    h5::WriteString(root, "granrheo_version", granrheo::kVersion);
+    h5::WriteString(root, "git_describe", granrheo::kGitDescribe);
+    h5::WriteString(root, "command_line", command_line);
+    H5::Group sg = file.createGroup("/scene");
+    H5::Group rg = file.createGroup("/run");
+    WriteParameterGroups(sg, rg, scene, SimulationOptionsAsUsed(simulation, run), run);
+    H5::Group lg = file.createGroup("/loop");
+    h5::WriteScalar(lg, "base_strain", loop.base_strain);
+    h5::WriteScalar(lg, "next_check", loop.next_check);
+    h5::WriteScalar(lg, "planned", loop.planned);
+    h5::WriteScalar(lg, "steady_strain", loop.steady_strain);
+    h5::WriteScalar(lg, "prepare_seconds", loop.prepare_seconds);
+    h5::WriteScalar(lg, "elapsed_seconds", loop.elapsed_seconds);
+    H5::Group ts = lg.createGroup("timeseries");
+    WriteTimeSeriesGroup(ts, loop.samples);
+    H5::Group st = file.createGroup("/state");
+    state.Save(st);
+    file.close();
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error("checkpoint '" + path.string() + "': HDF5 error in " + e.getFuncName() + ": " +
+                             e.getDetailMsg());
+  } catch (const std::exception& e) {
+    throw std::runtime_error("checkpoint '" + path.string() + "': " + e.what());
+  }
+  out.Commit();
+}
+
+Checkpoint ReadCheckpoint(const std::filesystem::path& path, const Scene& scene,
+                          const SimulationOptions& simulation, const RunOptions& run) {
+  H5::Exception::dontPrint();
+  {
+    std::string format;
+    try {
+      format = ReadStringAttribute(path, "/", "format");
+    } catch (const std::exception&) {
+      throw std::runtime_error("checkpoint '" + path.string() + "': not a readable HDF5 checkpoint");
+    }
+    if (format != "granrheo-checkpoint")
+      throw std::runtime_error("checkpoint '" + path.string() + "': format is '" + format +
+                               "', not 'granrheo-checkpoint'");
+  }
+  std::string diff;
+  try {
+    diff = FirstParameterDifference(path, scene, simulation, run);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("checkpoint '" + path.string() + "': " + e.what());
+  }
+  if (!diff.empty()) {
+    const auto at = diff.find("run file has");
+    if (at != std::string::npos) diff.replace(at, 12, "checkpoint has");
+    throw CheckpointMismatch("checkpoint '" + path.string() + "' is of another run: " + diff);
+  }
+  Checkpoint c;
+  try {
+    H5::H5File file(path.string(), H5F_ACC_RDONLY);
+    c.command_line = h5::ReadString(file.openGroup("/"), "command_line");
+    const H5::Group lg = file.openGroup("/loop");
+    c.loop.base_strain = h5::ReadScalar<double>(lg, "base_strain");
+    c.loop.next_check = h5::ReadScalar<double>(lg, "next_check");
+    c.loop.planned = h5::ReadScalar<double>(lg, "planned");
+    c.loop.steady_strain = h5::ReadScalar<double>(lg, "steady_strain");
+    c.loop.prepare_seconds = h5::ReadScalar<double>(lg, "prepare_seconds");
+    c.loop.elapsed_seconds = h5::ReadScalar<double>(lg, "elapsed_seconds");
+    c.loop.samples = ReadTimeSeriesGroup(lg.openGroup("timeseries"));
+    if (c.loop.samples.empty()) throw std::runtime_error("the time series is empty");
+    c.simulation = std::make_shared<Simulation>(scene, SimulationOptionsAsUsed(simulation, run));
+    c.simulation->Load(file.openGroup("/state"));
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error("checkpoint '" + path.string() + "': HDF5 error in " + e.getFuncName() + ": " +
+                             e.getDetailMsg());
+  } catch (const std::exception& e) {
+    throw std::runtime_error("checkpoint '" + path.string() + "': " + e.what());
+  }
+  return c;
+}
+
+}  // namespace granrheo::dem::io
