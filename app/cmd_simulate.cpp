@@ -1,14 +1,23 @@
 // granrheo simulate: flags / INI file -> Scene, RunOptions -> RunSteadyShear
 // -> summary, HDF5 run file, CSV row. Exit codes: 0 ok, 1 runtime failure
-// (blow-up, I/O), 2 bad input. No output file is written unless the run
-// succeeds; every file is written complete or not at all.
+// (blow-up, I/O), 2 bad input, 128 + signal after SIGINT/SIGTERM (checkpoint
+// written; --resume continues). No output file is written unless the run
+// succeeds; every file is written complete or not at all. Outputs are
+// test-created before the run; a final write that still fails leaves the
+// result in a rescue file in $TMPDIR, named on stderr.
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <H5Cpp.h>
 
 #include <boost/program_options.hpp>
 #include <chrono>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <set>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -19,6 +28,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/simulate_request.hpp"
+#include "dem/io/checkpoint.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
 #include "dem/run.hpp"
@@ -51,11 +61,35 @@ std::string FlagFor(const std::string& message) {
       {"steady.transient_safety_factor", "--transient-safety"},
   };
   const std::string field = message.substr(0, message.find(' '));
-  if (const auto it = kFlags.find(field); it != kFlags.end()) return it->second + ": " + message;
-  std::string flag = field;
-  for (char& c : flag)
-    if (c == '_') c = '-';
-  return "--" + flag + ": " + message;
+  std::string flag;
+  if (const auto it = kFlags.find(field); it != kFlags.end()) {
+    flag = it->second;
+  } else {
+    flag = "--" + field;
+    for (char& c : flag)
+      if (c == '_') c = '-';
+  }
+  // "field = value: reason" -> "--flag value: reason" (the internal name is
+  // not what the user typed).
+  const std::string eq = field + " = ";
+  if (message.compare(0, eq.size(), eq) == 0) return flag + " " + message.substr(eq.size());
+  return flag + ": " + message;
+}
+
+// Rough peak memory of a run: particle arrays, pair list with histories,
+// neighbour and cell lists, per-thread force buffers (measured: ~1.2 kB per
+// grain at 2000 grains, 4 threads; doubled for safety).
+constexpr double kBytesPerGrain = 2500;
+
+double PhysicalMemoryBytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), size = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 0.0;
+}
+
+std::string Gigabytes(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, bytes >= 1e11 ? "%.0f GB" : "%.3g GB", bytes / 1e9);
+  return buf;
 }
 
 // Refuse an output path before a long run rather than after it.
@@ -67,7 +101,133 @@ std::string CheckOutputPath(const std::string& flag, const std::string& path) {
   const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
   if (!fs::is_directory(dir, ec)) return flag + ": directory '" + dir.string() + "' does not exist";
   if (::access(dir.c_str(), W_OK) != 0) return flag + ": directory '" + dir.string() + "' is not writable";
+  // access() says yes to root everywhere (e.g. /proc): really create a file.
+  const fs::path probe = dir / ("." + p.filename().string() + ".probe-" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) return flag + ": cannot create a file in '" + dir.string() + "': " + std::strerror(errno);
+  const bool wrote = ::write(fd, "x", 1) == 1;
+  const int saved = errno;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  if (!wrote) return flag + ": cannot write a file in '" + dir.string() + "': " + std::strerror(saved);
   return {};
+}
+
+// Options whose value must be an integer (boost's own message only says the
+// argument is invalid).
+bool IsIntegerOption(std::string name) {
+  while (!name.empty() && name.front() == '-') name.erase(0, 1);
+  static const std::set<std::string> kInts = {"grains", "seed", "steps-per-collision", "threads", "profile-bins"};
+  return kInts.count(name) > 0;
+}
+
+std::string PoMessage(const po::error& e) {
+  std::string m = e.what();
+  if (const auto* v = dynamic_cast<const po::invalid_option_value*>(&e); v && IsIntegerOption(v->get_option_name()))
+    m += ": an integer is expected";
+  return m;
+}
+
+// Reads an INI file as parse_config_file does, but names the file and line
+// of any error (boost names neither). Stores into vm.
+std::string ParseConfig(const std::string& path, const po::options_description& all, po::variables_map& vm) {
+  std::ifstream in(path);
+  if (!in) return "--config: cannot read '" + path + "'";
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  auto key_of = [](const std::string& line) {
+    std::string t = line.substr(0, line.find('#'));
+    const auto a = t.find_first_not_of(" \t\r");
+    if (a == std::string::npos) return std::string();
+    t = t.substr(a);
+    return t.substr(0, std::min(t.find('='), t.find_last_not_of(" \t\r") + 1));
+  };
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    std::string t = lines[i].substr(0, lines[i].find('#'));
+    const auto a = t.find_first_not_of(" \t\r");
+    if (a == std::string::npos || t[a] == '[') continue;
+    if (t.find('=') == std::string::npos) {
+      std::string shown = lines[i];
+      while (!shown.empty() && (shown.back() == '\r' || shown.back() == ' ')) shown.pop_back();
+      return "--config: " + path + ":" + std::to_string(i + 1) + ": '" + shown + "' is not 'name = value'";
+    }
+  }
+  try {
+    std::ifstream again(path);
+    po::store(po::parse_config_file(again, all, /*allow_unregistered=*/false), vm);
+  } catch (const po::error& e) {
+    // Find the line of the offending option.
+    std::string name;
+    if (const auto* ve = dynamic_cast<const po::error_with_option_name*>(&e)) name = ve->get_option_name();
+    while (!name.empty() && name.front() == '-') name.erase(0, 1);
+    std::string where = "--config: " + path;
+    // The first line of that option; the last one when it is given twice.
+    const bool last = dynamic_cast<const po::multiple_occurrences*>(&e) != nullptr;
+    std::size_t found = 0;
+    for (std::size_t i = 0; !name.empty() && i < lines.size(); ++i) {
+      std::string k = key_of(lines[i]);
+      while (!k.empty() && (k.back() == ' ' || k.back() == '\t')) k.pop_back();
+      if (k == name) {
+        found = i + 1;
+        if (!last) break;
+      }
+    }
+    if (found) where += ":" + std::to_string(found);
+    return where + ": " + PoMessage(e);
+  }
+  return {};
+}
+
+// Set by SIGINT/SIGTERM: the signal number. The run loop checks it between
+// samples, writes a checkpoint and returns.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void OnStopSignal(int sig) {
+  g_stop_signal = sig;
+  std::signal(sig, SIG_DFL);  // a second signal ends the process at once
+}
+
+// The log beside the outputs: command line, version, progress, summary.
+class RunLog {
+ public:
+  void Open(const std::string& path) {
+    if (path.empty()) return;
+    out_.open(path, std::ios::app);
+    path_ = path;
+  }
+  bool open() const { return out_.is_open(); }
+  const std::string& path() const { return path_; }
+  void Line(const std::string& text) {
+    if (!out_) return;
+    out_ << text;
+    if (text.empty() || text.back() != '\n') out_ << '\n';
+    out_.flush();
+  }
+
+ private:
+  std::ofstream out_;
+  std::string path_;
+};
+
+std::string UtcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string ProgressLine(const gd::RunProgress& p) {
+  char buf[200];
+  if (p.eta_seconds >= 0) {
+    std::snprintf(buf, sizeof buf, "progress: strain %.3g / %.3g (steady from %.3g), elapsed %.0f s, ETA %.0f s",
+                  p.strain, p.planned_strain, p.steady_strain, p.elapsed_seconds, p.eta_seconds);
+  } else {
+    std::snprintf(buf, sizeof buf, "progress: strain %.3g / %.3g, elapsed %.0f s", p.strain, p.planned_strain,
+                  p.elapsed_seconds);
+  }
+  return buf;
 }
 
 class ProgressPrinter {
@@ -163,6 +323,17 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
        "INI file of the same options as 'name = value' (no leading --); flags given on the command line win")
       ("quiet", po::bool_switch(&quiet), "no progress on stderr (progress only shows on a terminal anyway)")
       ("dry-run", po::bool_switch(&dry_run), "check every option and output path, then exit 0 without running")
+      ("resume", po::bool_switch(&request.resume),
+       "continue the interrupted run from its checkpoint (same options; the result is bit-identical to an "
+       "uninterrupted run at the same --threads)")
+      ("checkpoint", po::value(&request.checkpoint_path),
+       "checkpoint file (default: beside --out, run.h5 -> run.ckpt.h5; else beside --csv); removed when the run succeeds")
+      ("checkpoint-every", po::value(&request.checkpoint_every_seconds)->default_value(request.checkpoint_every_seconds, Text(request.checkpoint_every_seconds)),
+       "write the checkpoint every this many seconds of wall time (0 = only on SIGINT/SIGTERM)")
+      ("checkpoint-strain", po::value(&request.checkpoint_every_strain)->default_value(request.checkpoint_every_strain, Text(request.checkpoint_every_strain)),
+       "... and/or every this much strain (0 = off)")
+      ("progress-every", po::value(&request.progress_every_seconds)->default_value(request.progress_every_seconds, Text(request.progress_every_seconds)),
+       "seconds between progress lines on stdout (when it is not a terminal) and in the log")
       ("help,h", "show this help");
 
   po::options_description all;
@@ -177,7 +348,13 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
     cli.add(all).add(hidden);
     po::positional_options_description positional;
     positional.add("positional", -1);
-    po::store(po::command_line_parser(argc, argv).options(cli).positional(positional).run(), vm);
+    po::store(po::command_line_parser(argc, argv)
+                  .options(cli)
+                  .positional(positional)
+                  // No abbreviations: --gra must not quietly mean --grains.
+                  .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
+                  .run(),
+              vm);
     if (vm.count("positional"))
       return BadInput("unexpected argument '" + vm["positional"].as<std::vector<std::string>>().front() +
                       "' (options start with --)");
@@ -189,17 +366,19 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
                 << all << "\n";
       return 0;
     }
+  } catch (const po::error& e) {
+    return BadInput(PoMessage(e));
+  }
+  try {
     if (vm.count("config")) {
-      const std::string path = vm["config"].as<std::string>();
-      std::ifstream in(path);
-      if (!in) return BadInput("--config: cannot read '" + path + "'");
       // Stored after the command line, so flags win (store keeps the first value).
-      po::store(po::parse_config_file(in, all, /*allow_unregistered=*/false), vm);
+      if (const std::string bad = ParseConfig(vm["config"].as<std::string>(), all, vm); !bad.empty())
+        return BadInput(bad);
     }
     po::notify(vm);
   } catch (const po::error& e) {
     std::string where = vm.count("config") ? " (command line or --config file)" : "";
-    return BadInput(std::string(e.what()) + where);
+    return BadInput(PoMessage(e) + where);
   }
 
   scene.seed = seed;
@@ -209,6 +388,13 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   if (const std::string bad = scene.Validate(); !bad.empty()) return BadInput(FlagFor(bad));
   if (const std::string bad = run.Validate(); !bad.empty()) return BadInput(FlagFor(bad));
   if (sim.threads < 0) return BadInput("--threads: must be >= 0");
+  if (const double need = kBytesPerGrain * scene.grains, have = PhysicalMemoryBytes(); have > 0 && need > have)
+    return BadInput("--grains " + Text(scene.grains) + ": needs about " + Gigabytes(need) +
+                    " of memory; this machine has " + Gigabytes(have));
+  for (const auto& [flag, v] : {std::pair{"--checkpoint-every", request.checkpoint_every_seconds},
+                                std::pair{"--checkpoint-strain", request.checkpoint_every_strain},
+                                std::pair{"--progress-every", request.progress_every_seconds}})
+    if (!(v >= 0) || !std::isfinite(v)) return BadInput(std::string(flag) + " " + Text(v) + ": must be >= 0");
   if (!out_path.empty()) {
     if (const std::string bad = CheckOutputPath("--out", out_path); !bad.empty()) return BadInput(bad);
   }
@@ -220,8 +406,54 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   if (!out_path.empty() && !csv_path.empty() && fs::absolute(out_path) == fs::absolute(csv_path))
     return BadInput("--out and --csv name the same file");
 
+  if (request.checkpoint_path.empty()) request.checkpoint_path = DefaultCheckpointPath(request);
+  request.log_path = DefaultLogPath(request);
+  if (!request.checkpoint_path.empty()) {
+    if (const std::string bad = CheckOutputPath("--checkpoint", request.checkpoint_path); !bad.empty())
+      return BadInput(bad);
+  } else if (request.resume) {
+    return BadInput("--resume: nothing to resume from (give --out, --csv or --checkpoint)");
+  }
+  if (!request.log_path.empty()) {
+    if (const std::string bad = CheckOutputPath("log file", request.log_path); !bad.empty()) return BadInput(bad);
+  }
   return -1;
 }
+
+namespace {
+
+std::string WithExtension(const std::string& path, const std::string& ext) {
+  return fs::path(path).replace_extension(ext).string();
+}
+
+}  // namespace
+
+std::string granrheo::app::DefaultCheckpointPath(const SimulateRequest& r) {
+  if (!r.out_path.empty()) return WithExtension(r.out_path, ".ckpt.h5");
+  if (!r.csv_path.empty())
+    return WithExtension(r.csv_path, ".I" + Text(r.scene.I) + "_C" + Text(r.scene.C) + "_K" + Text(r.scene.K) +
+                                         "_s" + Text(r.scene.seed) + ".ckpt.h5");
+  return {};
+}
+
+std::string granrheo::app::DefaultLogPath(const SimulateRequest& r) {
+  const std::string& beside = !r.out_path.empty() ? r.out_path : r.csv_path;
+  if (beside.empty()) return {};
+  const std::string log = WithExtension(beside, ".log");
+  return log == r.out_path || log == r.csv_path ? beside + ".log" : log;
+}
+
+namespace {
+
+std::string RescuePath(const char* ext) {
+  const char* tmp = std::getenv("TMPDIR");
+  const fs::path dir = tmp && *tmp ? fs::path(tmp) : fs::temp_directory_path();
+  return (dir / ("granrheo-rescue-" + std::to_string(::getpid()) + ext)).string();
+}
+
+const char* SignalName(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"; }
+
+}  // namespace
 
 int granrheo::app::RunSimulate(int argc, char** argv) {
   SimulateRequest request;
@@ -232,47 +464,185 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
   gd::RunOptions& run = request.run;
   const std::string& out_path = request.out_path;
   const std::string& csv_path = request.csv_path;
+  const std::string& ckpt_path = request.checkpoint_path;
+
+  // Whether a checkpoint is there is checked only now (a sweep parses its
+  // cases long before it runs them).
+  if (!ckpt_path.empty()) {
+    std::error_code ec;
+    const bool exists = fs::exists(ckpt_path, ec);
+    if (request.resume && !exists) return BadInput("--resume: no checkpoint '" + ckpt_path + "' to continue from");
+    if (!request.resume && exists)
+      return BadInput("checkpoint '" + ckpt_path +
+                      "' of an interrupted run exists: add --resume to continue it, or delete it to start over");
+  }
+
+  std::string command = "granrheo";
+  for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
+  // The command to continue this run after an interruption.
+  std::string resume_command = command;
+  if (!request.resume) resume_command += " --resume";
+
+  RunLog log;
+  log.Open(request.log_path);
+  if (!request.log_path.empty() && !log.open()) {
+    std::cerr << kName << ": cannot open the log '" << request.log_path << "'\n";
+    return 2;
+  }
+  log.Line("=== " + UtcNow() + " " + command);
+  log.Line(std::string("granrheo ") + granrheo::kVersion + " (" + granrheo::kGitDescribe + ")");
+  if (out_path.empty() && csv_path.empty())
+    std::cerr << kName << ": warning: no --out or --csv: the result is printed but nothing will be saved\n";
+
+  gd::RunControl control;
+  gd::io::Checkpoint loaded;
+  if (request.resume) {
+    try {
+      loaded = gd::io::ReadCheckpoint(ckpt_path, scene, sim, run);
+    } catch (const gd::io::CheckpointMismatch& e) {
+      log.Line(std::string("refused: ") + e.what());
+      return BadInput(std::string("--resume: ") + e.what());
+    } catch (const std::exception& e) {
+      log.Line(std::string("cannot resume: ") + e.what());
+      std::cerr << kName << ": --resume: " << e.what() << "\n";
+      return 1;
+    }
+    control.resume_simulation = loaded.simulation;
+    control.resume_state = std::move(loaded.loop);
+    const auto& st = control.resume_state;
+    const std::string msg = "resuming from " + ckpt_path + " at strain " +
+                            Text(st.samples.back().strain - st.base_strain);
+    std::cout << msg << "\n";
+    log.Line(msg);
+  }
+  if (!ckpt_path.empty()) {
+    control.checkpoint_every_seconds = request.checkpoint_every_seconds;
+    control.checkpoint_every_strain = request.checkpoint_every_strain;
+    control.checkpoint = [&](const gd::Simulation& s, const gd::RunLoopState& st) {
+      gd::io::WriteCheckpoint(ckpt_path, scene, sim, run, s, st, command);
+      log.Line("checkpoint at strain " + Text(st.samples.back().strain - st.base_strain) + ": " + ckpt_path);
+    };
+    control.checkpoint_failed = [&](const std::string& what) {
+      std::cerr << kName << ": warning: checkpoint not written: " << what << "\n";
+      log.Line("warning: checkpoint not written: " + what);
+    };
+  }
+  g_stop_signal = 0;
+  control.stop = &g_stop_signal;
+  struct sigaction action{}, old_int{}, old_term{};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(SIGINT, &action, &old_int);
+  ::sigaction(SIGTERM, &action, &old_term);
+  struct RestoreSignals {
+    struct sigaction i, t;
+    ~RestoreSignals() {
+      ::sigaction(SIGINT, &i, nullptr);
+      ::sigaction(SIGTERM, &t, nullptr);
+    }
+  } restore{old_int, old_term};
 
   ProgressPrinter printer(!request.quiet && ::isatty(STDERR_FILENO));
-  run.progress = [&](const gd::RunProgress& p) { printer(p); };
+  const bool lines_on_stdout = !request.quiet && !::isatty(STDOUT_FILENO);
+  auto last_line = std::chrono::steady_clock::now();
+  run.progress = [&](const gd::RunProgress& p) {
+    printer(p);
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_line).count() < request.progress_every_seconds) return;
+    last_line = now;
+    const std::string line = ProgressLine(p);
+    if (lines_on_stdout) std::cout << line << std::endl;
+    log.Line(line);
+  };
 
   gd::RunResult result;
   try {
-    result = gd::RunSteadyShear(scene, sim, run);
+    result = gd::RunSteadyShear(scene, sim, run, control);
   } catch (const gd::SimulationError& e) {
     printer.Finish();
+    std::error_code ec;
+    if (!ckpt_path.empty()) fs::remove(ckpt_path, ec);  // it would blow up again
+    log.Line(std::string("the simulation failed: ") + e.what());
     std::cerr << kName << ": the simulation failed: " << e.what() << "\nno output written\n";
     return 1;
   } catch (const std::invalid_argument& e) {
     printer.Finish();
+    log.Line(std::string("refused: ") + e.what());
     return BadInput(FlagFor(e.what()));
   } catch (const std::exception& e) {
     printer.Finish();
+    log.Line(std::string("failed: ") + e.what());
     std::cerr << kName << ": " << e.what() << "\nno output written\n";
     return 1;
   }
   printer.Finish();
 
+  if (result.interrupted) {
+    const int sig = g_stop_signal;
+    std::string msg = std::string("interrupted by ") + SignalName(sig) + " at strain " +
+                      Text(result.interrupted_strain);
+    if (ckpt_path.empty()) {
+      msg += "; no checkpoint (no --out, --csv or --checkpoint): the run is lost";
+    } else {
+      msg += "; checkpoint written to " + ckpt_path + "\nresume with: " + resume_command;
+    }
+    std::cerr << kName << ": " << msg << "\n";
+    log.Line(msg);
+    return 128 + (sig > 0 ? sig : SIGTERM);
+  }
+
   std::cout << result.Summary();
-  try {
-    if (!out_path.empty()) {
-      std::string command = "granrheo";
-      for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
-      gd::io::RunFileOptions fo;
-      fo.command_line = command;
-      fo.save_state = [&](H5::Group& g) { result.simulation->Save(g); };
+  log.Line(result.Summary());
+  bool rescued = false;
+  auto say = [&](const std::string& line) {
+    std::cout << line << "\n";
+    log.Line(line);
+  };
+  auto fail = [&](const std::string& line) {
+    std::cerr << kName << ": " << line << "\n";
+    log.Line(line);
+  };
+  if (!out_path.empty()) {
+    gd::io::RunFileOptions fo;
+    fo.command_line = command;
+    fo.save_state = [&](H5::Group& g) { result.simulation->Save(g); };
+    try {
       gd::io::WriteRunFile(out_path, result, fo);
-      std::cout << "wrote " << out_path << "\n";
+      say("wrote " + out_path);
+    } catch (const std::exception& e) {
+      fail(e.what());
+      const std::string rescue = RescuePath(".h5");
+      try {
+        gd::io::WriteRunFile(rescue, result, fo);
+        fail("the result is kept in " + rescue + " (move it to " + out_path + ")");
+      } catch (const std::exception& e2) {
+        fail(std::string("and the rescue copy failed too: ") + e2.what());
+      }
+      rescued = true;
     }
-    if (!csv_path.empty()) {
+  }
+  if (!csv_path.empty()) {
+    try {
       const auto added = gd::io::AppendMeasurementsCsv(csv_path, result.measurements);
-      std::cout << (added == gd::io::AppendResult::kReplaced ? "replaced this case's row in "
-                                                             : "appended a row to ")
-                << csv_path << "\n";
+      say((added == gd::io::AppendResult::kReplaced ? "replaced this case's row in " : "appended a row to ") +
+          csv_path);
+    } catch (const std::exception& e) {
+      fail(e.what());
+      const std::string rescue = RescuePath(".csv");
+      try {
+        gd::io::AppendMeasurementsCsv(rescue, result.measurements);
+        fail("the row is kept in " + rescue + " (add it to " + csv_path + ")");
+      } catch (const std::exception& e2) {
+        fail(std::string("and the rescue copy failed too: ") + e2.what());
+      }
+      rescued = true;
     }
-  } catch (const std::exception& e) {
-    std::cerr << kName << ": " << e.what() << "\n";
+  }
+  if (rescued) {
+    if (!ckpt_path.empty() && fs::exists(ckpt_path)) fail("the checkpoint " + ckpt_path + " is kept");
     return 1;
   }
+  std::error_code ec;
+  if (!ckpt_path.empty()) fs::remove(ckpt_path, ec);
   return 0;
 }

@@ -100,6 +100,11 @@ const BadCase kBadCases[] = {
     {"--out nodir/run.h5", "--out"},
     {"--csv nodir/m.csv", "--csv"},
     {"stray_positional", "stray_positional"},
+    {"--gra 300", "--gra"},                        // no abbreviations: not taken as --grains
+    {"--grains 1e9", "an integer is expected"},
+    {"--grains 1000000000", "of memory"},          // refused with the estimate, not std::bad_alloc
+    {"--out /proc/o.h5", "--out"},                  // root may write nowhere in /proc: test-created
+    {"--checkpoint-every -1", "--checkpoint-every"},
 };
 
 TEST_F(Simulate, BadInputExitsTwoNamingTheFlagAndWritesNothing) {
@@ -115,8 +120,44 @@ TEST_F(Simulate, BadInputExitsTwoNamingTheFlagAndWritesNothing) {
     const Result r = Run(args);
     EXPECT_EQ(r.code, 2) << r.err;
     EXPECT_NE(r.err.find(c.must_mention), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
     EXPECT_TRUE(Left().empty());
   }
+}
+
+// No guessing: an abbreviation is an unknown flag, not --grains (the bad-case
+// table above adds --grains itself, which hid this).
+TEST_F(Simulate, AbbreviatedFlagsAreRefused) {
+  const Result r = Run("--gra 300 --strain 1 --out run.h5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unrecognised option '--gra'"), std::string::npos) << r.err;
+  EXPECT_TRUE(Left().empty());
+}
+
+// Messages name the flag as typed, never the internal field.
+TEST_F(Simulate, StrainZeroIsReportedAsTheFlag) {
+  const Result r = Run("--strain 0 --grains 200");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--strain 0: must be > 0"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("window_strain"), std::string::npos) << r.err;
+}
+
+// A malformed INI line, an unknown key and a bad value: file and line named.
+TEST_F(Simulate, ConfigErrorsNameFileAndLine) {
+  Write("m.ini", "# comment\nI = 0.1\ngrains 200\n");
+  Result r = Run("--config m.ini --out run.h5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("m.ini:3: 'grains 200' is not 'name = value'"), std::string::npos) << r.err;
+  Write("u.ini", "I = 0.1\n\nbogus_key = 3\n");
+  r = Run("--config u.ini --out run.h5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("u.ini:3"), std::string::npos) << r.err;
+  Write("v.ini", "I = 0.1\ngrains = 1e9\n");
+  r = Run("--config v.ini --out run.h5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("v.ini:2"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("an integer is expected"), std::string::npos) << r.err;
+  EXPECT_EQ(Left(), (std::vector<std::string>{"m.ini", "u.ini", "v.ini"}));
 }
 
 TEST_F(Simulate, ForeignCsvIsRefusedBeforeRunningAndKeptIntact) {
@@ -161,7 +202,8 @@ TEST_F(Simulate, BlowUpExitsOneWithNoOutput) {
   const Result r = Run("--grains 200 --strain 1 --max-overlap 1e-7 --out run.h5 --csv m.csv");
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("failed"), std::string::npos) << r.err;
-  EXPECT_TRUE(Left().empty());
+  EXPECT_EQ(Left(), std::vector<std::string>{"run.log"});  // the log only, and it says why
+  EXPECT_NE(Slurp(dir_ / "work" / "run.log").find("the simulation failed"), std::string::npos);
 }
 
 TEST_F(Simulate, HelpNamesThePaperValues) {
@@ -180,7 +222,7 @@ TEST_F(Simulate, ShortRunWritesBothFiles) {
   EXPECT_NE(r.out.find("mu "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("phi"), std::string::npos) << r.out;
   EXPECT_TRUE(r.err.empty()) << r.err;  // stderr is not a terminal: no progress
-  EXPECT_EQ(Left(), (std::vector<std::string>{"c.ini", "m.csv", "run.h5"}));
+  EXPECT_EQ(Left(), (std::vector<std::string>{"c.ini", "m.csv", "run.h5", "run.log"}));  // no checkpoint left
 
   H5::H5File f((dir_ / "work" / "run.h5").string(), H5F_ACC_RDONLY);
   double I = 0, mu = 0;
