@@ -135,6 +135,13 @@ int SimulateInProcess(std::vector<std::string> words) {
   return granrheo::app::RunSimulate(static_cast<int>(words.size()), argv.data());
 }
 
+// A case interrupted in an earlier sweep left its checkpoint: continue it.
+void AddResumeIfInterrupted(const Case& c, std::vector<std::string>& words) {
+  std::error_code ec;
+  if (!c.request.checkpoint_path.empty() && fs::exists(c.request.checkpoint_path, ec) && !HasFlag(words, "--resume"))
+    words.push_back("--resume");
+}
+
 int CountCores() {
   const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
   return n > 0 ? static_cast<int>(n) : 1;
@@ -201,6 +208,7 @@ class ProcessRunner : public Runner {
     std::vector<std::string> words = {"granrheo", "simulate"};
     words.insert(words.end(), cases_[k].words.begin(), cases_[k].words.end());
     if (!HasFlag(words, "--quiet")) words.push_back("--quiet");
+    AddResumeIfInterrupted(cases_[k], words);
     auto argv = Argv(words);  // built before fork: the child only calls async-signal-safe functions
     const std::string log = LogOf(k).string();
     std::cout << std::flush;
@@ -309,6 +317,7 @@ void MpiWorker(const std::vector<Case>& cases, const fs::path& log_dir) {
     const Case& c = cases[static_cast<std::size_t>(index)];
     auto words = c.words;
     if (!HasFlag(words, "--quiet")) words.push_back("--quiet");
+    AddResumeIfInterrupted(c, words);
     const std::string log = (log_dir / (fs::path(c.name).stem().string() + ".log")).string();
     std::cout << std::flush;
     std::cerr << std::flush;
@@ -531,7 +540,12 @@ int granrheo::app::RunSweep(int argc, char** argv) {
   po::variables_map vm;
   std::vector<std::string> passthrough;
   try {
-    auto parsed = po::command_line_parser(argc, argv).options(opts).allow_unregistered().run();
+    // No abbreviations (--gra is not --grains): unknown words go to simulate, which refuses them.
+    auto parsed = po::command_line_parser(argc, argv)
+                      .options(opts)
+                      .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
+                      .allow_unregistered()
+                      .run();
     passthrough = po::collect_unrecognized(parsed.options, po::include_positional);
     po::store(parsed, vm);
     if (vm.count("help")) {

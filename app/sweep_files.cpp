@@ -208,6 +208,7 @@ std::vector<fs::path> RunFilesIn(const fs::path& dir, const std::vector<std::str
   for (const auto& e : fs::directory_iterator(dir)) {
     if (!e.is_regular_file() || e.path().extension() != ".h5") continue;
     if (e.path().filename().string().starts_with(".")) continue;  // a writer's temp file
+    if (e.path().filename().string().ends_with(".ckpt.h5")) continue;  // an interrupted case's checkpoint
     if (!IsRunFile(e.path())) {
       notes << "not a granrheo run file, not listed: " << e.path().string() << "\n";
       continue;

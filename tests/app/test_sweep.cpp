@@ -81,6 +81,17 @@ TEST_F(Sweep, OneRunFilePerPointAndADatasetOfThemAll) {
   EXPECT_EQ(from_csv.Column("C")[2], 1.0);
 }
 
+// No guessing, neither of sweep's flags (--see is not --seeds) nor of those it
+// hands to simulate (--gra is not --grains).
+TEST_F(Sweep, AbbreviatedFlagsAreRefused) {
+  EXPECT_EQ(Run("--I 0.3 --see 1 --dir d --grains 100 --strain 1 --threads 1 --quiet"), 2);
+  EXPECT_NE(Err().find("--see"), std::string::npos) << Err();
+  EXPECT_EQ(Run("--I 0.3 --seeds 1 --dir e --gra 100 --strain 1 --threads 1 --quiet"), 2);
+  EXPECT_NE(Err().find("--gra"), std::string::npos) << Err();
+  EXPECT_FALSE(fs::exists(dir_ / "d" / "measurements.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "e" / "measurements.csv"));
+}
+
 TEST_F(Sweep, ResumeKeepsFinishedPoints) {
   ASSERT_EQ(Run(std::string("--I 0.3 --dir out") + kTiny), 0) << Err();
   const fs::path first = dir_ / "out" / "I0.3_C0_K0.001_s1.h5";
