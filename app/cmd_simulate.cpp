@@ -76,10 +76,11 @@ std::string FlagFor(const std::string& message) {
   return flag + ": " + message;
 }
 
-// Rough peak memory of a run: particle arrays, pair list with histories,
-// neighbour and cell lists, per-thread force buffers (measured: ~1.2 kB per
-// grain at 2000 grains, 4 threads; doubled for safety).
-constexpr double kBytesPerGrain = 2500;
+// Rough peak memory of a run, per grain: particle arrays, pair list with
+// histories, neighbour and cell lists (measured: peak RSS 20.7 MB at 200
+// grains, 22.3 MB at 5000, --threads 1, i.e. ~0.35 kB per grain; taken ~3x),
+// plus per-thread force buffers.
+constexpr double kBytesPerGrain = 1000, kBytesPerGrainThread = 32;
 
 double PhysicalMemoryBytes() {
   const long pages = ::sysconf(_SC_PHYS_PAGES), size = ::sysconf(_SC_PAGE_SIZE);
@@ -184,7 +185,10 @@ volatile std::sig_atomic_t g_stop_signal = 0;
 
 extern "C" void OnStopSignal(int sig) {
   g_stop_signal = sig;
-  std::signal(sig, SIG_DFL);  // a second signal ends the process at once
+  // A second Ctrl-C ends the process at once. SIGTERM keeps the handler: it
+  // often comes twice (timeout(1), batch systems signal the process and its
+  // group), and the run stops at the next sample anyway.
+  if (sig == SIGINT) std::signal(sig, SIG_DFL);
 }
 
 // The log beside the outputs: command line, version, progress, summary.
@@ -388,7 +392,11 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   if (const std::string bad = scene.Validate(); !bad.empty()) return BadInput(FlagFor(bad));
   if (const std::string bad = run.Validate(); !bad.empty()) return BadInput(FlagFor(bad));
   if (sim.threads < 0) return BadInput("--threads: must be >= 0");
-  if (const double need = kBytesPerGrain * scene.grains, have = PhysicalMemoryBytes(); have > 0 && need > have)
+  const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
+  const double threads = sim.threads > 0 ? sim.threads : static_cast<double>(cores > 0 ? cores : 1);
+  if (const double need = (kBytesPerGrain + kBytesPerGrainThread * threads) * scene.grains,
+      have = PhysicalMemoryBytes();
+      have > 0 && need > have)
     return BadInput("--grains " + Text(scene.grains) + ": needs about " + Gigabytes(need) +
                     " of memory; this machine has " + Gigabytes(have));
   for (const auto& [flag, v] : {std::pair{"--checkpoint-every", request.checkpoint_every_seconds},
