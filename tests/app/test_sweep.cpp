@@ -92,6 +92,26 @@ TEST_F(Sweep, AbbreviatedFlagsAreRefused) {
   EXPECT_FALSE(fs::exists(dir_ / "e" / "measurements.csv"));
 }
 
+// A case interrupted (SIGTERM: checkpoint left in DIR) is continued by the
+// next sweep from its checkpoint, and its row equals an uninterrupted sweep's.
+TEST_F(Sweep, AnInterruptedCaseIsResumedFromItsCheckpoint) {
+  const std::string opts = " --grains 300 --strain 4 --threads 1 --min-transient-strain 0.5 --quiet";
+  const std::string grid = "--I 0.1 --C 0 --K 1e-3 --seeds 3";
+  ASSERT_EQ(Run(grid + " --dir r" + opts), 0) << Err();
+  fs::create_directories(dir_ / "s");
+  const std::string one = "simulate --I 0.1 --C 0 --K 1e-3 --seed 3 --out s/I0.1_C0_K0.001_s3.h5" + std::string(opts);
+  const int status = std::system(("cd '" + dir_.string() + "' && timeout --preserve-status -s TERM 2 '" GRANRHEO_BINARY
+                                  "' " + one + " >stdout.txt 2>stderr.txt").c_str());
+  ASSERT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 143) << Err();
+  ASSERT_TRUE(fs::exists(dir_ / "s" / "I0.1_C0_K0.001_s3.ckpt.h5")) << Err();
+  ASSERT_EQ(Run(grid + " --dir s" + opts), 0) << Err();
+  EXPECT_FALSE(fs::exists(dir_ / "s" / "I0.1_C0_K0.001_s3.ckpt.h5"));
+  EXPECT_NE(Slurp(dir_ / "s" / "I0.1_C0_K0.001_s3.log").find("resuming from"), std::string::npos);
+  const auto r = Lines(Csv("r")), s = Lines(Csv("s"));
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r, s);
+}
+
 TEST_F(Sweep, ResumeKeepsFinishedPoints) {
   ASSERT_EQ(Run(std::string("--I 0.3 --dir out") + kTiny), 0) << Err();
   const fs::path first = dir_ / "out" / "I0.3_C0_K0.001_s1.h5";
