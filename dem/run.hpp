@@ -114,7 +114,8 @@ struct RunControl {
   // and returns with RunResult::interrupted (e.g. a flag set by a signal handler).
   const volatile std::sig_atomic_t* stop = nullptr;
   // Write a checkpoint when this much wall time (s) / strain has passed since
-  // the last one (0 = never). The first comes right after Prepare() if due.
+  // the last one (0 = never); checked between samples, never before the first
+  // sample of a session (Prepare() itself is not interruptible).
   double checkpoint_every_seconds = 0;
   double checkpoint_every_strain = 0;
   // Writes the checkpoint (atomically: temp file, then rename). Empty: no
