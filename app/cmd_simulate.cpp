@@ -485,6 +485,16 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
                       "' of an interrupted run exists: add --resume to continue it, or delete it to start over");
   }
 
+  // A kill -9 during a checkpoint write leaves its temp file (AtomicFile):
+  // remove such leftovers of this checkpoint.
+  if (!ckpt_path.empty()) {
+    const fs::path ck(ckpt_path);
+    const std::string prefix = "." + ck.filename().string() + ".tmp-";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(ck.parent_path().empty() ? fs::path(".") : ck.parent_path(), ec))
+      if (e.path().filename().string().starts_with(prefix)) fs::remove(e.path(), ec);
+  }
+
   std::string command = "granrheo";
   for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
   // The command to continue this run after an interruption.

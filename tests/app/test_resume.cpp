@@ -165,6 +165,9 @@ TEST_F(Resume, KillNineResumesFromThePeriodicCheckpointBitIdentically) {
   EXPECT_FALSE(fs::exists(Work("c.h5")));
   ASSERT_EQ(Run(With(args, {"--resume"}), "c2"), 0) << Err("c2");
   ExpectSameResult(Work("a.h5"), Work("c.h5"));
+  // Nothing left behind: no checkpoint, no temp file of one cut short.
+  for (const auto& e : fs::directory_iterator(dir_ / "work"))
+    EXPECT_EQ(e.path().filename().string().find("ckpt"), std::string::npos) << e.path();
 }
 
 TEST_F(Resume, UnwritableOutputIsRefusedBeforeTheRun) {
