@@ -9,5 +9,6 @@ int RunSimulate(int argc, char** argv);  // app/cmd_simulate.cpp
 int RunFit(int argc, char** argv);       // app/cmd_fit.cpp
 int RunSweep(int argc, char** argv);     // app/cmd_sweep.cpp
 int RunMerge(int argc, char** argv);     // app/cmd_merge.cpp
+int RunReproduce(int argc, char** argv); // app/cmd_reproduce.cpp
 
 }  // namespace granrheo::app

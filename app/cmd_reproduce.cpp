@@ -1,0 +1,239 @@
+// granrheo reproduce: the paper in one command. Stages:
+//   plan   data/plans/<profile>.plan (or --plan FILE): the cases to run
+//   sweep  one `granrheo sweep` per plan series, in this process, all into
+//          DIR/runs (a rerun keeps finished cases; a finished case that the
+//          plan now contradicts stops everything, named by the sweep)
+//   fit    the plan's run files -> gf::RunPipeline -> gf::Compare ->
+//          DIR/comparison.* (as `fit --out`)
+//   report DIR/report.md, DIR/report.html, DIR/figures/
+// Exit: 0 ok, 1 some case or the fit failed (the report still says what
+// there is), 2 bad input or a plan that contradicts finished runs.
+#include <glog/logging.h>
+
+#include <boost/program_options.hpp>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "app/reproduce_plan.hpp"
+#include "app/reproduce_report.hpp"
+#include "app/sweep_files.hpp"
+#include "fitting/compare.hpp"
+#include "fitting/dataset.hpp"
+#include "fitting/paper.hpp"
+#include "fitting/pipeline.hpp"
+#include "granrheo/version.hpp"
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+namespace gf = granrheo::fitting;
+namespace ga = granrheo::app;
+
+namespace {
+
+constexpr const char* kName = "granrheo reproduce";
+
+int BadInput(const std::string& message) { return ga::ReportBadInput(kName, message); }
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Options {
+  std::string profile = "quick", plan_file, out;
+  int jobs = 0;
+  bool keep_banded = false, rerun_changed = false;
+};
+
+std::vector<double> Numbers(const std::string& list) {
+  std::vector<double> v;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) v.push_back(std::stod(item));
+  return v;
+}
+
+// Every case of the plan, in series order, each run file once.
+std::vector<fs::path> PlanRunFiles(const ga::ReproducePlan& plan, const fs::path& runs) {
+  std::vector<fs::path> files;
+  std::set<std::string> seen;
+  for (const auto& s : plan.series)
+    for (double K : Numbers(s.K))
+      for (double C : Numbers(s.C))
+        for (double I : Numbers(s.I))
+          for (double seed : Numbers(plan.seeds)) {
+            const std::string name = ga::CaseFileName(I, C, K, static_cast<std::uint64_t>(seed));
+            if (seen.insert(name).second) files.push_back(runs / name);
+          }
+  return files;
+}
+
+// Stage sweep: `granrheo sweep` per series. Returns -1 when every series ran,
+// 2 when a sweep refused the plan, 1 when some case failed.
+int RunSeries(const ga::ReproducePlan& plan, const Options& o, const fs::path& runs,
+              std::vector<std::string>* notes) {
+  int result = -1;
+  for (const auto& s : plan.series) {
+    std::vector<std::string> words = {"sweep"};
+    for (auto& w : plan.SweepWords(s)) words.push_back(w);
+    words.insert(words.end(), {"--dir", runs.string(), "--jobs", std::to_string(o.jobs)});
+    if (o.rerun_changed) words.push_back("--rerun-changed");
+    std::cout << kName << ": series '" << s.name << "': granrheo";
+    for (const auto& w : words) std::cout << " " << w;
+    std::cout << "\n" << std::flush;
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    const int code = ga::RunSweep(static_cast<int>(words.size()), argv.data());
+    if (code == 2) {
+      std::cerr << kName << ": series '" << s.name << "' of " << plan.path
+                << " is refused by the sweep (message above): nothing more was run. Use --rerun-changed "
+                   "to replace the finished runs the plan contradicts, or another --out.\n";
+      return 2;
+    }
+    if (code != 0) {
+      notes->push_back("series '" + s.name + "': some cases failed (their logs are in runs/logs/)");
+      result = 1;
+    }
+  }
+  return result;
+}
+
+gf::Dataset ReadRuns(const std::vector<fs::path>& files, std::vector<std::string>* notes) {
+  std::vector<std::string> present;
+  for (const auto& f : files) {
+    if (fs::exists(f)) present.push_back(f.string());
+    else notes->push_back("no run file " + f.filename().string() + ": that case is missing from the fit");
+  }
+  if (present.empty()) return {};
+  return gf::ReadDatasets(present);
+}
+
+std::vector<std::pair<std::string, std::string>> Settings(const std::string& command, const ga::ReproducePlan& plan,
+                                                          const gf::PipelineOptions& p) {
+  return {{"granrheo_version", granrheo::kVersion},
+          {"git_describe", granrheo::kGitDescribe},
+          {"command_line", command},
+          {"plan", plan.path},
+          {"mode", "staged"},
+          {"drop_banded", p.drop_banded ? "true" : "false"}};
+}
+
+}  // namespace
+
+int granrheo::app::RunReproduce(int argc, char** argv) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Options o;
+  po::options_description opts(
+      "usage: granrheo reproduce [--profile smoke|quick|full | --plan FILE] [--out DIR] [--jobs N]\n\n"
+      "Runs the plan's DEM sweep into DIR/runs (a rerun keeps finished cases), fits the paper's laws\n"
+      "(DIR/comparison.*, as 'fit --out') and writes DIR/report.md, a self-contained DIR/report.html\n"
+      "and DIR/figures/ (gnuplot data and scripts). Plans: " GRANRHEO_SOURCE_DIR "/data/plans/.\n\noptions");
+  opts.add_options()
+      ("help,h", "show this help")
+      ("profile", po::value(&o.profile)->default_value(o.profile),
+       "plan data/plans/<profile>.plan: smoke (CI, minutes), quick (the README's main command), full (the paper's size)")
+      ("plan", po::value(&o.plan_file), "a plan file of your own instead of --profile")
+      ("out", po::value(&o.out), "output directory (default: reproduce-<profile>)")
+      ("jobs", po::value(&o.jobs)->default_value(o.jobs), "cases run at once (0 = the number of cores), as for sweep")
+      ("keep-banded", po::bool_switch(&o.keep_banded), "fit banded (inhomogeneous) runs too (default: dropped, as the paper)")
+      ("rerun-changed", po::bool_switch(&o.rerun_changed),
+       "run again the finished cases the plan now contradicts (default: refuse, naming them)");
+  po::variables_map vm;
+  try {
+    const auto parsed = po::command_line_parser(argc, argv)
+                            .options(opts)
+                            .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
+                            .run();
+    const auto unused = po::collect_unrecognized(parsed.options, po::include_positional);
+    if (!unused.empty()) return BadInput("unexpected argument '" + unused.front() + "'");
+    po::store(parsed, vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    return BadInput(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  if (o.jobs < 0) return BadInput("--jobs: must be >= 0 (0 = the number of cores)");
+  if (vm.count("plan") && !vm["profile"].defaulted()) return BadInput("--plan and --profile are exclusive");
+
+  // ---- plan
+  ReproducePlan plan;
+  std::string profile = vm.count("plan") ? "custom" : o.profile;
+  try {
+    plan = ReadReproducePlan(vm.count("plan") ? fs::path(o.plan_file) : ProfilePlanPath(o.profile));
+  } catch (const std::invalid_argument& e) {
+    return BadInput(e.what());
+  }
+  const fs::path dir = o.out.empty() ? fs::path("reproduce-" + profile) : fs::path(o.out);
+  std::error_code ec;
+  fs::create_directories(dir / "runs", ec);
+  if (ec) return BadInput("--out: cannot create '" + (dir / "runs").string() + "': " + ec.message());
+  std::string command = "granrheo";
+  for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
+  FLAGS_minloglevel = 3;  // Ceres' benign solver messages; the summaries carry them
+
+  // ---- sweep
+  ReportInput report;
+  const auto t_sweep = std::chrono::steady_clock::now();
+  const int sweep = RunSeries(plan, o, dir / "runs", &report.run_notes);
+  if (sweep == 2) return 2;
+  report.sweep_seconds = SecondsSince(t_sweep);
+
+  // ---- fit
+  const auto t_fit = std::chrono::steady_clock::now();
+  gf::Dataset data;
+  int code = sweep == 1 ? 1 : 0;
+  try {
+    data = ReadRuns(PlanRunFiles(plan, dir / "runs"), &report.run_notes);
+    gf::PipelineOptions popt;
+    popt.drop_banded = !o.keep_banded;
+    if (data.rows() == 0) throw std::runtime_error("no run file of the plan was written");
+    const gf::PipelineResult result = gf::RunPipeline(data, popt);
+    gf::ComparisonTable table = gf::Compare(result.fits, gf::ReadPaperConstants(gf::DefaultPaperConstantsPath()),
+                                            {}, result.provenance);
+    table.notes = result.notes;
+    table.settings = Settings(command, plan, popt);
+    gf::WriteComparisonFiles(table, dir.string());
+    report.table = std::move(table);
+  } catch (const std::exception& e) {
+    report.fit_error = e.what();
+    std::cerr << kName << ": fit failed: " << e.what() << "\n";
+    code = 1;
+  }
+  report.fit_seconds = SecondsSince(t_fit);
+
+  // ---- report
+  report.profile = profile;
+  report.plan_path = plan.path;
+  report.plan_text = plan.Text();
+  report.identifies = plan.identifies;
+  report.grains = plan.grains;
+  report.strain = plan.strain;
+  report.seeds = plan.seeds;
+  report.command_line = command;
+  report.data = &data;
+  report.total_seconds = SecondsSince(t0);
+  try {
+    const auto figs = WriteReport(dir, report);
+    int rendered = 0;
+    for (const auto& f : figs) {
+      rendered += f.rendered;
+      for (const auto& n : f.notes) std::cout << "figure " << f.id << ": " << n << "\n";
+    }
+    std::cout << kName << ": " << rendered << " of " << figs.size() << " figures rendered; wrote "
+              << (dir / "report.md").string() << " and " << (dir / "report.html").string() << " in "
+              << Text(static_cast<long>(SecondsSince(t0))) << " s\n";
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": report: " << e.what() << "\n";
+    return 1;
+  }
+  return code;
+}

@@ -1,0 +1,66 @@
+#pragma once
+// The report of `granrheo reproduce`: DIR/report.md, a self-contained
+// DIR/report.html (figures embedded as base64 PNG) and DIR/figures/ with each
+// figure's gnuplot data and script, so a user can re-render or restyle them.
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fitting/compare.hpp"
+#include "fitting/dataset.hpp"
+
+namespace granrheo::app {
+
+// One figure of the paper the report redraws: one row per figure.
+struct FigureSpec {
+  const char* id;        // "2a": figures/fig2a.{dat,gp,png}
+  const char* title;
+  const char* x;         // "I" (one curve per C) or "C" (the points at the lowest I)
+  const char* y;         // dataset column; its SE is y + "_se"
+  const char* ylabel;
+  const char* model;     // gnuplot expression in x and c (cohesion), "" for none
+  std::vector<std::string> constants;  // fitted constants the model needs
+  const char* model_title;
+};
+const std::vector<FigureSpec>& ReportFigures();
+
+// What became of one figure.
+struct FigureResult {
+  std::string id, title;
+  bool rendered = false;
+  std::string png;               // path, when rendered
+  std::vector<std::string> notes;  // missing data, model not drawn, render error
+};
+
+struct ReportInput {
+  std::string profile;           // profile name or "custom"
+  std::string plan_path, plan_text, identifies;
+  int grains = 0;
+  double strain = 0;
+  std::string seeds;
+  std::string command_line;
+  double sweep_seconds = 0, fit_seconds = 0, total_seconds = 0;
+  std::vector<std::string> run_notes;  // failed cases, missing run files, ...
+  std::optional<fitting::ComparisonTable> table;  // unset: the fit did not run
+  std::string fit_error;                          // why, when unset
+  const fitting::Dataset* data = nullptr;         // the runs' rows (may be empty)
+  std::optional<double> figure_K;                 // K of the figures (default: most rows)
+};
+
+// Writes figures/*.dat and *.gp, renders them with gnuplot (GRANRHEO_GNUPLOT
+// or `gnuplot` in PATH; a missing gnuplot is named in the report, not fatal),
+// then report.md and report.html. Returns the figures' fate. Throws
+// std::runtime_error when a file cannot be written.
+std::vector<FigureResult> WriteReport(const std::filesystem::path& dir, const ReportInput& in);
+
+// Minimal Markdown (headings, pipe tables, lists, paragraphs, images) to HTML,
+// for the report's own Markdown. Images "![t](figures/x.png)" are embedded
+// from `base` as data: URIs.
+std::string MarkdownToHtml(const std::string& markdown, const std::filesystem::path& base);
+
+std::string Base64(const std::string& bytes);
+
+}  // namespace granrheo::app

@@ -1,0 +1,149 @@
+// `granrheo reproduce` through the real binary on a tiny plan (100 grains,
+// strain 1: seconds, not physics): plan -> sweep -> fit -> report end to end,
+// a rerun keeps finished cases, a plan that contradicts finished runs is
+// refused naming the parameter, bad plans are refused naming file, line and key.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+class Reproduce : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("granrheo_test_reproduce_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  int Run(const std::string& args, const std::string& env = "") {
+    const std::string cmd = "cd '" + dir_.string() + "' && " + env + " '" GRANRHEO_BINARY "' reproduce " + args +
+                            " >stdout.txt 2>stderr.txt";
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::string Err() const { return Slurp(dir_ / "stderr.txt"); }
+  std::string Out() const { return Slurp(dir_ / "stdout.txt"); }
+  static std::string Slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  void WritePlan(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+  }
+  static std::size_t Count(const std::string& text, const std::string& what) {
+    std::size_t n = 0;
+    for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+    return n;
+  }
+
+  fs::path dir_;
+};
+
+// C = 0 at four I (mu_d: 3 constants), two C > 0 (b, I1; phi's cphi), one
+// extra K: 9 cases of 100 grains.
+const std::string kTinyPlan =
+    "# test plan\n"
+    "grains = 100\n"
+    "strain = 1\n"
+    "seeds = 1\n"
+    "sweep_flags = --quiet --threads 1\n"
+    "identifies = nothing (a pipeline check)\n"
+    "[series cohesion]\n"
+    "I = 0.05, 0.1, 0.2, 0.3\n"
+    "C = 0, 2\n"
+    "K = 1e-3\n"
+    "[series stiffness]\n"
+    "I = 0.3\n"
+    "C = 2\n"
+    "K = 1e-4, 1e-3\n";
+
+TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
+  WritePlan("tiny.plan", kTinyPlan);
+  ASSERT_EQ(Run("--plan tiny.plan --out rep --jobs 2"), 0) << Err() << Out();
+  const fs::path rep = dir_ / "rep";
+  for (const char* f : {"report.md", "report.html", "comparison.md", "comparison.json", "comparison.csv",
+                        "figures/fig2a.gp", "figures/fig2a.dat", "figures/fig2a.png", "runs/measurements.csv"})
+    EXPECT_TRUE(fs::exists(rep / f)) << f;
+  EXPECT_EQ(Count(Slurp(rep / "runs/measurements.csv"), "\n"), 10u) << "9 cases + header";
+  const std::string md = Slurp(rep / "report.md");
+  for (const char* row : {"| mu_d | mu0 |", "| mu_d | mu2 |", "| mu_d | I0 |", "| mu | b |", "| mu | I1 |",
+                          "| phi | phi0 |", "| phi | bphi |", "| phi | cphi |", "| F0 | alphac |"})
+    EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
+  for (const char* item : {"| grains | 100 |", "| strain window | 1 |", "code version", "machine", "wall time",
+                           "## Not identified"})
+    EXPECT_NE(md.find(item), std::string::npos) << item;
+  const std::string html = Slurp(rep / "report.html");
+  // Every figure of the table is drawn and embedded: the file stands alone.
+  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 6u) << "6 embedded PNGs";
+  EXPECT_EQ(Count(html, "src=\"figures/"), 0u);
+  EXPECT_NE(html.find("<td>mu0</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>alphac</td>"), std::string::npos);
+}
+
+TEST_F(Reproduce, RerunKeepsFinishedCasesAndAChangedPlanIsRefusedNamingTheParameter) {
+  const std::string small = "grains = 100\nstrain = 1\nsweep_flags = --quiet --threads 1\n"
+                            "[series s]\nI = 0.2, 0.3\nC = 0\nK = 1e-3\n";
+  WritePlan("a.plan", small);
+  ASSERT_EQ(Run("--plan a.plan --out rep --jobs 2"), 0) << Err() << Out();
+  const fs::path run = dir_ / "rep/runs/I0.3_C0_K0.001_s1.h5";
+  const auto stamp = fs::last_write_time(run);
+  ASSERT_EQ(Run("--plan a.plan --out rep --jobs 2"), 0) << Err() << Out();
+  EXPECT_EQ(fs::last_write_time(run), stamp) << "a finished case was run again";
+  EXPECT_NE(Out().find("2 kept"), std::string::npos) << Out();
+
+  WritePlan("b.plan", "grains = 120\n" + small.substr(small.find('\n') + 1));
+  EXPECT_EQ(Run("--plan b.plan --out rep --jobs 2"), 2) << Out();
+  EXPECT_NE(Err().find("scene.grains"), std::string::npos) << Err();
+  EXPECT_NE(Err().find("b.plan"), std::string::npos) << Err();
+  EXPECT_EQ(fs::last_write_time(run), stamp) << "the refused plan ran a case";
+}
+
+TEST_F(Reproduce, BadPlansAndOptionsAreRefusedByName) {
+  WritePlan("bad.plan", "grains = 100\nstrain = 1\n[series s]\nI = 0.1, x\nC = 0\nK = 1e-3\n");
+  EXPECT_EQ(Run("--plan bad.plan --out rep"), 2);
+  EXPECT_NE(Err().find("bad.plan:4: I: 'x' is not a number"), std::string::npos) << Err();
+  WritePlan("bad2.plan", "grains = 10\nstrain = 1\n[series s]\nI = 0.1\nC = 0\nK = 1e-3\n");
+  EXPECT_EQ(Run("--plan bad2.plan --out rep"), 2);
+  EXPECT_NE(Err().find("bad2.plan:1: grains"), std::string::npos) << Err();
+  WritePlan("bad3.plan", "grains = 100\nstrain = 1\ncolour = red\n");
+  EXPECT_EQ(Run("--plan bad3.plan --out rep"), 2);
+  EXPECT_NE(Err().find("unknown key 'colour'"), std::string::npos) << Err();
+  EXPECT_EQ(Run("--profile nosuch"), 2);
+  EXPECT_NE(Err().find("no plan 'nosuch'"), std::string::npos) << Err();
+  EXPECT_NE(Err().find("smoke"), std::string::npos) << "known profiles listed: " << Err();
+  EXPECT_EQ(Run("--plan bad.plan --jobs -1"), 2);
+  EXPECT_NE(Err().find("--jobs"), std::string::npos) << Err();
+}
+
+TEST_F(Reproduce, MissingGnuplotIsNamedAndTheReportIsStillWritten) {
+  WritePlan("a.plan", "grains = 100\nstrain = 1\nsweep_flags = --quiet --threads 1\n"
+                      "[series s]\nI = 0.2, 0.3\nC = 0\nK = 1e-3\n");
+  EXPECT_EQ(Run("--plan a.plan --out rep --jobs 2", "GRANRHEO_GNUPLOT=/nonexistent/gnuplot"), 0) << Err();
+  const std::string md = Slurp(dir_ / "rep/report.md");
+  EXPECT_NE(md.find("not rendered: gnuplot not found (looked for GRANRHEO_GNUPLOT=/nonexistent/gnuplot"),
+            std::string::npos)
+      << md;
+  EXPECT_TRUE(fs::exists(dir_ / "rep/report.html"));
+  EXPECT_TRUE(fs::exists(dir_ / "rep/figures/fig2a.gp")) << "script written for a later render";
+  EXPECT_FALSE(fs::exists(dir_ / "rep/figures/fig2a.png"));
+  // With only C = 0, Fig. 2b has one point and no model for want of qs fits; said, not skipped.
+  for (const char* id : {"Fig. 2a", "Fig. 2b", "Fig. 3b", "Fig. 3c", "Fig. 4a", "Fig. 5a"})
+    EXPECT_NE(md.find(std::string("### ") + id), std::string::npos) << id;
+}
+
+}  // namespace
