@@ -156,7 +156,14 @@ std::vector<std::string> ReproducePlan::SweepWords(const PlanSeries& s) const {
   std::vector<std::string> w = {"--I", s.I, "--C", s.C, "--K", s.K, "--seeds", seeds,
                                 "--grains", std::to_string(grains), "--strain", Shortest(strain)};
   std::istringstream extra(sweep_flags);
-  for (std::string word; extra >> word;) w.push_back(word);
+  bool threads = false;
+  for (std::string word; extra >> word;) {
+    threads = threads || word.starts_with("--threads");
+    w.push_back(word);
+  }
+  // Run files record the thread count and a rerun must match it: one fixed
+  // default, so that changing --jobs never invalidates finished cases.
+  if (!threads) w.insert(w.end(), {"--threads", "1"});
   return w;
 }
 

@@ -37,7 +37,8 @@ struct ReproducePlan {
   std::string identifies;   // free text: the constants this profile identifies
   std::vector<PlanSeries> series;
 
-  // The words `granrheo sweep` gets for one series (without --dir, --jobs).
+  // The words `granrheo sweep` gets for one series (without --dir, --jobs);
+  // --threads 1 unless sweep_flags sets --threads.
   std::vector<std::string> SweepWords(const PlanSeries& s) const;
   // The plan as key = value lines (for the report).
   std::string Text() const;

@@ -137,6 +137,7 @@ std::string GnuplotScript(const FigureSpec& f, const std::vector<double>& blocks
     << "set title \"" << f.title << " (K = " << Num(K) << ")\" noenhanced\n"
     << "set xlabel '" << f.x << "'\nset ylabel '" << f.ylabel << "' noenhanced\n"
     << (std::string(f.x) == "I" ? "set logscale x\n" : "") << "set key outside right noenhanced\nset grid\n"
+    << "set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame\n"
     << "set datafile commentschars '#'\nK = " << Num(K) << "\n";
   if (with_model) {
     for (const auto& c : f.constants) g << c << " = " << Num(fitted.at(c)) << "\n";
@@ -305,7 +306,7 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
     << "| code version | " << granrheo::kVersion << " (" << granrheo::kGitDescribe << ") |\n"
     << "| machine | " << Machine() << " |\n"
     << "| wall time | sweep " << Seconds(in.sweep_seconds) << ", fit " << Seconds(in.fit_seconds)
-    << ", total " << Seconds(in.total_seconds) << " |\n"
+    << ", total before the report " << Seconds(in.total_seconds) << " |\n"
     << "| finished | " << Now() << " |\n"
     << "| command | `" << in.command_line << "` |\n\n";
   if (!in.identifies.empty()) o << "The plan says it identifies: " << in.identifies << ".\n\n";
@@ -325,7 +326,10 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
     o << "\nWarnings of the fits (intervals, solver, misfit):\n\n";
     for (const auto& w : warnings) o << "- " << w << "\n";
   }
-  o << "\n## Figures\n\nData and gnuplot scripts are in `figures/` (`cd figures && gnuplot figNN.gp`).\n\n";
+  o << "\n## Figures\n\nData and gnuplot scripts are in `figures/` (`cd figures && gnuplot figNN.gp`). The figures "
+       "show the runs at K = " << (K ? Num(*K) : std::string("n/a"))
+    << " (the K with most runs, as the paper's Figs. 2-5); runs at other K enter the fits (b, I1, phi) "
+       "but are not drawn. Model lines use the fitted constants above.\n\n";
   for (const auto& f : figs) {
     o << "### " << f.title << "\n\n";
     if (f.rendered) o << "![" << f.title << "](figures/fig" << f.id << ".png)\n\n";

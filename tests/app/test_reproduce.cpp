@@ -102,7 +102,8 @@ TEST_F(Reproduce, RerunKeepsFinishedCasesAndAChangedPlanIsRefusedNamingTheParame
   ASSERT_EQ(Run("--plan a.plan --out rep --jobs 2"), 0) << Err() << Out();
   const fs::path run = dir_ / "rep/runs/I0.3_C0_K0.001_s1.h5";
   const auto stamp = fs::last_write_time(run);
-  ASSERT_EQ(Run("--plan a.plan --out rep --jobs 2"), 0) << Err() << Out();
+  // Another --jobs is the same plan: the thread count recorded in the run files is fixed.
+  ASSERT_EQ(Run("--plan a.plan --out rep --jobs 1"), 0) << Err() << Out();
   EXPECT_EQ(fs::last_write_time(run), stamp) << "a finished case was run again";
   EXPECT_NE(Out().find("2 kept"), std::string::npos) << Out();
 
