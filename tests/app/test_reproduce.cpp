@@ -96,7 +96,8 @@ TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
 }
 
 TEST_F(Reproduce, RerunKeepsFinishedCasesAndAChangedPlanIsRefusedNamingTheParameter) {
-  const std::string small = "grains = 100\nstrain = 1\nsweep_flags = --quiet --threads 1\n"
+  // No --threads in the plan: reproduce's own default must keep --jobs changes compatible.
+  const std::string small = "grains = 100\nstrain = 1\nsweep_flags = --quiet\n"
                             "[series s]\nI = 0.2, 0.3\nC = 0\nK = 1e-3\n";
   WritePlan("a.plan", small);
   ASSERT_EQ(Run("--plan a.plan --out rep --jobs 2"), 0) << Err() << Out();
