@@ -4,6 +4,8 @@
 #include <sstream>
 #include <string>
 
+#include <boost/program_options.hpp>
+
 namespace granrheo::app {
 
 // "granrheo <command>: <message>" and a pointer to --help on stderr; returns
@@ -17,6 +19,25 @@ std::string Text(const T& v) {
   std::ostringstream s;
   s << v;
   return s.str();
+}
+
+// Command-line style of every subcommand: boost's default without guessing,
+// so an abbreviation (--gra) never quietly means --grains.
+inline constexpr int kNoGuessing = boost::program_options::command_line_style::default_style &
+                                   ~boost::program_options::command_line_style::allow_guessing;
+
+// Parses argv into vm with kNoGuessing; returns the first word no option took
+// ("" when none), which the caller refuses. Throws boost's po::error.
+inline std::string ParseStrictly(int argc, char** argv,
+                                 const boost::program_options::options_description& opts,
+                                 boost::program_options::variables_map& vm) {
+  namespace po = boost::program_options;
+  const auto parsed = po::command_line_parser(argc, argv).options(opts).style(kNoGuessing).run();
+  const auto unused = po::collect_unrecognized(parsed.options, po::include_positional);
+  if (!unused.empty()) return unused.front();
+  po::store(parsed, vm);
+  po::notify(vm);
+  return "";
 }
 
 }  // namespace granrheo::app

@@ -143,15 +143,8 @@ int granrheo::app::RunFit(int argc, char** argv) {
   po::variables_map vm;
   try {
     // No abbreviated flags (--da is not --data); no word may be left unused.
-    const auto parsed =
-        po::command_line_parser(argc, argv)
-            .options(opts)
-            .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
-            .run();
-    const auto unused = po::collect_unrecognized(parsed.options, po::include_positional);
-    if (!unused.empty()) return BadInput("unexpected argument '" + unused.front() + "'");
-    po::store(parsed, vm);
-    po::notify(vm);
+    const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm);
+    if (!unused.empty()) return BadInput("unexpected argument '" + unused + "'");
   } catch (const po::error& e) {
     return BadInput(e.what());
   }

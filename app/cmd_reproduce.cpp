@@ -146,14 +146,9 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
        "run again the finished cases the plan now contradicts (default: refuse, naming them)");
   po::variables_map vm;
   try {
-    const auto parsed = po::command_line_parser(argc, argv)
-                            .options(opts)
-                            .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
-                            .run();
-    const auto unused = po::collect_unrecognized(parsed.options, po::include_positional);
-    if (!unused.empty()) return BadInput("unexpected argument '" + unused.front() + "'");
-    po::store(parsed, vm);
-    po::notify(vm);
+    // No abbreviated flags (--da is not --data); no word may be left unused.
+    const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm);
+    if (!unused.empty()) return BadInput("unexpected argument '" + unused + "'");
   } catch (const po::error& e) {
     return BadInput(e.what());
   }

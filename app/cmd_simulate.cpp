@@ -356,7 +356,7 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
                   .options(cli)
                   .positional(positional)
                   // No abbreviations: --gra must not quietly mean --grains.
-                  .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
+                  .style(granrheo::app::kNoGuessing)
                   .run(),
               vm);
     if (vm.count("positional"))

@@ -543,7 +543,7 @@ int granrheo::app::RunSweep(int argc, char** argv) {
     // No abbreviations (--gra is not --grains): unknown words go to simulate, which refuses them.
     auto parsed = po::command_line_parser(argc, argv)
                       .options(opts)
-                      .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
+                      .style(granrheo::app::kNoGuessing)
                       .allow_unregistered()
                       .run();
     passthrough = po::collect_unrecognized(parsed.options, po::include_positional);
