@@ -229,12 +229,15 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
       } else {
         // A misfit law's parameters say so whether or not the paper has a number.
         const bool has_z = r.paper && (r.paper_se || options.missing_paper_se == MissingPaperSe::kTreatAsZero);
+        // z on the interval's t scale, reported as the normal deviate of the
+        // same tail probability (on 1 dof, t = 10.6 is only z = 1.9).
         const double q = StudentTTwoSided(s.confidence, e.dof);
-        if (has_z) r.z = IntervalZ(e, *r.diff, r.paper_se.value_or(0.0), q);
+        if (has_z) r.z = StudentTToNormal(IntervalZ(e, *r.diff, r.paper_se.value_or(0.0), q), e.dof);
         if (rec.misfit) r.verdict = "misfit";
         else if (!r.paper) r.verdict = "no paper value";
         else if (!has_z) r.verdict = "no paper SE";
-        else r.verdict = VerdictForZ(*r.z, q, StudentTTwoSided(options.tension_confidence, e.dof));
+        else r.verdict = VerdictForZ(*r.z, NormalQuantile(0.5 * (1 + s.confidence)),
+                                     NormalQuantile(0.5 * (1 + options.tension_confidence)));
       }
       // An estimate from a fit that did not converge or cannot identify it is
       // no number to stand behind: the table shows n/a (FullReport has the rest).
@@ -339,10 +342,11 @@ std::string ComparisonTable::Markdown() const {
     o << "\nNotes:\n";
     for (const auto& n : notes) o << "- " << n << "\n";
   }
-  o << "\nVerdict from the printed interval: z = (fitted - paper)/sqrt((w/q)^2 + paper SE^2), w the "
-       "CI half-width facing the paper value, q its t quantile; agrees |z| <= q (the paper value in "
-       "the CI when it has no SE), tension up to the 99.7% quantile, disagrees beyond; misfit: the "
-       "law's chi2 has p < 0.001 for its dof. ∞: a profile end that did not close.\n";
+  o << "\nVerdict from the printed interval: t = (fitted - paper)/sqrt((w/q)^2 + paper SE^2), w the "
+       "CI half-width facing the paper value, q its t quantile on the interval's dof; z is the normal "
+       "deviate with t's tail probability; agrees |z| <= 1.96 (the paper value in the CI when it has "
+       "no SE), tension |z| <= 2.97 (99.7%), disagrees beyond; misfit: the law's chi2 has p < 0.001 "
+       "for its dof. ∞: a profile end that did not close.\n";
   if (!settings.empty()) {
     o << "Settings:";
     for (const auto& [k, v] : settings) o << " " << k << "=" << v << ";";

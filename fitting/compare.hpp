@@ -38,10 +38,11 @@ enum class MissingPaperSe {
 // The verdict follows from the interval the table prints. With w the
 // printed CI's half-width on the side facing the paper's value and q the
 // interval's own quantile (t on its dof, at its confidence), the side's SE is
-// w/q and z = (fitted - paper)/sqrt((w/q)^2 + paper_se^2). "agrees" when
-// |z| <= q (with paper_se = 0: the paper's value lies inside the printed
-// CI), "tension" up to the same t quantile at tension_confidence, beyond
-// "disagrees". An open side (w = infinity) gives z = 0.
+// w/q and t = (fitted - paper)/sqrt((w/q)^2 + paper_se^2); z is the normal
+// deviate with the same tail probability. "agrees" when |t| <= q, i.e. |z| <=
+// 1.96 (with paper_se = 0: the paper's value lies inside the printed CI),
+// "tension" up to tension_confidence, beyond "disagrees". An open side
+// (w = infinity) gives z = 0.
 // A fit whose chi^2 is implausible for its dof (weighted fits only:
 // P(chi^2_dof >= chi^2) < misfit_p) marks all its parameters "misfit".
 struct ComparisonOptions {

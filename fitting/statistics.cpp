@@ -77,6 +77,17 @@ double FQuantile(double prob, double dof1, double dof2) {
                      std::to_string(dof2) + ")");
 }
 
+double StudentTToNormal(double t, double dof) {
+  CheckDof(dof, "StudentTToNormal");
+  if (!std::isfinite(t) || std::isinf(dof)) return t;
+  DisableGslAbort();
+  const double q = gsl_cdf_tdist_Q(std::fabs(t), dof);  // one tail
+  if (!(q > 1e-300)) return t;                          // beyond double range: t is as good
+  const double z = gsl_cdf_ugaussian_Qinv(q);
+  if (!std::isfinite(z)) return t;
+  return t < 0 ? -z : z;
+}
+
 double ChiSquareSurvival(double x, double dof) {
   CheckDof(dof, "ChiSquareSurvival");
   if (!(x >= 0)) throw std::invalid_argument("ChiSquareSurvival: x must be >= 0, got " + std::to_string(x));

@@ -14,6 +14,11 @@ double StudentTQuantile(double prob, double dof);
 double ChiSquareQuantile(double prob, double dof);
 double FQuantile(double prob, double dof1, double dof2);
 
+// The normal deviate with the same two-sided tail probability as t on dof
+// (sign kept; t itself for infinite dof or tails beyond double range), so a
+// t-scaled z reads on the familiar 1.96 / 3 scale.
+double StudentTToNormal(double t, double dof);
+
 // Upper tail P(X >= x), X ~ chi^2(dof): the p-value of a fit's chi^2.
 double ChiSquareSurvival(double x, double dof);
 

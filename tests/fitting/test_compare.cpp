@@ -12,6 +12,8 @@
 #include <sstream>
 #include <variant>
 
+#include <gsl/gsl_cdf.h>
+
 #include "fitting/compare.hpp"
 
 namespace fs = std::filesystem;
@@ -216,8 +218,20 @@ TEST(Compare, VerdictFollowsThePrintedInterval) {
   f.ci_low = f.value - 2.776445105 * 0.3;
   f.ci_high = f.value + 2.776445105 * 0.3;
   const auto r = Row(Compare({MakeFit("L", {f})}, Paper(), {}), "x");
-  EXPECT_NEAR(*r.z, 0.75 / std::sqrt(0.09 + 0.09), 1e-6);
+  // z is the normal deviate of t = 1.768's tail on 4 dof (P(T_4 > 1.768) = 0.0759).
+  const double t4 = 0.75 / std::sqrt(0.09 + 0.09);
+  EXPECT_NEAR(*r.z, gsl_cdf_ugaussian_Qinv(gsl_cdf_tdist_Q(t4, 4)), 1e-9);
+  EXPECT_NEAR(*r.z, 1.433, 1e-3);
   EXPECT_EQ(r.verdict, "agrees");
+  // One dof: t = 10.6 is well inside t_1's 95% quantile 12.7; z = 1.88.
+  f.dof = 1;
+  f.ci_low = f.value - 12.7062047 * 0.3;
+  f.ci_high = f.value + 12.7062047 * 0.3;
+  f.value = 1.0 + 10.6 * std::sqrt(std::pow(12.7062047 * 0.3 / 12.7062047, 2) + 0.09);
+  f.ci_low = f.value - 12.7062047 * 0.3;
+  const auto r1 = Row(Compare({MakeFit("L", {f})}, Paper(), {}), "x");
+  EXPECT_NEAR(*r1.z, 1.882, 2e-3);
+  EXPECT_EQ(r1.verdict, "agrees");
 }
 
 TEST(Compare, ImplausibleChiSquareMarksTheFitAndItsParametersAsMisfit) {
