@@ -213,15 +213,6 @@ class RunLog {
   std::string path_;
 };
 
-std::string UtcNow() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 std::string ProgressLine(const gd::RunProgress& p) {
   char buf[200];
   if (p.eta_seconds >= 0) {
@@ -507,7 +498,7 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
     std::cerr << kName << ": cannot open the log '" << request.log_path << "'\n";
     return 2;
   }
-  log.Line("=== " + UtcNow() + " " + command);
+  log.Line("=== " + granrheo::dem::io::UtcNow() + " " + command);
   log.Line(std::string("granrheo ") + granrheo::kVersion + " (" + granrheo::kGitDescribe + ")");
   if (out_path.empty() && csv_path.empty())
     std::cerr << kName << ": warning: no --out or --csv: the result is printed but nothing will be saved\n";
