@@ -258,6 +258,9 @@ class RowPlan {
     at_K_ = Select([&](std::size_t r) { return Same(cols_.Get("K", r), figK_); });
     res->notes.push_back("F0, quasi_static, acceleration, kappa use the " + std::to_string(at_K_.size()) +
                          " rows at K = " + G(figK_) + (o_.figure_K ? " (--figure-k)" : " (the K with most rows)"));
+    // The per-C groups serve the laws that read C (F0, quasi_static, kappa);
+    // acceleration reads I, K and A only, so a file without C is valid for it.
+    if (!cols_.Has("C")) return;
     double imin = std::numeric_limits<double>::infinity();
     for (std::size_t r : at_K_) imin = std::min(imin, cols_.Get("I", r));
     const double imax = o_.quasi_static_imax.value_or(imin * (1 + 1e-6));

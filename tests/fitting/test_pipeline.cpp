@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <set>
+#include <sstream>
 
+#include "fitting/dataset.hpp"
 #include "fitting/paper.hpp"
 #include "fitting/pipeline.hpp"
 #include "fitting/synthetic.hpp"
@@ -292,4 +294,24 @@ TEST(Pipeline, TooFewPointsIsReportedNotHidden) {
   ASSERT_EQ(r.fits.size(), 1u);
   EXPECT_FALSE(r.fits[0].summary.identifiable);
   EXPECT_FALSE(r.fits[0].summary.warnings.empty());
+}
+
+TEST(Pipeline, AccelerationNeedsNoCohesionColumn) {
+  // The acceleration law reads I, K and A only. A file without C is a valid
+  // input for it (found by the CSV fuzzer: the figure-level selection asked
+  // every row for its C and threw std::out_of_range).
+  std::istringstream in("I,K,A\n0.01,0.001,0.105\n0.03,0.001,0.31\n0.1,0.001,1.06\n0.3,0.001,3.1\n");
+  const Dataset ds = ReadCsvStream(in, "no_c.csv");
+  ASSERT_TRUE(DatasetSupportsLaw(ds, "acceleration"));
+  PipelineOptions po;
+  po.laws = {"acceleration"};
+  const auto r = RunPipeline(ds, po);
+  const auto* aA = FitNamed(r, "acceleration").summary.Find("aA");
+  ASSERT_NE(aA, nullptr);
+  EXPECT_EQ(FitNamed(r, "acceleration").summary.n, 4);
+  // A = aA I through the origin: weighted least squares by hand.
+  const double I[] = {0.01, 0.03, 0.1, 0.3}, A[] = {0.105, 0.31, 1.06, 3.1};
+  double sxy = 0, sxx = 0;
+  for (int k = 0; k < 4; ++k) sxy += I[k] * A[k], sxx += I[k] * I[k];
+  EXPECT_NEAR(aA->value, sxy / sxx, 1e-6 * sxy / sxx);
 }
