@@ -1,11 +1,22 @@
 #!/usr/bin/env bash
 # Build the libFuzzer targets (clang, ASan + UBSan) in build-fuzz/ and run each
-# for a bounded time on a copy of its committed seed corpus (tests/fuzz/corpus).
-# Usage: scripts/run-fuzz.sh [SECONDS per target, default 30]. Exit non-zero on
-# any finding; the crashing input is kept in build-fuzz/findings/.
+# on a copy of its committed seed corpus (tests/fuzz/corpus).
+# Usage:
+#   scripts/run-fuzz.sh --ci [RUNS]   what CI runs: every committed input once,
+#                                     then RUNS (default 20000) mutations from
+#                                     a fixed seed; the same commit gives the
+#                                     same inputs, so a CI result reproduces.
+#   scripts/run-fuzz.sh [SECONDS]     exploration: a random seed for SECONDS
+#                                     per target (default 30); add what it
+#                                     finds to the corpus as a regression.
+# Exit non-zero on any finding; the crashing input is kept in build-fuzz/findings/.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-seconds=${1:-30}
+if [[ ${1:-} == --ci ]]; then
+  budget=(-seed=1 -runs="${2:-20000}"); what="${2:-20000} inputs from seed 1"
+else
+  budget=(-max_total_time="${1:-30}"); what="${1:-30}s"
+fi
 SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO=sudo
 command -v clang++ >/dev/null || { $SUDO apt-get update -qq; DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends clang; }
 build="$root/build-fuzz"
@@ -21,8 +32,8 @@ for t in "${targets[@]}"; do
   work="$build/corpus/$name"
   rm -rf "$work"; mkdir -p "$work"
   cp "$root/tests/fuzz/corpus/$name"/* "$work"/
-  echo "fuzz: $t for ${seconds}s (seeds: $(ls "$root/tests/fuzz/corpus/$name" | wc -l))"
-  if ! "$build/tests/fuzz/$t" -max_total_time="$seconds" -rss_limit_mb=4096 -timeout=20 \
+  echo "fuzz: $t for $what (corpus: $(ls "$root/tests/fuzz/corpus/$name" | wc -l) inputs)"
+  if ! "$build/tests/fuzz/$t" "${budget[@]}" -rss_limit_mb=4096 -timeout=20 \
         -print_final_stats=1 -artifact_prefix="$build/findings/$t-" "$work" >"$build/$t.log" 2>&1; then
     echo "fuzz: $t FOUND A PROBLEM; log: $build/$t.log, inputs: $build/findings/"; tail -40 "$build/$t.log"
     status=1
