@@ -264,7 +264,7 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   gd::RunOptions& run = request.run;
   std::string& out_path = request.out_path;
   std::string& csv_path = request.csv_path;
-  std::string config_path, coulomb = "repulsive";
+  std::string config_path, coulomb = "repulsive", se_method = gd::SeMethodName(run.blocking.se_method);
   std::uint64_t seed = 1;
   bool& quiet = request.quiet;
   bool& dry_run = request.dry_run;
@@ -303,6 +303,9 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
       ("min-window", po::value(&run.min_window_strain)->default_value(run.min_window_strain, Text(run.min_window_strain)),
        "with --target-se: shortest averaging window, strain")
       ("check-strain", po::value(&run.check_strain)->default_value(run.check_strain, Text(run.check_strain)), "re-detect steady state every this strain")
+      ("se-method", po::value(&se_method)->default_value(se_method, Text(se_method)),
+       "SE of every mean: 'spectral' (AR spectral density at zero over the series and its block means) or "
+       "'blocking' (Flyvbjerg-Petersen plateau; low by 15-30% on short windows). Both are stored in --out")
       ("profile-bins", po::value(&run.profile_bins)->default_value(run.profile_bins, Text(run.profile_bins)), "velocity-profile slabs for the banding check")
       ("threads", po::value(&sim.threads)->default_value(sim.threads, Text(sim.threads)), "OpenMP threads (0 = all cores)")
       ("skin", po::value(&sim.skin)->default_value(sim.skin, Text(sim.skin)), "Verlet skin, d")
@@ -380,6 +383,11 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   if (coulomb == "repulsive") scene.coulomb_base = gd::CoulombBase::kRepulsive;
   else if (coulomb == "total") scene.coulomb_base = gd::CoulombBase::kTotal;
   else return BadInput("--coulomb-base: '" + coulomb + "' is not 'repulsive' or 'total'");
+  try {
+    run.blocking.se_method = gd::ParseSeMethod(se_method);
+  } catch (const std::invalid_argument& e) {
+    return BadInput(std::string("--se-method: ") + e.what());
+  }
   if (const std::string bad = scene.Validate(); !bad.empty()) return BadInput(FlagFor(bad));
   if (const std::string bad = run.Validate(); !bad.empty()) return BadInput(FlagFor(bad));
   if (sim.threads < 0) return BadInput("--threads: must be >= 0");

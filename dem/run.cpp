@@ -13,14 +13,18 @@ namespace granrheo::dem {
 
 namespace {
 
+// Below this many effective samples (var / SE^2) the SE itself is uncertain
+// by more than ~30% whatever the estimator: the run says so.
+constexpr double kFewEffectiveSamples = 10;
+
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
 std::string Pm(const char* name, const Estimate& e) {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%-8s %.5g +- %.2g%s", name, e.mean, e.se,
-                e.plateau_found ? "" : " (no blocking plateau: SE is a lower bound)");
+  std::snprintf(buf, sizeof buf, "%-8s %.5g +- %.2g (n_eff %.0f)%s", name, e.mean, e.se, e.effective_samples,
+                e.effective_samples >= kFewEffectiveSamples ? "" : " (few independent samples: SE uncertain)");
   return buf;
 }
 
@@ -77,8 +81,9 @@ void AnalyzeRun(RunResult& r) {
     r.warnings.push_back(buf);
   }
   if (r.measurements.banded) r.warnings.push_back("velocity profile flagged as banded (inhomogeneous)");
-  if (!r.measurements.mu.plateau_found)
-    r.warnings.push_back("mu: block averaging found no plateau; its SE is a lower bound");
+  if (r.measurements.mu.effective_samples < kFewEffectiveSamples)
+    r.warnings.push_back("mu: the window holds fewer than " + std::to_string(int(kFewEffectiveSamples)) +
+                         " effective samples; its SE is uncertain (run longer)");
 }
 
 SimulationOptions SimulationOptionsAsUsed(const SimulationOptions& simulation_options,

@@ -51,15 +51,6 @@ BlockingLevel LevelStats(const std::vector<double>& y, std::size_t block_size) {
   return level;
 }
 
-Estimate ToEstimate(const BlockAverage& b) {
-  Estimate e;
-  e.mean = b.mean;
-  e.se = b.se;
-  e.se_error = b.se_error;
-  e.effective_samples = b.effective_samples;
-  e.plateau_found = b.plateau_found;
-  return e;
-}
 
 std::vector<double> Extract(const std::vector<Sample>& s, std::size_t start, std::size_t end,
                             double Sample::*field) {
@@ -85,8 +76,7 @@ Estimate RatioOfMeans(const std::vector<double>& num, const std::vector<double>&
   const double ratio = mn / md;
   std::vector<double> u(num.size());
   for (std::size_t i = 0; i < num.size(); ++i) u[i] = (num[i] - ratio * den[i]) / md;
-  const BlockAverage b = BlockAverageSeries(u, blocking);
-  Estimate e = ToEstimate(b);
+  Estimate e = EstimateMean(u, blocking);
   e.mean = ratio;
   return e;
 }
@@ -172,6 +162,124 @@ BlockAverage BlockAverageSeries(std::span<const double> x, const BlockingOptions
   out.correlation_time =
       out.naive_se > 0 ? 0.5 * (out.se / out.naive_se) * (out.se / out.naive_se) : 0.5;
   return out;
+}
+
+// ------------------------------------------------------ spectral estimate
+
+SpectralEstimate SpectralSE(std::span<const double> x, const SpectralOptions& options) {
+  const std::size_t n = x.size();
+  if (n < 16) throw std::invalid_argument("spectral SE needs at least 16 samples, got " + std::to_string(n));
+  SpectralEstimate out;
+  out.n = n;
+  double mean = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(x[i]))
+      throw std::invalid_argument("spectral SE: sample " + std::to_string(i) + " is not finite");
+    mean += x[i];
+  }
+  mean /= static_cast<double>(n);
+  out.mean = mean;
+  std::vector<double> f(n), b(n);  // forward and backward prediction errors
+  double var = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    f[i] = b[i] = x[i] - mean;
+    var += f[i] * f[i];
+  }
+  var /= static_cast<double>(n);
+  if (!(var > 0)) return out;  // a constant series: the mean is exact
+  const int pmax = options.max_order > 0
+                       ? std::min<int>(options.max_order, static_cast<int>(n) / 2)
+                       : std::max(1, std::min(static_cast<int>(10 * std::log10(double(n))),
+                                              static_cast<int>(n) / 10));
+  // Burg recursion; phi holds the current AR(p) coefficients.
+  std::vector<double> phi, best_phi;
+  double sigma2 = var, best_sigma2 = var;
+  const double nn = static_cast<double>(n);
+  double best_aic = nn * std::log(var);
+  int best_p = 0;
+  for (int p = 1; p <= pmax; ++p) {
+    double num = 0, den = 0;
+    for (std::size_t t = p; t < n; ++t) {
+      num += f[t] * b[t - 1];
+      den += f[t] * f[t] + b[t - 1] * b[t - 1];
+    }
+    if (!(den > 0)) break;
+    const double k = 2 * num / den;  // |k| <= 1 by Cauchy-Schwarz
+    std::vector<double> next(p);
+    for (int j = 0; j < p - 1; ++j) next[j] = phi[j] - k * phi[p - 2 - j];
+    next[p - 1] = k;
+    phi.swap(next);
+    // Descending t: b[t - 1] is still the previous order's when f[t] needs it.
+    for (std::size_t t = n - 1; t >= static_cast<std::size_t>(p); --t) {
+      const double ft = f[t], bt = b[t - 1];
+      f[t] = ft - k * bt;
+      b[t] = bt - k * ft;
+    }
+    sigma2 *= (1 - k * k);
+    if (!(sigma2 > 0)) break;
+    const double aic = nn * std::log(sigma2) + 2.0 * p;
+    if (aic < best_aic) {
+      best_aic = aic;
+      best_p = p;
+      best_phi = phi;
+      best_sigma2 = sigma2;
+    }
+  }
+  double sum_phi = 0;
+  for (double v : best_phi) sum_phi += v;
+  // Innovation variance on the residual degrees of freedom (as R's ar()).
+  const double s2 = best_sigma2 * nn / std::max(1.0, nn - (best_p + 1));
+  const double s0 = s2 / ((1 - sum_phi) * (1 - sum_phi));
+  out.order = best_p;
+  out.se = std::sqrt(s0 / nn);
+  out.correlation_time = 0.5 * s0 / var;
+  return out;
+}
+
+SpectralEstimate MultiLevelSpectralSE(std::span<const double> x, int min_blocks) {
+  SpectralEstimate best = SpectralSE(x);
+  const std::size_t floor = static_cast<std::size_t>(std::max(16, min_blocks));
+  std::vector<double> y(x.begin(), x.end());
+  while (y.size() / 2 >= floor) {
+    std::vector<double> next(y.size() / 2);
+    for (std::size_t j = 0; j < next.size(); ++j) next[j] = 0.5 * (y[2 * j] + y[2 * j + 1]);
+    y.swap(next);
+    const SpectralEstimate s = SpectralSE(y);
+    // The block means omit an odd tail; only their SE is used.
+    if (s.se > best.se) {
+      best.se = s.se;
+      best.order = s.order;
+    }
+  }
+  double var = 0;
+  for (double v : x) var += (v - best.mean) * (v - best.mean);
+  var /= static_cast<double>(x.size());
+  best.correlation_time = var > 0 ? 0.5 * best.se * best.se * static_cast<double>(x.size()) / var : 0.0;
+  return best;
+}
+
+const char* SeMethodName(SeMethod m) { return m == SeMethod::kBlocking ? "blocking" : "spectral"; }
+
+SeMethod ParseSeMethod(const std::string& word) {
+  if (word == "blocking") return SeMethod::kBlocking;
+  if (word == "spectral") return SeMethod::kSpectral;
+  throw std::invalid_argument("unknown SE method '" + word + "' (choices: spectral, blocking)");
+}
+
+Estimate EstimateMean(std::span<const double> x, const BlockingOptions& options) {
+  const BlockAverage b = BlockAverageSeries(x, options);
+  Estimate e;
+  e.mean = b.mean;
+  e.se_error = b.se_error;
+  e.plateau_found = b.plateau_found;
+  e.se_blocking = b.se;
+  const SpectralEstimate s = MultiLevelSpectralSE(x, options.spectral_min_blocks);
+  e.se_spectral = s.se;
+  e.correlation_time = s.correlation_time;
+  e.se = options.se_method == SeMethod::kBlocking ? e.se_blocking : e.se_spectral;
+  const double var = b.naive_se * b.naive_se * static_cast<double>(b.n);
+  e.effective_samples = e.se > 0 ? var / (e.se * e.se) : static_cast<double>(b.n);
+  return e;
 }
 
 // ---------------------------------------------------------- steady state
@@ -296,7 +404,7 @@ Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& 
   m.window_strain = samples[end - 1].strain - samples[start].strain;
 
   auto est = [&](double Sample::*field) {
-    return ToEstimate(BlockAverageSeries(Extract(samples, start, end, field), blocking));
+    return EstimateMean(Extract(samples, start, end, field), blocking);
   };
   m.mu = RatioOfMeans(Extract(samples, start, end, &Sample::sxy),
                       Extract(samples, start, end, &Sample::syy), blocking);
@@ -339,9 +447,9 @@ Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& 
     std::vector<double> series(end - start);
     for (std::size_t b = 0; b < bins; ++b) {
       for (std::size_t i = start; i < end; ++i) series[i - start] = samples[i].velocity_profile[b];
-      const BlockAverage ba = BlockAverageSeries(series, blocking);
-      m.profile[b] = ba.mean;
-      m.profile_se[b] = ba.se;
+      const Estimate e = EstimateMean(series, blocking);
+      m.profile[b] = e.mean;
+      m.profile_se[b] = e.se;
     }
     // Lees-Edwards fixes the slope (1 in these units); only the offset is fitted.
     double offset = 0;

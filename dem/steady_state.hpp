@@ -26,7 +26,24 @@ namespace granrheo::dem {
 
 // ---------------------------------------------------------------- blocking
 
+// How the SE of a mean is estimated (BlockingOptions::se_method).
+enum class SeMethod {
+  kBlocking,  // Flyvbjerg-Petersen blocking with the plateau test below
+  kSpectral,  // MultiLevelSpectralSE: AR spectral density at zero (default)
+};
+const char* SeMethodName(SeMethod m);  // "blocking", "spectral"
+// Throws std::invalid_argument naming the word and the choices.
+SeMethod ParseSeMethod(const std::string& word);
+
 struct BlockingOptions {
+  // The SE every Estimate reports. Both are always computed and kept
+  // (Estimate::se_blocking, se_spectral). Blocking is low by 15-30% on
+  // series only 20-40 correlation times long, as every run at low I is
+  // (tests/dem/test_steady_state.cpp measures it); the spectral estimate
+  // extrapolates and stays within 5%.
+  SeMethod se_method = SeMethod::kSpectral;
+  // MultiLevelSpectralSE uses the block-mean series down to this many blocks.
+  int spectral_min_blocks = 32;
   // Fewest blocks a level may have and still be used. With m blocks the SE
   // itself is uncertain by 1/sqrt(2(m-1)): 27% at m = 8.
   int min_blocks = 8;
@@ -75,6 +92,40 @@ struct BlockAverage {
 BlockAverage BlockAverageSeries(std::span<const double> x,
                                 const BlockingOptions& options = {});
 
+// ------------------------------------------------------ spectral estimate
+
+// The SE of the mean from an autoregressive model of the series: fit AR(p)
+// for p = 0 .. max_order by Burg's method (stable, and less biased than
+// Yule-Walker on short series), keep the p with the lowest AIC, and take
+// var(mean) = S(0) / n with S(0) = sigma_p^2 / (1 - sum phi)^2 the model's
+// spectral density at zero frequency (Heidelberger & Welch 1981; R's
+// coda::spectrum0.ar). Unlike blocking it extrapolates: a series only ~10
+// correlation times long still gets an SE close to the truth, where blocking
+// never reaches its plateau and stays low.
+struct SpectralOptions {
+  int max_order = 0;  // 0: min(10 log10 n, n / 10)
+};
+
+struct SpectralEstimate {
+  std::size_t n = 0;
+  double mean = 0;
+  double se = 0;
+  int order = 0;                 // AR order chosen by AIC
+  double correlation_time = 0;   // integrated, in samples: S(0) / (2 var)
+};
+
+// Throws std::invalid_argument for fewer than 16 samples or a non-finite value.
+SpectralEstimate SpectralSE(std::span<const double> x, const SpectralOptions& options = {});
+
+// The largest SpectralSE over the series and its block means (blocks of 2,
+// 4, ... samples, while at least `min_blocks` remain). A low-order AR fit to
+// the raw series can miss a slow component of small variance that dominates
+// the long-run variance (fast noise plus slow excursions, as mu shows in slow
+// cohesive flows); the block means filter the fast part out and expose it.
+// Costs ~8% too high an SE on white noise; the tests measure both sides.
+// Falls back to the single fit for series shorter than 2 * min_blocks.
+SpectralEstimate MultiLevelSpectralSE(std::span<const double> x, int min_blocks = 32);
+
 // ---------------------------------------------------------- steady state
 
 struct SteadyStateOptions {
@@ -122,11 +173,17 @@ SteadyStart DetectSteadyStart(const std::vector<Sample>& samples,
 
 struct Estimate {
   double mean = 0;
-  double se = 0;
-  double se_error = 0;
-  double effective_samples = 0;
-  bool plateau_found = false;
+  double se = 0;                 // by BlockingOptions::se_method
+  double se_error = 0;           // blocking's uncertainty of its own SE
+  double effective_samples = 0;  // var / se^2
+  bool plateau_found = false;    // blocking found its plateau (diagnostic)
+  double se_blocking = 0;        // both estimates, whichever is reported
+  double se_spectral = 0;
+  double correlation_time = 0;   // integrated, samples, from the spectral fit
 };
+
+// Mean and SE of one series by `options` (both SEs computed).
+Estimate EstimateMean(std::span<const double> x, const BlockingOptions& options = {});
 
 struct BandingOptions {
   // A flow is banded when, in some slab b of the time-averaged velocity

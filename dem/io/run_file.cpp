@@ -168,6 +168,9 @@ void WriteSteady(H5::Group g, const Measurements& m) {
     Attr(q, "se_error", e.se_error);
     Attr(q, "effective_samples", e.effective_samples);
     AttrInt(q, "plateau_found", e.plateau_found);
+    Attr(q, "se_blocking", e.se_blocking);
+    Attr(q, "se_spectral", e.se_spectral);
+    Attr(q, "correlation_time", e.correlation_time);
   }
   if (m.profile_measured) {
     Dataset(g, "profile", m.profile);
@@ -247,6 +250,8 @@ std::vector<RecordedParameter> RecordedParameters(const Scene& s, const Simulati
   run("blocking.min_blocks", static_cast<LL>(o.blocking.min_blocks));
   run("blocking.significance", o.blocking.significance);
   run("blocking.safety_levels", static_cast<LL>(o.blocking.safety_levels));
+  run("blocking.se_method", std::string(SeMethodName(o.blocking.se_method)));
+  run("blocking.spectral_min_blocks", static_cast<LL>(o.blocking.spectral_min_blocks));
   run("banding.max_deviation", o.banding.max_deviation);
   run("banding.z_threshold", o.banding.z_threshold);
   run("simulation.threads", LL{so.threads});

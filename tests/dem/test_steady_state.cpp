@@ -145,6 +145,117 @@ TEST(BlockAverage, ConstantSeriesHasZeroError) {
   EXPECT_EQ(b.se, 0.0);
 }
 
+// ------------------------------------------------------- spectral estimate
+
+namespace {
+
+// Sum of independent stationary AR(1) components (coefficient a, variance v):
+// fast noise plus a slow excursion, the shape of mu in slow cohesive flows.
+struct Component {
+  double a, v;
+};
+
+std::vector<double> Mixture(std::size_t n, const std::vector<Component>& cs, std::uint64_t seed) {
+  std::vector<double> x(n, 0.0);
+  for (std::size_t k = 0; k < cs.size(); ++k) {
+    const auto c = Ar1(n, cs[k].a, seed * 7919 + k);
+    for (std::size_t i = 0; i < n; ++i) x[i] += std::sqrt(cs[k].v) * c[i];
+  }
+  return x;
+}
+
+// Exact SE of the mean: the components' exact variances add.
+double MixtureTrueSE(std::size_t n, const std::vector<Component>& cs) {
+  double v = 0;
+  for (const auto& c : cs) v += c.v * Ar1TrueSE(n, c.a) * Ar1TrueSE(n, c.a);
+  return std::sqrt(v);
+}
+
+// sqrt(mean(se^2)) / truth over `series` series: the ratio a replica check
+// measures (spread of the means against the rms reported SE).
+struct RmsRatios {
+  double blocking = 0, spectral_raw = 0, spectral = 0;
+};
+
+RmsRatios ScoreMixture(std::size_t n, const std::vector<Component>& cs, int series, std::uint64_t seed0) {
+  double b2 = 0, r2 = 0, s2 = 0;
+  for (int k = 0; k < series; ++k) {
+    const auto x = Mixture(n, cs, seed0 + k);
+    const double b = gd::BlockAverageSeries(x).se, r = gd::SpectralSE(x).se, s = gd::MultiLevelSpectralSE(x).se;
+    b2 += b * b;
+    r2 += r * r;
+    s2 += s * s;
+  }
+  const double t = MixtureTrueSE(n, cs);
+  return {std::sqrt(b2 / series) / t, std::sqrt(r2 / series) / t, std::sqrt(s2 / series) / t};
+}
+
+}  // namespace
+
+// 400 series each: the rms ratio is then known to ~2-3%. Measured (seed 42
+// runs of 1000 series): white 1.08; AR(1) n = 400, tau_int 9.5 / 19.5 /
+// 39.5: 1.11 / 1.08 / 1.03 against blocking's 0.85 / 0.71 / 0.54.
+TEST(SpectralSE, ShortAr1SeriesAreNotLow) {
+  for (double a : {0.9, 0.95}) {
+    SCOPED_TRACE(a);
+    const auto r = ScoreMixture(400, {{a, 1.0}}, 400, 2000);
+    EXPECT_GT(r.spectral, 0.95);
+    EXPECT_LT(r.spectral, 1.20);
+    EXPECT_GT(r.spectral_raw, 0.90);  // one AR fit suffices for a pure AR(1)
+    // Blocking at this length is low by more than the 10% allowed.
+    EXPECT_LT(r.blocking, 0.88);
+  }
+}
+
+TEST(SpectralSE, WhiteNoiseIsOnlySlightlyConservative) {
+  const auto r = ScoreMixture(400, {{0.0, 1.0}}, 400, 3000);
+  EXPECT_GT(r.spectral, 0.97);
+  EXPECT_LT(r.spectral, 1.15);  // the price of the max over levels (~8%)
+  EXPECT_NEAR(r.spectral_raw, 1.0, 0.05);
+  EXPECT_NEAR(r.blocking, 1.0, 0.05);
+}
+
+// Fast noise (tau 1.5) plus a slow component of 30% of the variance and
+// tau 49.5, which carries 90% of the long-run variance: the AIC-chosen AR fit
+// to the raw series misses it (0.66 measured), the block-mean levels see it.
+TEST(SpectralSE, SlowComponentOfSmallVarianceIsSeenThroughBlockMeans) {
+  const auto r = ScoreMixture(1000, {{0.5, 1.0}, {0.98, 0.3}}, 400, 4000);
+  EXPECT_GT(r.spectral, 0.90);
+  EXPECT_LT(r.spectral, 1.20);
+  EXPECT_LT(r.spectral_raw, 0.80);
+  EXPECT_LT(r.blocking, 0.80);
+}
+
+TEST(SpectralSE, ConstantAndBadInput) {
+  const std::vector<double> c(64, 2.5);
+  EXPECT_EQ(gd::SpectralSE(c).se, 0.0);
+  EXPECT_DOUBLE_EQ(gd::SpectralSE(c).mean, 2.5);
+  EXPECT_THROW(gd::SpectralSE(std::vector<double>(10, 1.0)), std::invalid_argument);
+  std::vector<double> nan(100, 1.0);
+  nan[17] = NAN;
+  try {
+    gd::SpectralSE(nan);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("17"), std::string::npos);
+  }
+}
+
+TEST(SpectralSE, EstimateMeanReportsTheChosenMethodAndKeepsBoth) {
+  const auto x = Ar1(400, 0.95, 77);
+  gd::BlockingOptions o;
+  const auto spectral = gd::EstimateMean(x, o);
+  o.se_method = gd::SeMethod::kBlocking;
+  const auto blocking = gd::EstimateMean(x, o);
+  EXPECT_EQ(spectral.se, spectral.se_spectral);
+  EXPECT_EQ(blocking.se, blocking.se_blocking);
+  EXPECT_EQ(spectral.se_blocking, blocking.se_blocking);
+  EXPECT_EQ(spectral.se_spectral, blocking.se_spectral);
+  EXPECT_EQ(spectral.se_spectral, gd::MultiLevelSpectralSE(x).se);
+  EXPECT_EQ(gd::ParseSeMethod("blocking"), gd::SeMethod::kBlocking);
+  EXPECT_THROW(gd::ParseSeMethod("batch"), std::invalid_argument);
+}
+
 // --------------------------------------------------------------- transients
 
 namespace {
@@ -311,7 +422,11 @@ TEST(Measurements, MuRatioOfMeansDeltaMethod) {
       EXPECT_NEAR(gd::MuRelativeSE(s, 0, n), m.mu.se / m.mu.mean, 1e-12);
     }
   }
-  EXPECT_NEAR(ratio / runs, 1.0, 0.06);
+  // The default (spectral) SE is conservative on white noise by the max over
+  // its block-mean levels: 1.11 at n = 2048 (SpectralSE tests); blocking is
+  // unbiased here.
+  EXPECT_GT(ratio / runs, 0.97);
+  EXPECT_LT(ratio / runs, 1.16);
   EXPECT_GT(cover / runs, 0.91);
   EXPECT_LT(cover / runs, 0.99);
 }
