@@ -10,5 +10,6 @@ int RunFit(int argc, char** argv);       // app/cmd_fit.cpp
 int RunSweep(int argc, char** argv);     // app/cmd_sweep.cpp
 int RunMerge(int argc, char** argv);     // app/cmd_merge.cpp
 int RunReproduce(int argc, char** argv); // app/cmd_reproduce.cpp
+int RunReplicas(int argc, char** argv);  // app/cmd_replicas.cpp
 
 }  // namespace granrheo::app

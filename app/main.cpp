@@ -22,6 +22,7 @@ constexpr Command kCommands[] = {
     {"sweep", "run simulate over a grid of I, C, K, seeds; one dataset of all points", granrheo::app::RunSweep},
     {"merge", "join the output directories of sweep shards (--shard i/n) into one dataset", granrheo::app::RunMerge},
     {"fit", "fit the paper's laws to measurements (CSV/HDF5)", granrheo::app::RunFit},
+    {"replicas", "check reported SEs against the spread of replicas (runs differing only in seed)", granrheo::app::RunReplicas},
     {"reproduce", "the paper in one command: plan -> sweep -> fit -> report (html, figures)", granrheo::app::RunReproduce},
 };
 

@@ -432,6 +432,10 @@ std::string MeasurementsCsvRowOfRunFile(const std::filesystem::path& path) {
   });
 }
 
+std::vector<Sample> ReadSamples(const std::filesystem::path& path) {
+  return WithFile(path, "/timeseries", [](H5::H5File& file) { return ReadTimeSeriesGroup(file.openGroup("timeseries")); });
+}
+
 std::vector<double> ReadTimeSeries(const std::filesystem::path& path, const std::string& field) {
   return WithFile(path, "/timeseries/" + field, [&](H5::H5File& file) {
     H5::DataSet ds = file.openDataSet("/timeseries/" + field);

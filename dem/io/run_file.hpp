@@ -52,6 +52,8 @@ std::map<std::string, std::vector<double>> ReadMeasurementsGroup(const std::file
 // formatted exactly as simulate --csv writes it.
 std::string MeasurementsCsvRowOfRunFile(const std::filesystem::path& path);
 std::vector<double> ReadTimeSeries(const std::filesystem::path& path, const std::string& field);
+// The whole /timeseries group as samples (to re-analyse a finished run).
+std::vector<Sample> ReadSamples(const std::filesystem::path& path);
 double ReadAttribute(const std::filesystem::path& path, const std::string& object,
                      const std::string& attribute);
 std::string ReadStringAttribute(const std::filesystem::path& path, const std::string& object,

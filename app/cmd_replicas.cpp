@@ -1,0 +1,230 @@
+// granrheo replicas --dir DIR: the replica check of the reported SEs. Reads
+// every run file in DIR, recomputes each quantity's mean and SE over the
+// run's own steady window by every SE method (so that old run files are
+// judged by today's estimators too), groups the runs that differ only in
+// their seed, and compares the spread of the means with the rms SE
+// (dem/replica_check.hpp). Writes DIR/replicas.csv (long format: one row per
+// case, quantity and method) and DIR/replicas.md. Exit: 0, 1 I/O, 2 bad input.
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "app/sweep_files.hpp"
+#include "dem/io/atomic_file.hpp"
+#include "dem/io/measurements_csv.hpp"
+#include "dem/io/run_file.hpp"
+#include "dem/replica_check.hpp"
+#include "dem/steady_state.hpp"
+#include "granrheo/version.hpp"
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+namespace gd = granrheo::dem;
+
+namespace {
+
+constexpr const char* kName = "granrheo replicas";
+
+int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
+
+// The quantities a replica check can judge: name and Measurements member.
+struct Quantity {
+  const char* name;
+  gd::Estimate gd::Measurements::*member;
+};
+constexpr Quantity kQuantities[] = {
+    {"mu", &gd::Measurements::mu}, {"phi", &gd::Measurements::phi}, {"Z", &gd::Measurements::Z},
+    {"nc", &gd::Measurements::nc}, {"F", &gd::Measurements::F},     {"A", &gd::Measurements::A},
+};
+// The SE methods, in column order: name and Estimate member.
+struct Method {
+  const char* name;
+  double gd::Estimate::*se;
+};
+constexpr Method kMethods[] = {{"spectral", &gd::Estimate::se_spectral}, {"blocking", &gd::Estimate::se_blocking}};
+
+std::string G(double v) { return gd::io::FormatCsvNumber(v, false); }
+
+struct CaseInfo {
+  double I, C, K, strain;
+  long long grains;
+};
+
+// One run file re-analysed: its case and its measurements by both methods.
+struct Run {
+  std::string key;
+  CaseInfo info;
+  gd::Measurements m;
+  double stored_mu_se = NAN;  // /steady/mu se as the run wrote it
+};
+
+Run Analyse(const fs::path& f) {
+  Run r;
+  auto a = [&](const char* obj, const char* name) { return gd::io::ReadAttribute(f, obj, name); };
+  gd::Scene scene;
+  scene.I = a("/scene", "I");
+  scene.C = a("/scene", "C");
+  scene.K = a("/scene", "K");
+  scene.grains = static_cast<int>(a("/scene", "grains"));
+  const double strain = a("/run", "window_strain");
+  const std::size_t start = static_cast<std::size_t>(a("/run", "steady_index"));
+  const std::vector<gd::Sample> samples = gd::io::ReadSamples(f);
+  if (start >= samples.size())
+    throw std::runtime_error("run file '" + f.string() + "': steady_index " + std::to_string(start) +
+                             " is beyond its " + std::to_string(samples.size()) + " samples");
+  r.m = gd::ComputeMeasurements(scene, samples, start, samples.size());
+  r.info = {scene.I, scene.C, scene.K, strain, scene.grains};
+  r.key = "I=" + G(scene.I) + " C=" + G(scene.C) + " K=" + G(scene.K) + " grains=" + std::to_string(scene.grains) +
+          " strain=" + G(strain);
+  try {
+    r.stored_mu_se = a("/steady/mu", "se");
+  } catch (const std::exception&) {
+  }
+  return r;
+}
+
+std::string Short(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+std::string Fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, v);
+  return b;
+}
+
+}  // namespace
+
+int granrheo::app::RunReplicas(int argc, char** argv) {
+  std::string dir;
+  gd::ReplicaCheckOptions o;
+  po::options_description opts("Replicas");
+  opts.add_options()
+      ("dir", po::value(&dir)->required(), "directory of run files (a sweep with --seeds 1,2,...)")
+      ("confidence", po::value(&o.confidence)->default_value(o.confidence, Text(o.confidence)),
+       "confidence of the interval on sd / rms(SE)")
+      ("tolerance", po::value(&o.tolerance)->default_value(o.tolerance, Text(o.tolerance)),
+       "an SE is 'low' where the whole interval says it is low by more than this fraction")
+      ("help,h", "show this help");
+  po::variables_map vm;
+  try {
+    const auto parsed = po::command_line_parser(argc, argv).options(opts).style(kNoGuessing).run();
+    po::store(parsed, vm);
+    if (vm.count("help")) {
+      std::cout << "usage: granrheo replicas --dir DIR\n\n"
+                   "The replica check of the reported standard errors. Every run file in DIR is\n"
+                   "re-analysed over its own steady window by each SE method (spectral, blocking);\n"
+                   "runs that differ only in their seed are replicas of one case. Per case and\n"
+                   "quantity, sd / rms(SE) should be 1: it is printed with a chi-square interval\n"
+                   "and a verdict, then pooled over the cases. Writes DIR/replicas.csv and\n"
+                   "DIR/replicas.md.\n\n"
+                << opts << "\n";
+      return 0;
+    }
+    if (const auto unused = po::collect_unrecognized(parsed.options, po::include_positional); !unused.empty())
+      return BadInput("unexpected argument '" + unused.front() + "'");
+    po::notify(vm);
+  } catch (const po::error& e) {
+    return BadInput(e.what());
+  }
+  for (const auto& m : kMethods) o.methods.emplace_back(m.name);
+  if (const std::string bad = o.IsValid(); !bad.empty()) return BadInput("--" + bad);
+  if (!fs::is_directory(dir)) return BadInput("--dir '" + dir + "' is not a directory");
+
+  std::ostringstream notes;
+  std::vector<Run> runs;
+  try {
+    for (const auto& f : RunFilesIn(dir, {}, notes)) runs.push_back(Analyse(f));
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": " << e.what() << "\n";
+    return 1;
+  }
+  if (runs.empty()) return BadInput("--dir '" + dir + "' holds no granrheo run file");
+  std::map<std::string, CaseInfo> info;
+  for (const auto& r : runs) info[r.key] = r.info;
+
+  std::ostringstream csv, md;
+  csv << "case,I,C,K,grains,strain,quantity,replicas,mean,sd,method,rms_se,ratio,ratio_low,ratio_high,verdict\n";
+  md << "# Replica check of the reported SEs\n\n"
+     << "granrheo " << granrheo::kVersion << " (" << granrheo::kGitDescribe << "), " << runs.size()
+     << " run files in `" << dir << "`. Per case, sd is the spread of the replicas' means (n - 1);\n"
+     << "ratio = sd / rms(SE) should be 1. Interval: " << Fixed(100 * o.confidence, 0)
+     << "% chi-square on n - 1 dof. 'SE low' / 'SE high': the whole interval says the SE is off by more than "
+     << Fixed(100 * o.tolerance, 0) << "%.\n";
+  int low_rows = 0;
+  for (const auto& q : kQuantities) {
+    std::vector<gd::ReplicaValue> values;
+    for (const auto& r : runs) {
+      const gd::Estimate& e = r.m.*(q.member);
+      gd::ReplicaValue v{r.key, e.mean, {}};
+      for (const auto& m : kMethods) v.se.push_back(e.*(m.se));
+      values.push_back(std::move(v));
+    }
+    const auto rows = gd::CheckReplicas(values, o);
+    if (rows.empty()) continue;
+    md << "\n## " << q.name << "\n\n| case | n | mean | sd |";
+    for (const auto& m : kMethods) md << " " << m.name << " rms SE | ratio [" << Fixed(100 * o.confidence, 0) << "%] | verdict |";
+    md << "\n|---|---|---|---|";
+    for (std::size_t k = 0; k < std::size(kMethods); ++k) md << "---|---|---|";
+    md << "\n";
+    for (const auto& row : rows) {
+      const bool pooled = row.case_key.empty();
+      md << "| " << (pooled ? "**pooled**" : row.case_key) << " | " << row.replicas << " | "
+         << (pooled ? "" : Short(row.mean)) << " | " << (pooled ? "" : Short(row.sd)) << " |";
+      for (std::size_t k = 0; k < std::size(kMethods); ++k) {
+        const auto& r = row.by_method[k];
+        md << " " << (pooled ? "" : Short(r.rms_se)) << " | " << Fixed(r.ratio, 2) << " [" << Fixed(r.low, 2) << ", "
+           << Fixed(r.high, 2) << "] | " << r.verdict << " |";
+        if (k == 0 && r.verdict == "SE low") ++low_rows;
+        const CaseInfo ci = pooled ? CaseInfo{NAN, NAN, NAN, NAN, 0} : info.at(row.case_key);
+        csv << (pooled ? "pooled" : "\"" + row.case_key + "\"") << "," << (pooled ? "" : G(ci.I)) << ","
+            << (pooled ? "" : G(ci.C)) << "," << (pooled ? "" : G(ci.K)) << ","
+            << (pooled ? "" : std::to_string(ci.grains)) << "," << (pooled ? "" : G(ci.strain)) << "," << q.name
+            << "," << row.replicas << "," << (pooled ? "" : G(row.mean)) << "," << (pooled ? "" : G(row.sd)) << ","
+            << kMethods[k].name << "," << (pooled ? "" : G(r.rms_se)) << "," << G(r.ratio) << "," << G(r.low)
+            << "," << G(r.high) << "," << r.verdict << "\n";
+      }
+      md << "\n";
+    }
+  }
+  // Consistency: the blocking SE recomputed here is the one the run stored
+  // when it was made with --se-method blocking (all files before 0a56ae0).
+  int same = 0, compared = 0;
+  for (const auto& r : runs)
+    if (std::isfinite(r.stored_mu_se)) {
+      ++compared;
+      same += r.stored_mu_se == r.m.mu.se_blocking || r.stored_mu_se == r.m.mu.se_spectral;
+    }
+  md << "\nRe-analysis check: the stored SE(mu) of " << same << " of " << compared
+     << " run files equals one of the recomputed ones exactly.\n";
+  if (!notes.str().empty()) md << "\n" << notes.str();
+  try {
+    for (const auto& [name, text] : {std::pair{"replicas.csv", csv.str()}, std::pair{"replicas.md", md.str()}}) {
+      gd::io::AtomicFile out(fs::path(dir) / name);
+      std::ofstream f(out.temp_path());
+      f << text;
+      f.close();
+      if (!f) throw std::runtime_error("cannot write '" + out.temp_path().string() + "'");
+      out.Commit();
+    }
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": " << e.what() << "\n";
+    return 1;
+  }
+  std::cout << md.str() << "\nwrote " << (fs::path(dir) / "replicas.csv").string() << " and "
+            << (fs::path(dir) / "replicas.md").string() << "\n";
+  if (low_rows > 0) std::cerr << kName << ": " << low_rows << " row(s) where the spectral SE is low\n";
+  return 0;
+}

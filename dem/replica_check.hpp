@@ -1,0 +1,52 @@
+#pragma once
+// Replica check: is the SE a run reports the spread its mean really has?
+// Independent replicas of one case (same scene, other seeds) scatter with a
+// standard deviation sd; if each run's SE is right, sd / rms(SE) is 1 within
+// chi-square noise. Pure statistics on (case, value, SEs) rows: the run
+// files are read, and the SEs recomputed by every method, in app/.
+
+#include <string>
+#include <vector>
+
+namespace granrheo::dem {
+
+// One quantity of one run.
+struct ReplicaValue {
+  std::string case_key;          // rows with the same key are replicas
+  double value = 0;
+  std::vector<double> se;        // one SE per method, in ReplicaCheckOptions::methods order
+};
+
+struct ReplicaCheckOptions {
+  std::vector<std::string> methods;  // names of the SE columns, e.g. {"spectral", "blocking"}
+  double confidence = 0.90;          // of the interval on the ratio sd / rms(SE)
+  // A method's SE is "low" at a case when the whole interval lies above
+  // 1 / (1 - tolerance) (SE low by more than `tolerance`), "high" when it lies
+  // below 1 / (1 + tolerance); otherwise consistent.
+  double tolerance = 0.10;
+  std::string IsValid() const;  // "" or what is wrong
+};
+
+struct ReplicaRatio {
+  double rms_se = 0;      // sqrt(mean(SE^2)) over the replicas
+  double ratio = 0;       // sd / rms_se
+  double low = 0, high = 0;  // interval on the true ratio (chi-square on dof)
+  std::string verdict;    // "consistent", "SE low", "SE high", "n/a"
+};
+
+struct ReplicaRow {
+  std::string case_key;   // "" for the pooled row
+  int replicas = 0;
+  double dof = 0;         // replicas - 1 (pooled: the sum)
+  double mean = 0, sd = 0;
+  std::vector<ReplicaRatio> by_method;
+};
+
+// One row per case with at least 2 replicas, in first-seen order, then the
+// pooled row (case_key ""): ratio^2 = sum (n-1) sd^2 / rms_se^2 / sum (n-1).
+// Throws std::invalid_argument on invalid options or a row whose SE count
+// differs from the methods.
+std::vector<ReplicaRow> CheckReplicas(const std::vector<ReplicaValue>& values,
+                                      const ReplicaCheckOptions& options);
+
+}  // namespace granrheo::dem

@@ -1,0 +1,86 @@
+// `granrheo replicas` through the real binary on a tiny three-seed sweep
+// (100 grains, strain 2: seconds, not physics). The spread and the rms SE it
+// reports are recomputed here from the sweep's own measurements.csv.
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "binary_fixture.hpp"
+
+namespace {
+
+class Replicas : public granrheo::testing::BinaryTest {
+ protected:
+  Replicas() : BinaryTest("granrheo_test_replicas") {}
+};
+
+// Splits a CSV line whose only quoted field is the first.
+std::vector<std::string> Fields(const std::string& line) {
+  std::vector<std::string> f;
+  std::size_t i = 0;
+  if (!line.empty() && line[0] == '"') {
+    const std::size_t q = line.find('"', 1);
+    f.push_back(line.substr(1, q - 1));
+    i = q + 2;
+  }
+  for (std::size_t j; (j = line.find(',', i)) != std::string::npos; i = j + 1) f.push_back(line.substr(i, j - i));
+  f.push_back(line.substr(i));
+  return f;
+}
+
+std::map<std::string, std::size_t> Header(const std::string& line) {
+  std::map<std::string, std::size_t> h;
+  const auto f = Fields(line);
+  for (std::size_t k = 0; k < f.size(); ++k) h[f[k]] = k;
+  return h;
+}
+
+}  // namespace
+
+TEST_F(Replicas, SpreadAndRmsSeAreThoseOfTheRuns) {
+  ASSERT_EQ(RunCommand("sweep --I 0.1 --seeds 1,2,3 --grains 100 --strain 2 --quiet --jobs 2 --dir runs"), 0) << Err();
+  ASSERT_EQ(RunCommand("replicas --dir runs"), 0) << Err();
+  // The runs' own means and (spectral, the default) SEs of mu.
+  const auto m = Lines(Slurp(dir_ / "runs" / "measurements.csv"));
+  ASSERT_EQ(m.size(), 4u);
+  const auto mh = Header(m[0]);
+  std::vector<double> mu, se;
+  for (std::size_t k = 1; k < m.size(); ++k) {
+    const auto f = Fields(m[k]);
+    mu.push_back(std::stod(f[mh.at("mu")]));
+    se.push_back(std::stod(f[mh.at("mu_se")]));
+  }
+  const double mean = (mu[0] + mu[1] + mu[2]) / 3;
+  double ss = 0, s2 = 0;
+  for (int k = 0; k < 3; ++k) ss += (mu[k] - mean) * (mu[k] - mean), s2 += se[k] * se[k];
+  const double sd = std::sqrt(ss / 2), rms = std::sqrt(s2 / 3);
+
+  const auto r = Lines(Slurp(dir_ / "runs" / "replicas.csv"));
+  ASSERT_GT(r.size(), 2u);
+  const auto rh = Header(r[0]);
+  bool found = false;
+  for (std::size_t k = 1; k < r.size(); ++k) {
+    const auto f = Fields(r[k]);
+    if (f[rh.at("quantity")] != "mu" || f[rh.at("method")] != "spectral" || f[0] == "pooled") continue;
+    found = true;
+    EXPECT_EQ(f[rh.at("replicas")], "3");
+    EXPECT_EQ(f[rh.at("grains")], "100");
+    EXPECT_NEAR(std::stod(f[rh.at("mean")]), mean, 1e-12 * std::fabs(mean));
+    EXPECT_NEAR(std::stod(f[rh.at("sd")]), sd, 1e-9 * sd);
+    EXPECT_NEAR(std::stod(f[rh.at("rms_se")]), rms, 1e-9 * rms);
+    EXPECT_NEAR(std::stod(f[rh.at("ratio")]), sd / rms, 1e-9 * sd / rms);
+  }
+  EXPECT_TRUE(found) << Slurp(dir_ / "runs" / "replicas.csv");
+  EXPECT_NE(Slurp(dir_ / "runs" / "replicas.md").find("3 of 3 run files"), std::string::npos);
+}
+
+TEST_F(Replicas, BadInputIsNamed) {
+  EXPECT_EQ(RunCommand("replicas --dir nowhere"), 2);
+  EXPECT_NE(Err().find("'nowhere' is not a directory"), std::string::npos) << Err();
+  std::filesystem::create_directories(dir_ / "empty");
+  EXPECT_EQ(RunCommand("replicas --dir empty"), 2);
+  EXPECT_NE(Err().find("no granrheo run file"), std::string::npos) << Err();
+  EXPECT_EQ(RunCommand("replicas --dir empty stray"), 2);
+  EXPECT_NE(Err().find("'stray'"), std::string::npos) << Err();
+}

@@ -1,0 +1,94 @@
+// Replica check statistics against known truths: normal replicas whose true
+// SE is known, and the chi-square interval against tabulated quantiles.
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "dem/replica_check.hpp"
+
+namespace gd = granrheo::dem;
+
+namespace {
+
+// `cases` cases of `n` replicas each, values N(case, sigma); method "right"
+// reports sigma, method "low" reports 0.7 sigma.
+std::vector<gd::ReplicaValue> Replicas(int cases, int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g;
+  std::vector<gd::ReplicaValue> v;
+  for (int c = 0; c < cases; ++c) {
+    const double sigma = 0.01 * (1 + c % 5);
+    for (int k = 0; k < n; ++k)
+      v.push_back({"case" + std::to_string(c), c + sigma * g(rng), {sigma, 0.7 * sigma}});
+  }
+  return v;
+}
+
+gd::ReplicaCheckOptions Options() {
+  gd::ReplicaCheckOptions o;
+  o.methods = {"right", "low"};
+  return o;
+}
+
+}  // namespace
+
+// Pooled over 40 x 12 replicas (440 dof) the ratio is known to ~3.4% (1 SD).
+TEST(ReplicaCheck, PooledRatioFindsTheLowMethodAndPassesTheRightOne) {
+  const auto rows = gd::CheckReplicas(Replicas(40, 12, 1), Options());
+  ASSERT_EQ(rows.size(), 41u);
+  const auto& pooled = rows.back();
+  EXPECT_EQ(pooled.case_key, "");
+  EXPECT_EQ(pooled.dof, 440);
+  EXPECT_NEAR(pooled.by_method[0].ratio, 1.0, 0.11);  // 3.2 SD
+  EXPECT_EQ(pooled.by_method[0].verdict, "consistent");
+  EXPECT_NEAR(pooled.by_method[1].ratio, 1 / 0.7, 0.12);
+  EXPECT_EQ(pooled.by_method[1].verdict, "SE low");
+  EXPECT_LT(pooled.by_method[0].low, pooled.by_method[0].ratio);
+  EXPECT_GT(pooled.by_method[0].high, pooled.by_method[0].ratio);
+  EXPECT_LT(pooled.by_method[0].high - pooled.by_method[0].low, 0.15);  // ~ +-1.645 x 3.4%
+}
+
+// A right SE: the 90% interval on each case's ratio covers 1 about 90% of the time.
+TEST(ReplicaCheck, PerCaseIntervalsCoverAtTheirConfidence) {
+  const auto rows = gd::CheckReplicas(Replicas(1000, 6, 2), Options());
+  int covered = 0, cases = 0;
+  for (const auto& r : rows) {
+    if (r.case_key.empty()) continue;
+    ++cases;
+    covered += r.by_method[0].low <= 1 && 1 <= r.by_method[0].high;
+  }
+  ASSERT_EQ(cases, 1000);
+  EXPECT_NEAR(covered / 1000.0, 0.90, 0.03);  // binomial SD ~0.95%
+}
+
+// 11 replicas: the interval is ratio * sqrt(10 / chi2), with the tabulated
+// chi2(10) quantiles 18.307 (0.95) and 3.940 (0.05).
+TEST(ReplicaCheck, IntervalUsesChiSquareQuantiles) {
+  std::vector<gd::ReplicaValue> v;
+  for (int k = 0; k < 11; ++k) v.push_back({"a", double(k), {2.0}});
+  gd::ReplicaCheckOptions o;
+  o.methods = {"m"};
+  const auto rows = gd::CheckReplicas(v, o);
+  const auto& r = rows.front();
+  EXPECT_EQ(r.replicas, 11);
+  EXPECT_DOUBLE_EQ(r.mean, 5.0);
+  EXPECT_NEAR(r.sd, std::sqrt(11.0), 1e-12);  // sum (k - 5)^2 / 10 = 11
+  EXPECT_NEAR(r.by_method[0].ratio, std::sqrt(11.0) / 2, 1e-12);
+  EXPECT_NEAR(r.by_method[0].low, r.by_method[0].ratio * std::sqrt(10 / 18.307), 2e-4);
+  EXPECT_NEAR(r.by_method[0].high, r.by_method[0].ratio * std::sqrt(10 / 3.940), 2e-4);
+}
+
+TEST(ReplicaCheck, SingleReplicasAreSkippedAndBadInputNamed) {
+  gd::ReplicaCheckOptions o;
+  o.methods = {"m"};
+  const auto rows = gd::CheckReplicas({{"a", 1, {0.1}}, {"b", 1, {0.1}}, {"b", 2, {0.1}}}, o);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].case_key, "b");
+  EXPECT_THROW(gd::CheckReplicas({{"a", 1, {0.1, 0.2}}}, o), std::invalid_argument);
+  o.methods.clear();
+  EXPECT_NE(o.IsValid(), "");
+  EXPECT_THROW(gd::CheckReplicas({}, o), std::invalid_argument);
+}
