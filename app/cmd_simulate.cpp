@@ -54,6 +54,7 @@ std::string FlagFor(const std::string& message) {
       {"sample_strain", "--sample-strain"},
       {"max_transient_strain", "--max-transient-strain"},
       {"target_mu_rel_se", "--target-se"},
+      {"target_phi_se", "--target-se-phi"},
       {"min_window_strain", "--min-window"},
       {"check_strain", "--check-strain"},
       {"profile_bins", "--profile-bins"},
@@ -299,7 +300,10 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
       ("max-transient-strain", po::value(&run.max_transient_strain)->default_value(run.max_transient_strain, Text(run.max_transient_strain)),
        "give up waiting for steady state after this strain (result flagged)")
       ("target-se", po::value(&run.target_mu_rel_se)->default_value(run.target_mu_rel_se, Text(run.target_mu_rel_se)),
-       "stop early once SE(mu)/mu <= this (0 = off: full window)")
+       "stop early once SE(mu)/mu <= this (0 = off: full window); with --target-se-phi, once both are met. "
+       "A target counts only on an SE from >= 10 effective samples; the summary says whether each was met")
+      ("target-se-phi", po::value(&run.target_phi_se)->default_value(run.target_phi_se, Text(run.target_phi_se)),
+       "stop early once SE(phi) <= this, absolute (0 = off)")
       ("min-window", po::value(&run.min_window_strain)->default_value(run.min_window_strain, Text(run.min_window_strain)),
        "with --target-se: shortest averaging window, strain")
       ("check-strain", po::value(&run.check_strain)->default_value(run.check_strain, Text(run.check_strain)), "re-detect steady state every this strain")

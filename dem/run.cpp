@@ -17,6 +17,23 @@ namespace {
 // by more than ~30% whatever the estimator: the run says so.
 constexpr double kFewEffectiveSamples = 10;
 
+bool MuTargetMet(const Estimate& mu, const RunOptions& o) {
+  return o.target_mu_rel_se <= 0 || (mu.effective_samples >= kFewEffectiveSamples && mu.mean != 0 &&
+                                     std::abs(mu.se / mu.mean) <= o.target_mu_rel_se);
+}
+bool PhiTargetMet(const Estimate& phi, const RunOptions& o) {
+  return o.target_phi_se <= 0 || (phi.effective_samples >= kFewEffectiveSamples && phi.se <= o.target_phi_se);
+}
+bool AnyTarget(const RunOptions& o) { return o.target_mu_rel_se > 0 || o.target_phi_se > 0; }
+
+// Every set target met on samples[start, end): the early-stop test.
+bool TargetsMet(const std::vector<Sample>& s, std::size_t start, const RunOptions& o) {
+  if (o.target_mu_rel_se > 0 && !MuTargetMet(MuEstimate(s, start, s.size(), o.blocking), o)) return false;
+  if (o.target_phi_se > 0 && !PhiTargetMet(FieldEstimate(s, start, s.size(), &Sample::phi, o.blocking), o))
+    return false;
+  return true;
+}
+
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
@@ -43,6 +60,8 @@ std::string RunOptions::Validate() const {
     return FieldError("max_transient_strain", max_transient_strain, "must be >= 0");
   if (!(target_mu_rel_se >= 0) || !std::isfinite(target_mu_rel_se))
     return FieldError("target_mu_rel_se", target_mu_rel_se, "must be >= 0 (0 = off)");
+  if (!(target_phi_se >= 0) || !std::isfinite(target_phi_se))
+    return FieldError("target_phi_se", target_phi_se, "must be >= 0 (0 = off)");
   if (!(min_window_strain > 0) || !std::isfinite(min_window_strain))
     return FieldError("min_window_strain", min_window_strain, "must be > 0");
   if (!(check_strain > 0) || !std::isfinite(check_strain))
@@ -81,6 +100,11 @@ void AnalyzeRun(RunResult& r) {
     r.warnings.push_back(buf);
   }
   if (r.measurements.banded) r.warnings.push_back("velocity profile flagged as banded (inhomogeneous)");
+  r.target_mu_met = MuTargetMet(r.measurements.mu, o);
+  r.target_phi_met = PhiTargetMet(r.measurements.phi, o);
+  if (!r.target_mu_met)
+    r.warnings.push_back("target SE(mu)/mu <= " + std::to_string(o.target_mu_rel_se) + " not met");
+  if (!r.target_phi_met) r.warnings.push_back("target SE(phi) <= " + std::to_string(o.target_phi_se) + " not met");
   if (r.measurements.mu.effective_samples < kFewEffectiveSamples)
     r.warnings.push_back("mu: the window holds fewer than " + std::to_string(int(kFewEffectiveSamples)) +
                          " effective samples; its SE is uncertain (run longer)");
@@ -188,9 +212,9 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
       st.planned = std::min(cap, st.steady_strain + o.window_strain);
       const double window = strain - st.steady_strain;
       if (ss.index < samples.size() && window >= o.window_strain - 0.5 * o.sample_strain) break;
-      if (o.target_mu_rel_se > 0 && window >= o.min_window_strain &&
+      if (AnyTarget(o) && window >= o.min_window_strain &&
           samples.size() - ss.index >= 2 * static_cast<std::size_t>(o.blocking.min_blocks) &&
-          MuRelativeSE(samples, ss.index, samples.size(), o.blocking) <= o.target_mu_rel_se) {
+          TargetsMet(samples, ss.index, o)) {
         r.stopped_on_target = true;
         break;
       }
@@ -228,9 +252,19 @@ std::string RunResult::Summary() const {
   std::snprintf(buf, sizeof buf,
                 "steady from strain %.3g (MSER x %.3g, min %.3g); averaged %zu samples over strain %.3g%s%s\n",
                 steady_strain, options.steady.transient_safety_factor, options.steady.min_transient_strain,
-                m.samples, m.window_strain, stopped_on_target ? " (stopped: SE target met)" : "",
+                m.samples, m.window_strain, stopped_on_target ? " (stopped: SE targets met)" : "",
                 steady_state_reached ? "" : " (NOT STEADY)");
   out << buf;
+  if (options.target_mu_rel_se > 0) {
+    std::snprintf(buf, sizeof buf, "target SE(mu)/mu <= %g: %.3g, %s\n", options.target_mu_rel_se,
+                  m.mu.mean != 0 ? std::abs(m.mu.se / m.mu.mean) : INFINITY, target_mu_met ? "met" : "NOT MET");
+    out << buf;
+  }
+  if (options.target_phi_se > 0) {
+    std::snprintf(buf, sizeof buf, "target SE(phi) <= %g: %.3g, %s\n", options.target_phi_se, m.phi.se,
+                  target_phi_met ? "met" : "NOT MET");
+    out << buf;
+  }
   out << "  " << Pm("mu", m.mu) << "\n";
   out << "  " << Pm("phi", m.phi) << "\n";
   out << "  " << Pm("Z", m.Z) << "\n";

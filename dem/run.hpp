@@ -42,9 +42,12 @@ struct RunOptions {
   // Give up waiting for steady state after this much strain (the run then
   // ends at max_transient_strain + window_strain, flagged not steady).
   double max_transient_strain = 20.0;
-  // Stop early once SE(mu)/mu <= this and the window is >= min_window_strain.
-  // 0 (default) = off: always average over window_strain.
-  double target_mu_rel_se = 0.0;
+  // Stop early once every target set here is met and the window is >=
+  // min_window_strain; 0 (default) = no target: average over window_strain.
+  // A target counts as met only on an SE from at least 10 effective samples
+  // (var / SE^2), below which the SE itself is uncertain by > 30%.
+  double target_mu_rel_se = 0.0;  // SE(mu) / mu
+  double target_phi_se = 0.0;     // SE(phi), absolute
   double min_window_strain = 3.0;
   double check_strain = 0.5;     // re-detect the steady start this often
   // Velocity-profile slabs for the banding check; > 0 overrides
@@ -72,7 +75,10 @@ struct RunResult {
   // false when the cap max_transient_strain + window_strain was hit before the
   // window completed after a detected steady start.
   bool steady_state_reached = false;
-  bool stopped_on_target = false;  // ended early on target_mu_rel_se
+  bool stopped_on_target = false;  // ended early: every target met
+  // Each target as judged on the final measurements (true when not set).
+  bool target_mu_met = true;
+  bool target_phi_met = true;
 
   Measurements measurements;     // over samples[steady_index, end)
   double wall_seconds = 0;       // preparation + shear

@@ -376,11 +376,20 @@ SteadyStart DetectSteadyStart(const std::vector<Sample>& samples, const SteadySt
 
 // ------------------------------------------------------------ measurements
 
+Estimate MuEstimate(const std::vector<Sample>& samples, std::size_t start, std::size_t end,
+                    const BlockingOptions& blocking) {
+  return RatioOfMeans(Extract(samples, start, end, &Sample::sxy), Extract(samples, start, end, &Sample::syy),
+                      blocking);
+}
+
+Estimate FieldEstimate(const std::vector<Sample>& samples, std::size_t start, std::size_t end,
+                       double Sample::*field, const BlockingOptions& blocking) {
+  return EstimateMean(Extract(samples, start, end, field), blocking);
+}
+
 double MuRelativeSE(const std::vector<Sample>& samples, std::size_t start, std::size_t end,
                     const BlockingOptions& blocking) {
-  const auto sxy = Extract(samples, start, end, &Sample::sxy);
-  const auto syy = Extract(samples, start, end, &Sample::syy);
-  const Estimate mu = RatioOfMeans(sxy, syy, blocking);
+  const Estimate mu = MuEstimate(samples, start, end, blocking);
   return mu.mean != 0 ? std::abs(mu.se / mu.mean) : INFINITY;
 }
 

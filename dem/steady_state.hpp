@@ -235,6 +235,13 @@ Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& 
                                  const BlockingOptions& blocking = {},
                                  const BandingOptions& banding = {});
 
+// mu (ratio of means) and any one sample field over samples[start, end): the
+// estimates of ComputeMeasurements, for early-stopping checks.
+Estimate MuEstimate(const std::vector<Sample>& samples, std::size_t start, std::size_t end,
+                    const BlockingOptions& blocking = {});
+Estimate FieldEstimate(const std::vector<Sample>& samples, std::size_t start, std::size_t end,
+                       double Sample::*field, const BlockingOptions& blocking = {});
+
 // Relative SE of mu on samples[start, end) (cheap check for early stopping).
 double MuRelativeSE(const std::vector<Sample>& samples, std::size_t start, std::size_t end,
                     const BlockingOptions& blocking = {});

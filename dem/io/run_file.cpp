@@ -123,6 +123,8 @@ void WriteRunOutcome(H5::Group g, const RunResult& r) {
   Attr(g, "steady_strain", r.steady_strain);
   AttrInt(g, "steady_state_reached", r.steady_state_reached);
   AttrInt(g, "stopped_on_target", r.stopped_on_target);
+  AttrInt(g, "target_mu_met", r.target_mu_met);
+  AttrInt(g, "target_phi_met", r.target_phi_met);
   Attr(g, "wall_seconds", r.wall_seconds);
   Attr(g, "prepare_seconds", r.prepare_seconds);
   AttrInt(g, "steps", r.steps);
@@ -240,6 +242,7 @@ std::vector<RecordedParameter> RecordedParameters(const Scene& s, const Simulati
   run("window_strain", o.window_strain);
   run("max_transient_strain", o.max_transient_strain);
   run("target_mu_rel_se", o.target_mu_rel_se);
+  run("target_phi_se", o.target_phi_se);
   run("min_window_strain", o.min_window_strain);
   run("check_strain", o.check_strain);
   run("profile_bins", LL{o.profile_bins});

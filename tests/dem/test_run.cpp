@@ -108,6 +108,40 @@ TEST(Run, StopsEarlyWhenTheErrorTargetIsMet) {
   EXPECT_LE(r.measurements.mu.se / r.measurements.mu.mean, 0.5);
 }
 
+TEST(Run, PhiTargetAloneStopsEarly) {
+  auto opt = Short();
+  opt.window_strain = 50;
+  opt.min_window_strain = 0.5;
+  opt.target_phi_se = 0.05;  // loose: met at the minimum window
+  const auto r = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+  EXPECT_TRUE(r.stopped_on_target);
+  EXPECT_TRUE(r.target_phi_met);
+  EXPECT_TRUE(r.target_mu_met);  // not set, so met
+  EXPECT_LE(r.measurements.phi.se, 0.05);
+  EXPECT_GE(r.measurements.phi.effective_samples, 10);
+  // phi decorrelates slowly: the stop waits for 10 effective samples, not
+  // for the first SE below the target (here about strain 7 of the 50).
+  EXPECT_LT(r.samples.back().strain - r.steady_strain, 25);
+  EXPECT_NE(r.Summary().find("target SE(phi) <= 0.05"), std::string::npos) << r.Summary();
+}
+
+TEST(Run, EveryTargetMustBeMetToStopAndEachIsReported) {
+  auto opt = Short();
+  opt.window_strain = 2;
+  opt.min_window_strain = 0.5;
+  opt.target_mu_rel_se = 0.5;   // met at once
+  opt.target_phi_se = 1e-9;     // never met
+  const auto r = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+  EXPECT_FALSE(r.stopped_on_target);
+  EXPECT_NEAR(r.samples.back().strain - r.steady_strain, 2, 0.02);  // the whole window
+  EXPECT_TRUE(r.target_mu_met);
+  EXPECT_FALSE(r.target_phi_met);
+  bool warned = false;
+  for (const auto& w : r.warnings) warned |= w.find("SE(phi)") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_NE(r.Summary().find("NOT MET"), std::string::npos) << r.Summary();
+}
+
 TEST(Run, CapFlagsARunThatNeverReachedSteadyState) {
   auto opt = Short();
   opt.steady.min_transient_strain = 3;  // steady start forced beyond the cap
