@@ -24,6 +24,7 @@
 #include "app/reproduce_plan.hpp"
 #include "app/reproduce_report.hpp"
 #include "app/sweep_files.hpp"
+#include "dem/io/run_file.hpp"
 #include "fitting/compare.hpp"
 #include "fitting/dataset.hpp"
 #include "fitting/paper.hpp"
@@ -33,6 +34,7 @@
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 namespace gf = granrheo::fitting;
+namespace gd = granrheo::dem;
 namespace ga = granrheo::app;
 
 namespace {
@@ -104,12 +106,22 @@ int RunSeries(const ga::ReproducePlan& plan, const Options& o, const fs::path& r
   return result;
 }
 
-gf::Dataset ReadRuns(const std::vector<fs::path>& files, std::vector<std::string>* notes) {
+gf::Dataset ReadRuns(const std::vector<fs::path>& files, std::vector<std::string>* notes, std::string* se_methods) {
   std::vector<std::string> present;
+  std::set<std::string> methods;
   for (const auto& f : files) {
-    if (fs::exists(f)) present.push_back(f.string());
-    else notes->push_back("no run file " + f.filename().string() + ": that case is missing from the fit");
+    if (fs::exists(f)) {
+      present.push_back(f.string());
+      try {
+        methods.insert(gd::io::ReadStringAttribute(f, "/run", "blocking.se_method"));
+      } catch (const std::exception&) {
+        methods.insert("blocking (run files before --se-method)");
+      }
+    } else {
+      notes->push_back("no run file " + f.filename().string() + ": that case is missing from the fit");
+    }
   }
+  for (const auto& m : methods) *se_methods += (se_methods->empty() ? "" : ", ") + m;
   if (present.empty()) return {};
   return gf::ReadDatasets(present);
 }
@@ -187,7 +199,7 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
   gf::Dataset data;
   int code = sweep == 1 ? 1 : 0;
   try {
-    data = ReadRuns(PlanRunFiles(plan, dir / "runs"), &report.run_notes);
+    data = ReadRuns(PlanRunFiles(plan, dir / "runs"), &report.run_notes, &report.se_methods);
     gf::PipelineOptions popt;
     popt.drop_banded = !o.keep_banded;
     if (data.rows() == 0) throw std::runtime_error("no run file of the plan was written");

@@ -24,7 +24,10 @@ namespace gf = granrheo::fitting;
 namespace granrheo::app {
 
 const std::vector<FigureSpec>& ReportFigures() {
-  // x = "I": one curve per C at the figure K; x = "C": the points at the lowest I.
+  // x = "C": the points at the lowest I; any other column: one curve per C at
+  // the figure K (log axis for I).
+  // n_c is ours: contact ends per unit area (1/d^2); the paper's n_c = phi Z
+  // differs by a constant factor (dem/MEASUREMENTS.md).
   static const std::vector<FigureSpec> kFigures = {
       {"2a", "Fig. 2a: friction mu(I) per C, law mu_d(I) g(I,C,K)", "I", "mu", "mu",
        "(mu0 + (mu2 - mu0)/(1 + I0/x)) * (1 + b*(c*sqrt(K)/x)/(1 + I1/x))", {"mu0", "mu2", "I0", "b", "I1"},
@@ -33,9 +36,12 @@ const std::vector<FigureSpec>& ReportFigures() {
        {"qs_a", "qs_s"}, "qs_a + qs_s C"},
       {"3b", "Fig. 3b: solid fraction phi(I) per C, law (phi0 - bphi I)(1 - cphi C)", "I", "phi", "phi",
        "(phi0 - bphi*x)*(1 - cphi*c)", {"phi0", "bphi", "cphi"}, "phi law"},
+      {"3a", "Fig. 3a: contact density n_c (contact ends per area) against I per C", "I", "nc", "n_c", "", {}, ""},
       {"3c", "Fig. 3c: coordination number Z against I per C", "I", "Z", "Z", "", {}, ""},
       {"4a", "Fig. 4a: force fluctuation F against I per C, F0(C) = 1 + alphac C", "I", "F", "F",
        "1 + alphac*c", {"alphac"}, "F0(C)"},
+      {"4b", "Fig. 4b: force fluctuation F against contact density n_c per C (paper: F n_c constant)", "nc", "F", "F",
+       "", {}, ""},
       {"5a", "Fig. 5a: micro-acceleration A against I per C, A = aA I", "I", "A", "A", "aA*x", {"aA"}, "aA I"},
   };
   return kFigures;
@@ -89,12 +95,12 @@ struct Point {
 // The figure's points at the figure K: (x, C, y, SE).
 std::vector<Point> FigurePoints(const FigureSpec& f, const gf::Dataset& ds, double K, std::string* why) {
   const std::string y = f.y, se = y + "_se";
-  for (const std::string& col : {std::string("I"), std::string("C"), std::string("K"), y})
+  for (const std::string& col : {std::string("I"), std::string("C"), std::string("K"), std::string(f.x), y})
     if (!ds.HasColumn(col)) {
       *why = "the measurements have no column '" + col + "'";
       return {};
     }
-  const auto &I = ds.Column("I"), &C = ds.Column("C"), &Kc = ds.Column("K"), &Y = ds.Column(y);
+  const auto &I = ds.Column("I"), &C = ds.Column("C"), &Kc = ds.Column("K"), &Y = ds.Column(y), &X = ds.Column(f.x);
   const bool has_se = ds.HasColumn(se);
   double imin = INFINITY;
   for (std::size_t r = 0; r < ds.rows(); ++r)
@@ -103,7 +109,7 @@ std::vector<Point> FigurePoints(const FigureSpec& f, const gf::Dataset& ds, doub
   for (std::size_t r = 0; r < ds.rows(); ++r) {
     if (!Close(Kc[r], K) || !std::isfinite(Y[r])) continue;
     if (std::string(f.x) == "C" && !Close(I[r], imin)) continue;
-    pts.push_back({std::string(f.x) == "C" ? C[r] : I[r], C[r], Y[r], has_se ? ds.Column(se)[r] : 0.0});
+    pts.push_back({X[r], C[r], Y[r], has_se ? ds.Column(se)[r] : 0.0});
   }
   std::sort(pts.begin(), pts.end(), [](auto& a, auto& b) { return a.c != b.c ? a.c < b.c : a.x < b.x; });
   if (pts.empty()) *why = "no measured point at K = " + Num(K);
@@ -115,7 +121,7 @@ std::vector<double> WriteFigureData(const FigureSpec& f, const std::vector<Point
   std::ostringstream o;
   o << "# " << f.title << "\n# columns: " << f.x << " " << f.y << " " << f.y << "_se C\n";
   std::vector<double> blocks;
-  const bool per_c = std::string(f.x) == "I";
+  const bool per_c = std::string(f.x) != "C";
   for (std::size_t k = 0; k < pts.size(); ++k) {
     if (per_c && (blocks.empty() || pts[k].c != blocks.back())) {
       if (!blocks.empty()) o << "\n\n";
@@ -301,6 +307,8 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
     << "| grains | " << in.grains << " |\n"
     << "| strain window | " << Num(in.strain) << " |\n"
     << "| seeds | " << in.seeds << " |\n"
+    << "| SE of each mean | " << (in.se_methods.empty() ? std::string("n/a") : in.se_methods)
+    << " (dem/MEASUREMENTS.md) |\n"
     << "| measured runs | " << (in.data ? in.data->rows() : 0) << " |\n"
     << "| figure K | " << (K ? Num(*K) : std::string("n/a")) << " |\n"
     << "| code version | " << granrheo::kVersion << " (" << granrheo::kGitDescribe << ") |\n"

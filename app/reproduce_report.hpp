@@ -18,7 +18,7 @@ namespace granrheo::app {
 struct FigureSpec {
   const char* id;        // "2a": figures/fig2a.{dat,gp,png}
   const char* title;
-  const char* x;         // "I" (one curve per C) or "C" (the points at the lowest I)
+  const char* x;         // "C" (the points at the lowest I), else a column: one curve per C
   const char* y;         // dataset column; its SE is y + "_se"
   const char* ylabel;
   const char* model;     // gnuplot expression in x and c (cohesion), "" for none
@@ -38,6 +38,8 @@ struct FigureResult {
 struct ReportInput {
   std::string profile;           // profile name or "custom"
   std::string plan_path, plan_text, identifies;
+  // SE methods the run files record (blocking.se_method), e.g. "spectral".
+  std::string se_methods;
   int grains = 0;
   double strain = 0;
   std::string seeds;

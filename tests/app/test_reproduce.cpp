@@ -5,11 +5,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -89,7 +92,33 @@ TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
     EXPECT_NE(md.find(item), std::string::npos) << item;
   const std::string html = Slurp(rep / "report.html");
   // Every figure of the table is drawn and embedded: the file stands alone.
-  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 6u) << "6 embedded PNGs";
+  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 8u) << "8 embedded PNGs";
+  EXPECT_NE(md.find("| SE of each mean | spectral"), std::string::npos) << md;
+  // Fig. 4b plots F against n_c: its points are (nc, F) pairs of the runs.
+  {
+    std::ifstream dat(rep / "figures" / "fig4b.dat");
+    std::string line;
+    while (std::getline(dat, line) && (line.empty() || line[0] == '#')) {
+    }
+    std::istringstream first(line);
+    double x = 0, y = 0;
+    ASSERT_TRUE(first >> x >> y) << line;
+    const std::string csv = Slurp(rep / "runs" / "measurements.csv");
+    std::istringstream rows(csv);
+    std::string header;
+    std::getline(rows, header);
+    std::vector<std::string> cols;
+    for (std::stringstream h(header); std::getline(h, line, ',');) cols.push_back(line);
+    const auto at = [&](const std::string& c) { return std::find(cols.begin(), cols.end(), c) - cols.begin(); };
+    bool matched = false;
+    for (std::string row; std::getline(rows, row);) {
+      std::vector<std::string> f;
+      for (std::stringstream r(row); std::getline(r, line, ',');) f.push_back(line);
+      matched |= std::abs(std::stod(f[at("nc")]) - x) <= 1e-5 * std::abs(x) &&
+                 std::abs(std::stod(f[at("F")]) - y) <= 1e-5 * std::abs(y);
+    }
+    EXPECT_TRUE(matched) << "fig4b point (" << x << ", " << y << ") is no run's (nc, F)";
+  }
   EXPECT_EQ(Count(html, "src=\"figures/"), 0u);
   EXPECT_NE(html.find("<td>mu0</td>"), std::string::npos);
   EXPECT_NE(html.find("<td>alphac</td>"), std::string::npos);
