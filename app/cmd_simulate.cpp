@@ -265,6 +265,7 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   gd::RunOptions& run = request.run;
   std::string& out_path = request.out_path;
   std::string& csv_path = request.csv_path;
+  std::string size_sampling = gd::SizeSamplingName(scene.size_sampling);
   std::string config_path, coulomb = "repulsive", se_method = gd::SeMethodName(run.blocking.se_method);
   std::uint64_t seed = 1;
   bool& quiet = request.quiet;
@@ -279,6 +280,9 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
        "number of grains, >= 100 (default 2000 so a run takes minutes; PAPER: 10000)")
       ("seed", po::value(&seed)->default_value(seed, Text(seed)), "random seed (same seed and --threads: same result)")
       ("polydispersity", po::value(&scene.polydispersity)->default_value(scene.polydispersity, Text(scene.polydispersity)), "diameters uniform in [(1-p) d, (1+p) d]")
+      ("size-sampling", po::value(&size_sampling)->default_value(size_sampling, Text(size_sampling)),
+       "diameters: 'stratified' (one draw per 1/N slice of the range: every seed has the distribution) or "
+       "'random' (N independent draws; the mean d^2 then varies ~1% between seeds at 400 grains)")
       ("restitution", po::value(&scene.restitution)->default_value(scene.restitution, Text(scene.restitution)), "normal restitution e_n")
       ("friction", po::value(&scene.friction)->default_value(scene.friction, Text(scene.friction)), "contact friction mu_p")
       ("kt-over-k", po::value(&scene.kt_over_k)->default_value(scene.kt_over_k, Text(scene.kt_over_k)), "tangential stiffness k_t / k")
@@ -387,6 +391,9 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   if (coulomb == "repulsive") scene.coulomb_base = gd::CoulombBase::kRepulsive;
   else if (coulomb == "total") scene.coulomb_base = gd::CoulombBase::kTotal;
   else return BadInput("--coulomb-base: '" + coulomb + "' is not 'repulsive' or 'total'");
+  if (size_sampling == "stratified") scene.size_sampling = gd::SizeSampling::kStratified;
+  else if (size_sampling == "random") scene.size_sampling = gd::SizeSampling::kRandom;
+  else return BadInput("--size-sampling: '" + size_sampling + "' is not 'stratified' or 'random'");
   try {
     run.blocking.se_method = gd::ParseSeMethod(se_method);
   } catch (const std::invalid_argument& e) {

@@ -15,7 +15,8 @@ Packing RandomLoosePacking(const PackingOptions& o, std::mt19937_64& rng) {
   std::vector<double> radius(n);
   double area = 0;
   for (int i = 0; i < n; ++i) {
-    const double d = (1 - o.polydispersity) + 2 * o.polydispersity * unit(rng);
+    const double u = o.stratified_sizes ? (i + unit(rng)) / n : unit(rng);
+    const double d = (1 - o.polydispersity) + 2 * o.polydispersity * u;
     radius[i] = 0.5 * d;
     area += std::numbers::pi * radius[i] * radius[i];
   }

@@ -7,6 +7,8 @@
 
 namespace granrheo::dem {
 
+const char* SizeSamplingName(SizeSampling s) { return s == SizeSampling::kRandom ? "random" : "stratified"; }
+
 std::string Scene::Validate() const {
   if (!(I > 0) || !std::isfinite(I)) return FieldError("I", I, "must be > 0");
   if (!(C >= 0) || !std::isfinite(C)) return FieldError("C", C, "must be >= 0");

@@ -16,6 +16,19 @@ enum class CoulombBase {
   kTotal,      // f_n = repulsive - f0 (clamped at 0): adhesion weakens friction.
 };
 
+// How the grains' diameters are drawn from the uniform distribution.
+enum class SizeSampling {
+  // One draw in each of N equal slices of [(1-p) d, (1+p) d] (default): the
+  // cell holds the distribution itself, and its mean d^2 varies between
+  // seeds by O(N^-3/2) instead of O(N^-1/2). With iid draws at 400 grains
+  // the mean d^2 differs by ~1% between seeds, and so do n_c and the other
+  // per-area quantities: the replica check measured a seed-to-seed spread of
+  // n_c three times the runs' own SE.
+  kStratified,
+  kRandom,  // N independent draws
+};
+const char* SizeSamplingName(SizeSampling s);  // "stratified", "random"
+
 struct Scene {
   // --- Dimensionless control numbers (paper, Methods) ---
   double I = 0.1;   // inertial number, I = gammadot d sqrt(rho/P)
@@ -25,6 +38,7 @@ struct Scene {
   // --- Grains ---
   int grains = 10000;            // N >= 100
   double polydispersity = 0.2;   // diameters uniform in [(1-p) d, (1+p) d]
+  SizeSampling size_sampling = SizeSampling::kStratified;
 
   // --- Contact law ---
   double restitution = 0.5;      // normal e_n, exact per pair from reduced mass

@@ -77,6 +77,7 @@ void Simulation::Prepare() {
   PackingOptions po;
   po.grains = s.scene.grains;
   po.polydispersity = s.scene.polydispersity;
+  po.stratified_sizes = s.scene.size_sampling == SizeSampling::kStratified;
   po.solid_fraction = o.prepare_loose_fraction;
   po.aspect = o.prepare_final_fraction / o.prepare_loose_fraction;  // square once compressed
   Packing pk = RandomLoosePacking(po, s.rng);

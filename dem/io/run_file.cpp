@@ -220,6 +220,7 @@ std::vector<RecordedParameter> RecordedParameters(const Scene& s, const Simulati
   scene("W", s.C * std::sqrt(s.K) / s.I);
   scene("grains", LL{s.grains});
   scene("polydispersity", s.polydispersity);
+  scene("size_sampling", std::string(SizeSamplingName(s.size_sampling)));
   scene("restitution", s.restitution);
   scene("friction", s.friction);
   scene("kt_over_k", s.kt_over_k);
