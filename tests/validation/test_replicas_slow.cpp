@@ -3,9 +3,11 @@
 // small cells (200 grains, strain 3). Per quantity the pooled ratio
 // sd / rms(SE) over the 42 dof must not say "SE low" (its 90% interval wholly
 // above 1.11), and must stay below 1.3. The same runs judged by blocking's SE
-// are flagged low for phi (measured 1.78 [1.52, 2.18]): the check has the
-// power to fail. Measured with the spectral SE: mu 1.05, phi 0.98, Z 1.20,
-// n_c 1.12 (granrheo replicas on the same grid, reports/2026-12-16-replica-check).
+// are flagged low for phi: the check has the power to fail. Measured here
+// (spectral / blocking): mu 0.77 / 0.94, phi 1.11 / 1.99, Z 1.12 / 1.51,
+// n_c 1.22 / 1.77; an SE scaled by 0.7 fails on phi, Z and n_c. The same grid
+// through 'granrheo sweep' (2 threads per run: other trajectories) gave
+// 1.05, 0.98, 1.20, 1.12 (reports/2026-12-16-replica-check).
 #include <future>
 #include <string>
 #include <vector>
