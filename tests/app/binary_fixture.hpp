@@ -28,9 +28,10 @@ class BinaryTest : public ::testing::Test {
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
-  // `granrheo <args>` in dir_; returns the exit code (-1 on a signal).
-  int RunCommand(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" GRANRHEO_BINARY "' " + args +
+  // `granrheo <args>` in dir_, after `env` (e.g. "GRANRHEO_GNUPLOT=/x");
+  // returns the exit code (-1 on a signal).
+  int RunCommand(const std::string& args, const std::string& env = "") {
+    const std::string cmd = "cd '" + dir_.string() + "' && " + env + " '" GRANRHEO_BINARY "' " + args +
                             " >stdout.txt 2>stderr.txt";
     const int status = std::system(cmd.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;

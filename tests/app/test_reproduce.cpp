@@ -16,35 +16,16 @@
 
 #include <gtest/gtest.h>
 
+#include "binary_fixture.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-class Reproduce : public ::testing::Test {
+class Reproduce : public granrheo::testing::BinaryTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("granrheo_test_reproduce_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  int Run(const std::string& args, const std::string& env = "") {
-    const std::string cmd = "cd '" + dir_.string() + "' && " + env + " '" GRANRHEO_BINARY "' reproduce " + args +
-                            " >stdout.txt 2>stderr.txt";
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string Err() const { return Slurp(dir_ / "stderr.txt"); }
-  std::string Out() const { return Slurp(dir_ / "stdout.txt"); }
-  static std::string Slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
+  Reproduce() : BinaryTest("granrheo_test_reproduce") {}
+  int Run(const std::string& args, const std::string& env = "") { return RunCommand("reproduce " + args, env); }
   void WritePlan(const std::string& name, const std::string& text) const {
     std::ofstream(dir_ / name) << text;
   }
@@ -53,8 +34,6 @@ class Reproduce : public ::testing::Test {
     for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
     return n;
   }
-
-  fs::path dir_;
 };
 
 // C = 0 at four I (mu_d: 3 constants), two C > 0 (b, I1; phi's cphi), one

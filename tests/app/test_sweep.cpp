@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "binary_fixture.hpp"
 #include "fitting/dataset.hpp"
 
 namespace fs = std::filesystem;
@@ -20,42 +21,11 @@ namespace gf = granrheo::fitting;
 
 namespace {
 
-class Sweep : public ::testing::Test {
+class Sweep : public granrheo::testing::BinaryTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("granrheo_test_sweep_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
+  Sweep() : BinaryTest("granrheo_test_sweep") {}
   int Run(const std::string& args) { return RunCommand("sweep " + args); }
-  // Any subcommand line (e.g. "merge --dir m a b"), in dir_.
-  int RunCommand(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" GRANRHEO_BINARY "' " + args +
-                            " >stdout.txt 2>stderr.txt";
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string Err() const { return Slurp(dir_ / "stderr.txt"); }
-  std::string Out() const { return Slurp(dir_ / "stdout.txt"); }
   std::string Csv(const std::string& sub) const { return Slurp(dir_ / sub / "measurements.csv"); }
-  static std::string Slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  static std::vector<std::string> Lines(const std::string& text) {
-    std::vector<std::string> out;
-    std::istringstream in(text);
-    for (std::string l; std::getline(in, l);) out.push_back(l);
-    return out;
-  }
-
-  fs::path dir_;
 };
 
 constexpr const char* kTiny = " --grains 100 --strain 1 --threads 1 --quiet";
