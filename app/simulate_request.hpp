@@ -16,6 +16,9 @@ struct SimulateRequest {
   dem::SimulationOptions sim;
   dem::RunOptions run;
   std::string out_path, csv_path;
+  // --snapshot PREFIX: the final configuration as PREFIX.vtp (ParaView: grains
+  // and contact forces) and PREFIX.xyz (Ovito).
+  std::string snapshot_prefix;
   bool quiet = false, dry_run = false;
   // Checkpoints (default path beside the outputs, see CheckpointPathOf),
   // the log beside the outputs, and progress lines when stdout is no terminal.

@@ -282,3 +282,17 @@ TEST_F(Simulate, CsvHoldsOneRowPerCaseARerunReplacesIt) {
 }
 
 }  // namespace
+
+TEST_F(Simulate, SnapshotWritesParaViewAndOvitoFilesOfTheFinalState) {
+  const auto r = Run("--grains 100 --I 0.3 --strain 1 --min-transient-strain 0.5 --quiet --snapshot snap");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string xyz = Slurp(dir_ / "work" / "snap.xyz"), vtp = Slurp(dir_ / "work" / "snap.vtp");
+  EXPECT_EQ(xyz.substr(0, xyz.find('\n')), "100");
+  EXPECT_NE(vtp.find("NumberOfVerts=\"100\""), std::string::npos);
+  EXPECT_NE(vtp.find("Name=\"force_magnitude\""), std::string::npos);
+  EXPECT_NE(r.out.find("wrote snap.vtp and snap.xyz"), std::string::npos) << r.out;
+  // An unwritable snapshot path is refused before the run.
+  const auto bad = Run("--grains 100 --I 0.3 --strain 1 --snapshot no/such/dir/snap");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--snapshot: directory 'no/such/dir' does not exist"), std::string::npos) << bad.err;
+}

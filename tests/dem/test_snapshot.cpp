@@ -1,0 +1,140 @@
+// Snapshot files read back and checked against the engine they were written
+// from: every grain's id, position, radius; every contact's force; and no
+// contact line spanning the cell (periodic contacts go to the image).
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "dem/io/snapshot.hpp"
+#include "dem/simulation.hpp"
+
+namespace fs = std::filesystem;
+namespace gd = granrheo::dem;
+
+namespace {
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The numbers of <DataArray ... Name="name" ...> in section `after` (e.g.
+// "<Lines>"), in order.
+std::vector<double> Array(const std::string& xml, const std::string& name, const std::string& after = "") {
+  std::size_t from = after.empty() ? 0 : xml.find(after);
+  const std::size_t at = xml.find("Name=\"" + name + "\"", from);
+  if (at == std::string::npos) return {};
+  const std::size_t open = xml.find('>', at) + 1, close = xml.find("</DataArray>", open);
+  std::istringstream in(xml.substr(open, close - open));
+  std::vector<double> v;
+  for (double x; in >> x;) v.push_back(x);
+  return v;
+}
+
+long Attribute(const std::string& xml, const std::string& name) {
+  const std::size_t at = xml.find(name + "=\"");
+  return std::stol(xml.substr(at + name.size() + 2));
+}
+
+class Snapshot : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    gd::Scene scene;
+    scene.grains = 300;
+    scene.I = 0.1;
+    scene.C = 2;
+    scene.seed = 4;
+    gd::SimulationOptions o;
+    o.threads = 1;
+    sim_ = new gd::Simulation(scene, o);
+    sim_->Prepare();
+    sim_->Advance(0.5);
+  }
+  static void TearDownTestSuite() { delete sim_; }
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("granrheo_test_snapshot_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  gd::io::SnapshotFrame Frame() const { return {&sim_->engine(), sim_->strain(), sim_->time()}; }
+
+  static gd::Simulation* sim_;
+  fs::path dir_;
+};
+gd::Simulation* Snapshot::sim_ = nullptr;
+
+}  // namespace
+
+TEST_F(Snapshot, ExtendedXyzHoldsEveryGrainAndTheCell) {
+  gd::io::WriteExtendedXyz(dir_ / "s.xyz", Frame());
+  const auto& e = sim_->engine();
+  const auto& p = e.particles();
+  std::istringstream in(Slurp(dir_ / "s.xyz"));
+  int n = 0;
+  in >> n;
+  ASSERT_EQ(n, p.size());
+  std::string header;
+  std::getline(in, header);
+  std::getline(in, header);
+  std::ostringstream lattice;
+  EXPECT_NE(header.find("Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1"), std::string::npos) << header;
+  EXPECT_NE(header.find("pbc=\"T T F\""), std::string::npos);
+  double L = 0, h = 0, zero = 0;
+  std::istringstream lat(header.substr(header.find("Lattice=\"") + 9));
+  lat >> L >> zero >> zero >> zero >> h;
+  EXPECT_EQ(L, e.box().L);
+  EXPECT_EQ(h, e.box().h);
+  for (int i = 0; i < n; ++i) {
+    long id;
+    double x, y, z, vx, vy, vz, r, w;
+    ASSERT_TRUE(in >> id >> x >> y >> z >> vx >> vy >> vz >> r >> w) << "row " << i;
+    EXPECT_EQ(id, p.id[i]);
+    EXPECT_EQ(x, p.x[i]);  // shortest round-trip digits: exact
+    EXPECT_EQ(y, p.y[i]);
+    EXPECT_EQ(r, p.radius[i]);
+    EXPECT_EQ(vx, p.vx[i]);
+  }
+}
+
+TEST_F(Snapshot, VtpHoldsGrainsAndContactForcesAndNoLineSpansTheCell) {
+  gd::io::WriteVtp(dir_ / "s.vtp", Frame());
+  const std::string xml = Slurp(dir_ / "s.vtp");
+  const auto& e = sim_->engine();
+  const auto& p = e.particles();
+  const auto c = e.Contacts();
+  ASSERT_GT(c.size(), 100u);
+  const long points = Attribute(xml, "NumberOfPoints");
+  EXPECT_EQ(Attribute(xml, "NumberOfVerts"), p.size());
+  EXPECT_EQ(Attribute(xml, "NumberOfLines"), static_cast<long>(c.size()));
+  const auto pos = Array(xml, "position"), radius = Array(xml, "radius"), fmag = Array(xml, "force_magnitude");
+  ASSERT_EQ(pos.size(), static_cast<std::size_t>(3 * points));
+  ASSERT_EQ(radius.size(), static_cast<std::size_t>(points));
+  for (int i = 0; i < p.size(); ++i) {
+    EXPECT_EQ(pos[3 * i], p.x[i]);
+    EXPECT_EQ(radius[i], p.radius[i]);
+  }
+  ASSERT_EQ(fmag.size(), p.size() + c.size());  // cell data: verts, then lines
+  const auto conn = Array(xml, "connectivity", "<Lines>");
+  ASSERT_EQ(conn.size(), 2 * c.size());
+  int crossing = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    EXPECT_NEAR(fmag[p.size() + k], std::hypot(c.fx[k], c.fy[k]), 1e-12 * (1 + std::hypot(c.fx[k], c.fy[k])));
+    const auto a = static_cast<std::size_t>(conn[2 * k]), b = static_cast<std::size_t>(conn[2 * k + 1]);
+    EXPECT_EQ(a, static_cast<std::size_t>(c.i[k]));
+    crossing += b >= static_cast<std::size_t>(p.size());
+    // A line joins the two centres in contact: its length is |r_i - r_j(image)|.
+    const double len = std::hypot(pos[3 * a] - pos[3 * b], pos[3 * a + 1] - pos[3 * b + 1]);
+    EXPECT_NEAR(len, std::hypot(c.dx[k], c.dy[k]), 1e-9) << "contact " << k;
+  }
+  EXPECT_GT(crossing, 0) << "a sheared periodic cell has contacts across its boundaries";
+  EXPECT_EQ(points, p.size() + crossing);
+}
