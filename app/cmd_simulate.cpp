@@ -31,6 +31,7 @@
 #include "dem/io/checkpoint.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
+#include "dem/io/snapshot.hpp"
 #include "dem/run.hpp"
 #include "granrheo/version.hpp"
 
@@ -315,13 +316,16 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
        "SE of every mean: 'spectral' (AR spectral density at zero over the series and its block means) or "
        "'blocking' (Flyvbjerg-Petersen plateau; low by 15-30% on short windows). Both are stored in --out")
       ("profile-bins", po::value(&run.profile_bins)->default_value(run.profile_bins, Text(run.profile_bins)), "velocity-profile slabs for the banding check")
-      ("threads", po::value(&sim.threads)->default_value(sim.threads, Text(sim.threads)), "OpenMP threads (0 = all cores)")
+      ("threads", po::value(&sim.threads)->default_value(sim.threads, Text(sim.threads)), "OpenMP threads (0 = all cores from 10,000 grains, else 1: threads do not pay below)")
       ("skin", po::value(&sim.skin)->default_value(sim.skin, Text(sim.skin)), "Verlet skin, d")
       ("max-overlap", po::value(&sim.max_overlap)->default_value(sim.max_overlap, Text(sim.max_overlap)), "stop when an overlap exceeds this, d");
 
   po::options_description io_opts("Input and output");
   io_opts.add_options()
       ("out", po::value(&out_path), "HDF5 run file to write (parameters, version, series, means, final state)")
+      ("snapshot", po::value(&request.snapshot_prefix),
+       "write the final configuration to PREFIX.vtp (ParaView: grains as points with radius, contacts as "
+       "lines coloured by force) and PREFIX.xyz (extended XYZ for Ovito)")
       ("csv", po::value(&csv_path),
        "measurements CSV to add this case's row to (created with header if absent); a row of the same "
        "case (I, C, K, seed) is replaced, never duplicated; concurrent writers take turns (file lock)")
@@ -421,6 +425,10 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
     if (const std::string bad = gd::io::CheckMeasurementsCsv(csv_path); !bad.empty())
       return BadInput("--csv: " + bad);
   }
+  if (!request.snapshot_prefix.empty())
+    for (const char* ext : {".vtp", ".xyz"})
+      if (const std::string bad = CheckOutputPath("--snapshot", request.snapshot_prefix + ext); !bad.empty())
+        return BadInput(bad);
   if (!out_path.empty() && !csv_path.empty() && fs::absolute(out_path) == fs::absolute(csv_path))
     return BadInput("--out and --csv name the same file");
 
@@ -666,11 +674,24 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
       rescued = true;
     }
   }
+  bool snapshot_failed = false;
+  if (!request.snapshot_prefix.empty() && result.simulation) {
+    const gd::io::SnapshotFrame frame{&result.simulation->engine(), result.simulation->strain(),
+                                      result.simulation->time()};
+    try {
+      gd::io::WriteVtp(request.snapshot_prefix + ".vtp", frame);
+      gd::io::WriteExtendedXyz(request.snapshot_prefix + ".xyz", frame);
+      say("wrote " + request.snapshot_prefix + ".vtp and " + request.snapshot_prefix + ".xyz");
+    } catch (const std::exception& e) {
+      fail(e.what());  // the run's outputs above stand; the exit status says this failed
+      snapshot_failed = true;
+    }
+  }
   if (rescued) {
     if (!ckpt_path.empty() && fs::exists(ckpt_path)) fail("the checkpoint " + ckpt_path + " is kept");
     return 1;
   }
   std::error_code ec;
   if (!ckpt_path.empty()) fs::remove(ckpt_path, ec);
-  return 0;
+  return snapshot_failed ? 1 : 0;
 }

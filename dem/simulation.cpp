@@ -17,6 +17,9 @@
 
 namespace granrheo::dem {
 
+int AutoThreads(int grains) { return grains >= kThreadsPayFromGrains ? omp_get_num_procs() : 1; }
+
+
 struct Simulation::Impl {
   Scene scene;
   SimulationOptions options;
@@ -39,7 +42,7 @@ struct Simulation::Impl {
     c.shear_rate = params.shear_rate;
     c.dt = params.dt;
     c.skin = options.skin;  // d = 1
-    c.threads = options.threads > 0 ? options.threads : omp_get_num_procs();
+    c.threads = options.threads > 0 ? options.threads : AutoThreads(scene.grains);
     c.max_overlap = options.max_overlap;
     c.sort_every = options.sort_every;
     c.barostat = false;

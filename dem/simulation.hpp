@@ -20,10 +20,20 @@ namespace H5 { class Group; }
 
 namespace granrheo::dem {
 
+// Threads for SimulationOptions::threads = 0: all cores from this many
+// grains, else one. Two threads pay from about 10,000 grains (1.67x at
+// 10,000, tests/bench); below, the per-step barriers cost more than they
+// save, and on a loaded machine the spinning threads can make a small run
+// hundreds of times slower (measured: 100 grains at load 5, 117 s on two
+// threads against 0.3 s on one).
+inline constexpr int kThreadsPayFromGrains = 10000;
+int AutoThreads(int grains);
+
+
 class Engine;  // dem/engine.hpp
 
 struct SimulationOptions {
-  int threads = 0;           // OpenMP threads; 0 = all cores
+  int threads = 0;           // OpenMP threads; 0 = AutoThreads(grains)
   int profile_bins = 0;      // velocity-profile slabs in Observe(); 0 = none
   double skin = 0.3;         // Verlet skin, in units of d (tuned by the bench)
   // Stop with SimulationError when a contact overlap exceeds this (units of d).

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <H5Cpp.h>
+#include <omp.h>
 
 #include <cstdio>
 #include <string>
@@ -166,4 +167,10 @@ TEST(Simulation, AdvanceTakesWholeStepsAndTracksRequestedStrain) {
     ASSERT_GE(p.x[i], 0.0);
     ASSERT_LT(p.x[i], sim.Observe().width);
   }
+}
+
+TEST(Threads, AutomaticCountIsOneBelowTheSizeWhereThreadsPay) {
+  EXPECT_EQ(granrheo::dem::AutoThreads(100), 1);
+  EXPECT_EQ(granrheo::dem::AutoThreads(granrheo::dem::kThreadsPayFromGrains - 1), 1);
+  EXPECT_EQ(granrheo::dem::AutoThreads(granrheo::dem::kThreadsPayFromGrains), omp_get_num_procs());
 }
