@@ -34,17 +34,33 @@ const std::vector<FigureSpec>& ReportFigures() {
        "mu_d g"},
       {"2b", "Fig. 2b: friction at the lowest I against C, linear fit", "C", "mu", "mu(I_min)", "qs_a + qs_s*x",
        {"qs_a", "qs_s"}, "qs_a + qs_s C"},
+      {"3a", "Fig. 3a: contact density n_c (contact ends per area) against I per C", "I", "nc", "n_c", "", {}, ""},
       {"3b", "Fig. 3b: solid fraction phi(I) per C, law (phi0 - bphi I)(1 - cphi C)", "I", "phi", "phi",
        "(phi0 - bphi*x)*(1 - cphi*c)", {"phi0", "bphi", "cphi"}, "phi law"},
-      {"3a", "Fig. 3a: contact density n_c (contact ends per area) against I per C", "I", "nc", "n_c", "", {}, ""},
       {"3c", "Fig. 3c: coordination number Z against I per C", "I", "Z", "Z", "", {}, ""},
       {"4a", "Fig. 4a: force fluctuation F against I per C, F0(C) = 1 + alphac C", "I", "F", "F",
        "1 + alphac*c", {"alphac"}, "F0(C)"},
       {"4b", "Fig. 4b: force fluctuation F against contact density n_c per C (paper: F n_c constant)", "nc", "F", "F",
        "", {}, ""},
+      {"4c", "Fig. 4c: correlation of contact force and branch vector against I per C (no SE column)", "I", "corr",
+       "corr", "", {}, ""},
       {"5a", "Fig. 5a: micro-acceleration A against I per C, A = aA I", "I", "A", "A", "aA*x", {"aA"}, "aA I"},
+      {"5b", "Fig. 5b: force fluctuation F against acceleration fluctuation A per C (paper: F = F0(C) + kappa A)",
+       "A", "F", "F", "", {}, ""},
   };
   return kFigures;
+}
+
+const std::vector<std::pair<std::string, std::string>>& NotDrawnFigures() {
+  static const std::vector<std::pair<std::string, std::string>> kNotDrawn = {
+      {"2c", "g = mu / mu_d(I) against sqrt(K) at fixed I and C: not implemented yet (the K series is run and "
+             "fitted)"},
+      {"2d", "the regime map in (C, W) coloured by g: not implemented yet"},
+      {"4d", "force-chain snapshots: 'granrheo simulate --snapshot PREFIX' writes PREFIX.vtp (ParaView: "
+             "contacts coloured by force) and PREFIX.xyz (Ovito); the report does not render them yet"},
+      {"6a-c", "mu against mu^s + mu^i, and mu^s, mu^i: the friction decomposition is not measured yet"},
+  };
+  return kNotDrawn;
 }
 
 namespace {
@@ -344,6 +360,8 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
     for (const auto& n : f.notes) o << "- " << n << "\n";
     if (!f.notes.empty()) o << "\n";
   }
+  o << "### Figures of the paper this version does not draw\n\n";
+  for (const auto& [id, why] : NotDrawnFigures()) o << "- Fig. " << id << ": " << why << "\n";
   return o.str();
 }
 

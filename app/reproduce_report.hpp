@@ -26,6 +26,9 @@ struct FigureSpec {
   const char* model_title;
 };
 const std::vector<FigureSpec>& ReportFigures();
+// The paper's figures the report does not draw, each with the reason (the
+// report lists them: no figure is skipped silently).
+const std::vector<std::pair<std::string, std::string>>& NotDrawnFigures();
 
 // What became of one figure.
 struct FigureResult {

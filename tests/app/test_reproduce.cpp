@@ -71,8 +71,10 @@ TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
     EXPECT_NE(md.find(item), std::string::npos) << item;
   const std::string html = Slurp(rep / "report.html");
   // Every figure of the table is drawn and embedded: the file stands alone.
-  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 8u) << "8 embedded PNGs";
+  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 10u) << "10 embedded PNGs";
   EXPECT_NE(md.find("| SE of each mean | spectral"), std::string::npos) << md;
+  for (const char* id : {"Fig. 2c:", "Fig. 2d:", "Fig. 4d:", "Fig. 6a-c:"})  // the ones not drawn say so
+    EXPECT_NE(md.find(id), std::string::npos) << id;
   // Fig. 4b plots F against n_c: its points are (nc, F) pairs of the runs.
   {
     std::ifstream dat(rep / "figures" / "fig4b.dat");
