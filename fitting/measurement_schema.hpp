@@ -9,7 +9,8 @@
 // `grains` and `seed`, which may also be stored as integers.
 //
 // All values are dimensionless (d = rho = P = 1). "_se" columns are standard
-// errors of the steady-state mean from block averaging (see README).
+// errors of the steady-state mean, by the run's SE method (spectral by
+// default, see dem/MEASUREMENTS.md).
 
 #include <array>
 #include <string_view>
