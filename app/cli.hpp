@@ -9,7 +9,7 @@
 namespace granrheo::app {
 
 // "granrheo <command>: <message>" and a pointer to --help on stderr; returns
-// the bad-input exit code 2. Defined in app/main.cpp.
+// the bad-input exit code 2. Defined in app/cli.cpp.
 int ReportBadInput(const char* command, const std::string& message);
 
 // Shortest text of a value, so 0.1 prints as 0.1 rather than 0.10000000000000001

@@ -34,11 +34,6 @@ void PrintUsage(std::ostream& out) {
 
 }  // namespace
 
-int granrheo::app::ReportBadInput(const char* command, const std::string& message) {
-  std::cerr << command << ": " << message << "\n(see '" << command << " --help')\n";
-  return 2;
-}
-
 int main(int argc, char** argv) {
   // GSL aborts on any error by default; we check its results instead.
   granrheo::fitting::DisableGslAbort();
