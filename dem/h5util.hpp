@@ -4,6 +4,8 @@
 #include <H5Cpp.h>
 
 #include <cstdint>
+#include <stdexcept>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,57 @@ template <> inline H5::PredType Type<double>() { return H5::PredType::NATIVE_DOU
 template <> inline H5::PredType Type<std::int32_t>() { return H5::PredType::NATIVE_INT32; }
 template <> inline H5::PredType Type<std::int8_t>() { return H5::PredType::NATIVE_INT8; }
 template <> inline H5::PredType Type<std::int64_t>() { return H5::PredType::NATIVE_INT64; }
+
+// Checks on what a file claims before anything is read or allocated from it
+// (a corrupt or foreign file): they throw std::runtime_error naming `name`.
+//
+// The length of the 1-D dataset `ds`. Another rank would make
+// getSimpleExtentDims write past a one-element array and the read overrun
+// a buffer sized from dims[0]; a length whose values cannot fit in the file
+// (our writers never compress and always write the values) would allocate
+// whatever a flipped byte says.
+inline hsize_t Length1D(const H5::DataSet& ds, const std::string& name, std::size_t element_size) {
+  const H5::DataSpace space = ds.getSpace();
+  const int rank = space.getSimpleExtentNdims();
+  if (rank != 1) throw std::runtime_error("'" + name + "' has rank " + std::to_string(rank) + ", not 1");
+  hsize_t dims[1] = {0};
+  space.getSimpleExtentDims(dims);
+  hsize_t file_size = 0;
+  const hid_t file = H5Iget_file_id(ds.getId());
+  if (file >= 0) {
+    H5Fget_filesize(file, &file_size);
+    H5Fclose(file);
+  }
+  if (dims[0] > file_size / element_size)
+    throw std::runtime_error("'" + name + "' claims " + std::to_string(dims[0]) + " values, more than the file holds");
+  return dims[0];
+}
+
+// The extents of the 2-D dataset `ds`, checked as in Length1D.
+inline std::pair<hsize_t, hsize_t> Extent2D(const H5::DataSet& ds, const std::string& name,
+                                            std::size_t element_size) {
+  const H5::DataSpace space = ds.getSpace();
+  const int rank = space.getSimpleExtentNdims();
+  if (rank != 2) throw std::runtime_error("'" + name + "' has rank " + std::to_string(rank) + ", not 2");
+  hsize_t dims[2] = {0, 0};
+  space.getSimpleExtentDims(dims);
+  hsize_t file_size = 0;
+  const hid_t file = H5Iget_file_id(ds.getId());
+  if (file >= 0) {
+    H5Fget_filesize(file, &file_size);
+    H5Fclose(file);
+  }
+  if (dims[1] != 0 && dims[0] > file_size / element_size / dims[1])
+    throw std::runtime_error("'" + name + "' claims " + std::to_string(dims[0]) + " x " + std::to_string(dims[1]) +
+                             " values, more than the file holds");
+  return {dims[0], dims[1]};
+}
+
+// An attribute read into one value must hold exactly one (H5Aread writes
+// every element it has).
+inline void CheckOneValue(const H5::Attribute& a, const std::string& name) {
+  if (a.getSpace().getSimpleExtentNpoints() != 1) throw std::runtime_error("attribute '" + name + "' is not one value");
+}
 
 template <class T>
 void WriteVector(H5::Group& g, const std::string& name, const std::vector<T>& v) {
@@ -26,10 +79,7 @@ void WriteVector(H5::Group& g, const std::string& name, const std::vector<T>& v)
 template <class T>
 std::vector<T> ReadVector(const H5::Group& g, const std::string& name) {
   H5::DataSet ds = g.openDataSet(name);
-  H5::DataSpace space = ds.getSpace();
-  hsize_t dims[1] = {0};
-  space.getSimpleExtentDims(dims);
-  std::vector<T> v(dims[0]);
+  std::vector<T> v(Length1D(ds, name, sizeof(T)));
   if (!v.empty()) ds.read(v.data(), Type<T>());
   return v;
 }
@@ -44,6 +94,7 @@ template <class T>
 T ReadScalar(const H5::Group& g, const std::string& name) {
   T value{};
   H5::Attribute a = g.openAttribute(name);
+  CheckOneValue(a, name);
   a.read(Type<T>(), &value);
   return value;
 }
@@ -56,6 +107,7 @@ inline void WriteString(H5::Group& g, const std::string& name, const std::string
 
 inline std::string ReadString(const H5::Group& g, const std::string& name) {
   H5::Attribute a = g.openAttribute(name);
+  CheckOneValue(a, name);
   std::string s;
   a.read(a.getStrType(), s);
   return s;

@@ -9,6 +9,7 @@
 #include <charconv>
 #include <utility>
 
+#include "dem/h5util.hpp"
 #include "dem/io/atomic_file.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "granrheo/version.hpp"
@@ -193,7 +194,8 @@ void WriteMeasurements(H5::Group g, const Measurements& m) {
   }
 }
 
-// Opens `path` read-only; HDF5 errors become std::runtime_error naming it.
+// Opens `path` read-only; HDF5 errors and the readers' own complaints (a
+// malformed object, h5util.hpp's checks) become std::runtime_error naming it.
 template <typename F>
 auto WithFile(const std::filesystem::path& path, const std::string& what, F&& f) {
   H5::Exception::dontPrint();
@@ -203,6 +205,8 @@ auto WithFile(const std::filesystem::path& path, const std::string& what, F&& f)
   } catch (const H5::Exception& e) {
     throw std::runtime_error("run file '" + path.string() + "': cannot read " + what + ": " +
                              e.getDetailMsg());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("run file '" + path.string() + "': " + what + ": " + e.what());
   }
 }
 
@@ -291,6 +295,7 @@ std::string FirstParameterDifference(const std::filesystem::path& path, const Sc
       H5::Group g = file.openGroup("/" + p.group);
       if (!g.attrExists(p.name)) return where + ": not recorded in the run file (requested " + p.Text() + ")";
       H5::Attribute a = g.openAttribute(p.name);
+      h5::CheckOneValue(a, where);
       RecordedParameter have = p;
       if (std::holds_alternative<std::string>(p.value)) {
         std::string x;
@@ -327,9 +332,7 @@ std::vector<Sample> ReadTimeSeriesGroup(const H5::Group& group) {
   std::vector<Sample> samples;
   for (const auto& f : kSampleFields) {
     H5::DataSet ds = group.openDataSet(f.name);
-    hsize_t dims[1] = {0};
-    ds.getSpace().getSimpleExtentDims(dims);
-    std::vector<double> v(dims[0]);
+    std::vector<double> v(h5::Length1D(ds, f.name, sizeof(double)));
     if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
     if (samples.empty()) samples.resize(v.size());
     if (v.size() != samples.size()) throw std::runtime_error(std::string("time series '") + f.name + "' has the wrong length");
@@ -337,8 +340,8 @@ std::vector<Sample> ReadTimeSeriesGroup(const H5::Group& group) {
   }
   if (group.nameExists("velocity_profile")) {
     H5::DataSet ds = group.openDataSet("velocity_profile");
-    hsize_t dims[2] = {0, 0};
-    ds.getSpace().getSimpleExtentDims(dims);
+    const auto [rows, bins] = h5::Extent2D(ds, "velocity_profile", sizeof(double));
+    const hsize_t dims[2] = {rows, bins};
     if (dims[0] != samples.size()) throw std::runtime_error("velocity_profile has the wrong number of rows");
     std::vector<double> flat(dims[0] * dims[1]);
     if (!flat.empty()) ds.read(flat.data(), H5::PredType::NATIVE_DOUBLE);
@@ -396,9 +399,7 @@ std::map<std::string, std::vector<double>> ReadMeasurementsGroup(const std::file
     for (hsize_t i = 0; i < g.getNumObjs(); ++i) {
       const std::string name = g.getObjnameByIdx(i);
       H5::DataSet ds = g.openDataSet(name);
-      hsize_t dims[1] = {0};
-      ds.getSpace().getSimpleExtentDims(dims);
-      std::vector<double> v(dims[0]);
+      std::vector<double> v(h5::Length1D(ds, name, sizeof(double)));
       if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);  // converts integers
       out.emplace(name, std::move(v));
     }
@@ -407,18 +408,16 @@ std::map<std::string, std::vector<double>> ReadMeasurementsGroup(const std::file
 }
 
 std::string MeasurementsCsvRowOfRunFile(const std::filesystem::path& path) {
-  return WithFile(path, "/measurements", [&](H5::H5File& file) {
+  return WithFile(path, "/measurements", [](H5::H5File& file) {
     H5::Group g = file.openGroup("/measurements");
     std::string row;
     for (std::size_t i = 0; i < kMeasurementColumnCount; ++i) {
       const std::string name(kMeasurementColumns[i].name);
       if (!g.nameExists(name))
-        throw std::runtime_error("run file '" + path.string() + "': /measurements has no column '" + name + "'");
+        throw std::runtime_error("/measurements has no column '" + name + "'");
       H5::DataSet ds = g.openDataSet(name);
-      hsize_t dims[1] = {0};
-      ds.getSpace().getSimpleExtentDims(dims);
-      if (dims[0] != 1)
-        throw std::runtime_error("run file '" + path.string() + "': /measurements/" + name + " is not one value");
+      if (h5::Length1D(ds, name, sizeof(double)) != 1)
+        throw std::runtime_error("/measurements/" + name + " is not one value");
       if (i) row += ',';
       if (IsIntegerColumn(name)) {
         std::int64_t x = 0;  // exact, also for seeds beyond 2^53
@@ -442,9 +441,7 @@ std::vector<Sample> ReadSamples(const std::filesystem::path& path) {
 std::vector<double> ReadTimeSeries(const std::filesystem::path& path, const std::string& field) {
   return WithFile(path, "/timeseries/" + field, [&](H5::H5File& file) {
     H5::DataSet ds = file.openDataSet("/timeseries/" + field);
-    hsize_t dims[1] = {0};
-    ds.getSpace().getSimpleExtentDims(dims);
-    std::vector<double> v(dims[0]);
+    std::vector<double> v(h5::Length1D(ds, "/timeseries/" + field, sizeof(double)));
     if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
     return v;
   });
@@ -455,7 +452,9 @@ double ReadAttribute(const std::filesystem::path& path, const std::string& objec
   return WithFile(path, object + " attribute " + attribute, [&](H5::H5File& file) {
     H5::Group g = file.openGroup(object);
     double v = 0;
-    g.openAttribute(attribute).read(H5::PredType::NATIVE_DOUBLE, &v);
+    const H5::Attribute a = g.openAttribute(attribute);
+    h5::CheckOneValue(a, attribute);
+    a.read(H5::PredType::NATIVE_DOUBLE, &v);
     return v;
   });
 }
@@ -465,6 +464,7 @@ std::string ReadStringAttribute(const std::filesystem::path& path, const std::st
   return WithFile(path, object + " attribute " + attribute, [&](H5::H5File& file) {
     H5::Group g = file.openGroup(object);
     H5::Attribute a = g.openAttribute(attribute);
+    h5::CheckOneValue(a, attribute);
     std::string v;
     a.read(a.getStrType(), v);
     return v;

@@ -414,3 +414,102 @@ TEST(RunFile, UnwritableDirectoryIsAClearError) {
   }
   EXPECT_FALSE(fs::exists(h5));
 }
+
+// The readers check what a file claims before reading or allocating (found
+// by tests/fuzz/fuzz_run_file.cpp): every malformed object is a
+// std::runtime_error naming the file and the object.
+namespace {
+
+// Runs `read` and returns the runtime_error message it must throw.
+template <typename F>
+std::string ErrorOf(F&& read) {
+  try {
+    read();
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no std::runtime_error";
+  return "";
+}
+
+void Replace(const fs::path& h5, const std::string& group, const std::string& name, int rank, const hsize_t* dims,
+             bool write = true) {
+  H5::H5File f(h5.string(), H5F_ACC_RDWR);
+  H5::Group g = f.openGroup(group);
+  g.unlink(name);
+  H5::DataSet ds = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(rank, dims));
+  hsize_t n = 1;
+  for (int i = 0; i < rank; ++i) n *= dims[i];
+  if (write) ds.write(std::vector<double>(n, 1.0).data(), H5::PredType::NATIVE_DOUBLE);
+}
+
+}  // namespace
+
+// ReadTimeSeries of the 2-D velocity_profile wrote the second extent past a
+// one-element dims array and read rows x bins values into a buffer of rows.
+TEST(RunFile, ReadTimeSeriesRefusesADatasetOfAnotherRank) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  io::WriteRunFile(h5, SomeResult());
+  const std::string e = ErrorOf([&] { io::ReadTimeSeries(h5, "velocity_profile"); });
+  EXPECT_NE(e.find(h5.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("/timeseries/velocity_profile' has rank 2, not 1"), std::string::npos) << e;
+
+  const hsize_t dims2[2] = {3, 2}, dims1[1] = {5};
+  Replace(h5, "/timeseries", "mu", 2, dims2);
+  EXPECT_NE(ErrorOf([&] { io::ReadSamples(h5); }).find("'mu' has rank 2, not 1"), std::string::npos);
+  io::WriteRunFile(h5, SomeResult());
+  Replace(h5, "/timeseries", "velocity_profile", 1, dims1);
+  EXPECT_NE(ErrorOf([&] { io::ReadSamples(h5); }).find("'velocity_profile' has rank 1, not 2"), std::string::npos);
+  Replace(h5, "/measurements", "mu", 2, dims2);
+  EXPECT_NE(ErrorOf([&] { io::ReadMeasurementsGroup(h5); }).find("'mu' has rank 2"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { io::MeasurementsCsvRowOfRunFile(h5); }).find("'mu' has rank 2"), std::string::npos);
+}
+
+// A length no file of this size can hold (a flipped byte in the dataspace)
+// is refused before the reader allocates it.
+TEST(RunFile, ReadersRefuseALengthTheFileCannotHold) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  io::WriteRunFile(h5, SomeResult());
+  const hsize_t huge[1] = {20'000'000};  // 160 MB of doubles, never written
+  Replace(h5, "/timeseries", "phi", 1, huge, /*write=*/false);
+  const std::string e = ErrorOf([&] { io::ReadTimeSeries(h5, "phi"); });
+  EXPECT_NE(e.find(h5.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("claims 20000000 values, more than the file holds"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf([&] { io::ReadSamples(h5); }).find("more than the file holds"), std::string::npos);
+}
+
+// An attribute read as one value must be one: H5Aread writes all it has.
+TEST(RunFile, ReadAttributeRefusesAnArray) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  auto r = SomeResult();
+  r.simulation_options = gd::SimulationOptionsAsUsed(r.simulation_options, r.options);
+  io::WriteRunFile(h5, r);
+  {
+    H5::H5File f(h5.string(), H5F_ACC_RDWR);
+    H5::Group g = f.openGroup("/scene");
+    g.removeAttr("I");
+    const hsize_t dims[1] = {64};
+    const std::vector<double> v(64, 0.1);
+    g.createAttribute("I", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, dims)).write(H5::PredType::NATIVE_DOUBLE, v.data());
+  }
+  std::string e = ErrorOf([&] { io::ReadAttribute(h5, "/scene", "I"); });
+  EXPECT_NE(e.find(h5.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("attribute 'I' is not one value"), std::string::npos) << e;
+  e = ErrorOf([&] { io::FirstParameterDifference(h5, r.scene, r.simulation_options, r.options); });
+  EXPECT_NE(e.find("attribute 'scene.I' is not one value"), std::string::npos) << e;
+}
+
+// A time series of unequal lengths was reported without the file's name.
+TEST(RunFile, MalformedTimeSeriesNamesTheFile) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  io::WriteRunFile(h5, SomeResult());
+  const hsize_t dims[1] = {3};
+  Replace(h5, "/timeseries", "phi", 1, dims);
+  const std::string e = ErrorOf([&] { io::ReadSamples(h5); });
+  EXPECT_NE(e.find(h5.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("time series 'phi' has the wrong length"), std::string::npos) << e;
+}
