@@ -148,6 +148,8 @@ std::string ParseConfig(const std::string& path, const po::options_description& 
     std::string t = lines[i].substr(0, lines[i].find('#'));
     const auto a = t.find_first_not_of(" \t\r");
     if (a == std::string::npos || t[a] == '[') continue;
+    if (const std::string ph = granrheo::app::BoostPlaceholderIn(lines[i]); !ph.empty())
+      return "--config: " + path + ":" + std::to_string(i + 1) + ": contains '" + ph + "', which no option takes";
     if (t.find('=') == std::string::npos) {
       std::string shown = lines[i];
       while (!shown.empty() && (shown.back() == '\r' || shown.back() == ' ')) shown.pop_back();
@@ -341,6 +343,10 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   po::options_description all;
   all.add(scene_opts).add(run_opts).add(io_opts);
 
+  for (int i = 1; i < argc; ++i)
+    if (const std::string ph = granrheo::app::BoostPlaceholderIn(argv[i]); !ph.empty())
+      return BadInput("argument '" + std::string(argv[i]) + "' contains '" + ph + "', which no option takes");
+
   po::variables_map vm;
   try {
     // Positional words are collected only to be refused by name below.
@@ -360,6 +366,17 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
     if (vm.count("positional"))
       return BadInput("unexpected argument '" + vm["positional"].as<std::vector<std::string>>().front() +
                       "' (options start with --)");
+    // boost takes the word after a flag that wants a value even when it is a
+    // flag: `--csv --dry-run` ran the whole simulation and wrote the CSV
+    // '--dry-run' (found by tests/fuzz/fuzz_simulate_cli.cpp). A file name
+    // starting with '-' is written ./-name.
+    for (const char* name : {"out", "csv", "config", "checkpoint", "coulomb-base", "se-method"})
+      if (vm.count(name) && !vm[name].defaulted())
+        if (const auto& v = vm[name].as<std::string>(); !v.empty() && v[0] == '-')
+          return BadInput(std::string("--") + name + " '" + v + "': a value is expected, not an option" +
+                          (std::string(name) == "coulomb-base" || std::string(name) == "se-method"
+                               ? ""
+                               : " (write ./" + v + " for a file named so)"));
     if (vm.count("help")) {
       std::cout << "usage: granrheo simulate [options]\n\n"
                    "Steady plane shear of cohesive disks (Lees-Edwards, prescribed shear rate and\n"

@@ -45,8 +45,11 @@ class Simulate : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   // Runs the binary with `args` (already shell-safe), in dir_/work.
-  Result Run(const std::string& args) {
-    const std::string cmd = "cd '" + (dir_ / "work").string() + "' && '" GRANRHEO_BINARY "' simulate " + args +
+  // With `timeout_s`, killed after that many seconds (exit 124): for cases
+  // that hung or ran a whole simulation when wrong.
+  Result Run(const std::string& args, int timeout_s = 0) {
+    const std::string limit = timeout_s > 0 ? "timeout " + std::to_string(timeout_s) + " " : "";
+    const std::string cmd = "cd '" + (dir_ / "work").string() + "' && " + limit + "'" GRANRHEO_BINARY "' simulate " + args +
                             " >'" + (dir_ / "stdout").string() + "' 2>'" + (dir_ / "stderr").string() + "'";
     const int status = std::system(cmd.c_str());
     Result r;
@@ -132,6 +135,43 @@ TEST_F(Simulate, AbbreviatedFlagsAreRefused) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unrecognised option '--gra'"), std::string::npos) << r.err;
   EXPECT_TRUE(Left().empty());
+}
+
+// boost fills "%value%" and the like into its messages until none is left:
+// a word holding one hung simulate forever (fuzz_simulate_config and
+// fuzz_simulate_cli; corpus regress_boost_placeholder_*). Refused instead.
+TEST_F(Simulate, BoostPlaceholderInAWordIsRefusedNotAHang) {
+  Result r = Run("--I %value% --grains 200", 20);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("argument '%value%' contains '%value%'"), std::string::npos) << r.err;
+  r = Run("--x%canonical_option% --grains 200", 20);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("'%canonical_option%'"), std::string::npos) << r.err;
+  Write("p.ini", "grains = 200\nI = %value%\n");
+  r = Run("--config p.ini", 20);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("p.ini:2: contains '%value%'"), std::string::npos) << r.err;
+  // A lone percent sign is no placeholder: boost reports it as usual.
+  r = Run("--I 5% --grains 200", 20);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--I"), std::string::npos) << r.err;
+  EXPECT_EQ(Left(), std::vector<std::string>{"p.ini"});
+}
+
+// boost takes the word after --csv as its value even when it is a flag:
+// `--csv --dry-run` ran the whole simulation and wrote the CSV '--dry-run'
+// (fuzz_simulate_cli; corpus regress_option_as_value.txt).
+TEST_F(Simulate, AFlagIsNotTheValueOfTheFlagBefore) {
+  for (const std::string flag : {"--out", "--csv", "--checkpoint", "--config", "--se-method"}) {
+    SCOPED_TRACE(flag);
+    const Result r = Run("--grains 100 --strain 0.2 " + flag + " --dry-run", 60);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find(flag + " '--dry-run': a value is expected, not an option"), std::string::npos) << r.err;
+    EXPECT_TRUE(Left().empty());
+  }
+  // A file name starting with '-' is still possible, written ./-name.
+  const Result r = Run("--grains 100 --csv ./-m.csv --dry-run", 60);
+  EXPECT_EQ(r.code, 0) << r.err;
 }
 
 // Messages name the flag as typed, never the internal field.
