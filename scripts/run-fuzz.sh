@@ -9,14 +9,21 @@
 #   scripts/run-fuzz.sh [SECONDS]     exploration: a random seed for SECONDS
 #                                     per target (default 30); add what it
 #                                     finds to the corpus as a regression.
-# Exit non-zero on any finding; the crashing input is kept in build-fuzz/findings/.
+# Exit non-zero on any finding (also an HDF5 error stack in a target's log);
+# the crashing input is kept in build-fuzz/findings/. Inputs that crash
+# libhdf5 itself are kept out of the corpus: tests/fuzz/hdf5_known_crashes/.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+ci=0
 if [[ ${1:-} == --ci ]]; then
-  budget=(-seed=1 -runs="${2:-20000}"); what="${2:-20000} inputs from seed 1"
+  ci=1; runs="${2:-20000}"
 else
   budget=(-max_total_time="${1:-30}"); what="${1:-30}s"
 fi
+# --ci runs per target where an input is slow (each run_file input is an HDF5
+# file written and opened by nine readers): a fraction of RUNS, to keep the
+# CI job short.
+declare -A ci_runs_divisor=([run_file]=40)
 SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO=sudo
 command -v clang++ >/dev/null || { $SUDO apt-get update -qq; DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends clang; }
 build="$root/build-fuzz"
@@ -26,16 +33,33 @@ targets=()
 for src in "$root"/tests/fuzz/fuzz_*.cpp; do targets+=("$(basename "$src" .cpp)"); done
 cmake --build "$build" -j"$(nproc)" --target "${targets[@]}"
 mkdir -p "$build/findings"
+# Leaks inside libhdf5 on corrupt files are not ours (tests/fuzz/lsan.supp).
+# libhdf5 mallocs sizes read from a corrupt file (H5C_protect: ~7e18 bytes);
+# glibc returns NULL and HDF5 reports an error, which our readers turn into
+# an exception. Let ASan return NULL too instead of aborting. Our own code
+# allocates with new, whose std::bad_alloc still escapes the harness and is
+# reported. (corpus/run_file/regress_hdf5_huge_metadata_alloc.h5)
+export ASAN_OPTIONS="allocator_may_return_null=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 status=0
 for t in "${targets[@]}"; do
   name=${t#fuzz_}
   work="$build/corpus/$name"
   rm -rf "$work"; mkdir -p "$work"
   cp "$root/tests/fuzz/corpus/$name"/* "$work"/
+  if ((ci)); then
+    n=$((runs / ${ci_runs_divisor[$name]:-1}))
+    budget=(-seed=1 -runs="$n"); what="$n inputs from seed 1"
+  fi
   echo "fuzz: $t for $what (corpus: $(ls "$root/tests/fuzz/corpus/$name" | wc -l) inputs)"
   if ! "$build/tests/fuzz/$t" "${budget[@]}" -rss_limit_mb=4096 -timeout=20 \
         -print_final_stats=1 -artifact_prefix="$build/findings/$t-" "$work" >"$build/$t.log" 2>&1; then
     echo "fuzz: $t FOUND A PROBLEM; log: $build/$t.log, inputs: $build/findings/"; tail -40 "$build/$t.log"
+    status=1
+  elif grep -q "HDF5-DIAG" "$build/$t.log"; then
+    # The readers turn HDF5 errors into exceptions; its own error stack on
+    # stderr means one path forgot H5::Exception::dontPrint().
+    echo "fuzz: $t let HDF5 print its error stack; log: $build/$t.log"; grep -m1 -B2 -A8 "HDF5-DIAG" "$build/$t.log"
     status=1
   else
     grep -E "stat::number_of_executed_units|cov:" "$build/$t.log" | tail -2

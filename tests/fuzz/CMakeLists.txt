@@ -1,9 +1,11 @@
 # libFuzzer targets (clang, -DGRANRHEO_FUZZ=ON; see scripts/run-fuzz.sh). Each
-# fuzz_<name>.cpp is one target; its seed corpus is corpus/<name>/.
+# fuzz_<name>.cpp is one target; its seed corpus is corpus/<name>/. Every
+# target links the app library (ParseSimulate), which brings granrheo_dem
+# (HDF5 run files) and granrheo_fitting.
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(src ${sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE granrheo_fitting)
+  target_link_libraries(${name} PRIVATE granrheo_app_lib granrheo_dem granrheo_fitting)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
