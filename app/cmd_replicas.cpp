@@ -112,7 +112,7 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   gd::ReplicaCheckOptions o;
   po::options_description opts("Replicas");
   opts.add_options()
-      ("dir", po::value(&dir)->required(), "directory of run files (a sweep with --seeds 1,2,...)")
+      ("dir", po::value(&dir), "directory of run files (a sweep with --seeds 1,2,...)")
       ("confidence", po::value(&o.confidence)->default_value(o.confidence, Text(o.confidence)),
        "confidence of the interval on sd / rms(SE)")
       ("tolerance", po::value(&o.tolerance)->default_value(o.tolerance, Text(o.tolerance)),
@@ -120,8 +120,8 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
       ("help,h", "show this help");
   po::variables_map vm;
   try {
-    const auto parsed = po::command_line_parser(argc, argv).options(opts).style(kNoGuessing).run();
-    po::store(parsed, vm);
+    if (const std::string unused = ParseStrictly(argc, argv, opts, vm); !unused.empty())
+      return BadInput("unexpected argument '" + unused + "'");
     if (vm.count("help")) {
       std::cout << "usage: granrheo replicas --dir DIR\n\n"
                    "The replica check of the reported standard errors. Every run file in DIR is\n"
@@ -133,12 +133,10 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
                 << opts << "\n";
       return 0;
     }
-    if (const auto unused = po::collect_unrecognized(parsed.options, po::include_positional); !unused.empty())
-      return BadInput("unexpected argument '" + unused.front() + "'");
-    po::notify(vm);
   } catch (const po::error& e) {
     return BadInput(e.what());
   }
+  if (dir.empty()) return BadInput("--dir is required");
   for (const auto& m : kMethods) o.methods.emplace_back(m.name);
   if (const std::string bad = o.IsValid(); !bad.empty()) return BadInput("--" + bad);
   if (!fs::is_directory(dir)) return BadInput("--dir '" + dir + "' is not a directory");

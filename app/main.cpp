@@ -52,6 +52,15 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : kCommands) {
     if (c.name != name) continue;
+    // Every subcommand parses with boost, whose error text loops forever on a
+    // word holding a placeholder such as %value% (app/cli.hpp): refuse it here,
+    // once for all of them.
+    for (int i = 2; i < argc; ++i)
+      if (const std::string ph = granrheo::app::BoostPlaceholderIn(argv[i]); !ph.empty()) {
+        const std::string command = "granrheo " + std::string(name);
+        return granrheo::app::ReportBadInput(command.c_str(), "argument '" + std::string(argv[i]) + "' contains '" +
+                                                                  ph + "', which no option takes");
+      }
     // Last line of defence: a failure no subcommand anticipated is still a
     // named error with exit 1, never std::terminate's abort.
     try {

@@ -216,3 +216,12 @@ TEST_F(Sweep, MergeRefusesOverlapsAndMismatchedPlansNamingThem) {
 }
 
 }  // namespace
+
+// boost's error text loops forever on a word holding %value%: every
+// subcommand refuses such a word before boost sees it (app/main.cpp).
+TEST_F(Sweep, PlaceholderWordIsRefusedNotAHang) {
+  for (const char* args : {"sweep --I %value% --dir d", "merge --dir %canonical_option% a", "replicas --dir %value%"}) {
+    EXPECT_EQ(RunCommand(args, "timeout 20"), 2) << args << "\n" << Err();
+    EXPECT_NE(Err().find("which no option takes"), std::string::npos) << args << "\n" << Err();
+  }
+}
