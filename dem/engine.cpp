@@ -552,9 +552,31 @@ void Engine::Load(const EngineConfig& config, const H5::Group& g) {
   pairs_.syd.assign(pairs_.sy.begin(), pairs_.sy.end());
   x0_ = ReadVector<double>(g, "x0");
   y0_ = ReadVector<double>(g, "y0");
+  // A checkpoint that loads must not crash the run later: every index and
+  // length the kernels trust is checked here.
+  const std::size_t m = pairs_.i.size();
+  if (pairs_.j.size() != m || pairs_.sy.size() != m || pairs_.history.size() != m || pairs_.xshift.size() != m)
+    throw std::runtime_error("checkpoint: contact-pair arrays differ in length");
+  for (std::size_t k = 0; k < m; ++k) {
+    if (pairs_.i[k] < 0 || pairs_.j[k] < 0 || static_cast<std::size_t>(pairs_.i[k]) >= n ||
+        static_cast<std::size_t>(pairs_.j[k]) >= n)
+      throw std::runtime_error("checkpoint: contact pair " + std::to_string(k) + " names a grain outside 0.." +
+                               std::to_string(n ? n - 1 : 0));
+    if (pairs_.sy[k] < -1 || pairs_.sy[k] > 1)
+      throw std::runtime_error("checkpoint: contact pair " + std::to_string(k) + " has an image shift other than -1, 0, 1");
+  }
+  if (x0_.size() != n || y0_.size() != n) throw std::runtime_error("checkpoint: reference positions have the wrong length");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(p_.radius[i] > 0) || !std::isfinite(p_.x[i]) || !std::isfinite(p_.y[i]))
+      throw std::runtime_error("checkpoint: grain " + std::to_string(i) + " has a non-finite position or radius <= 0");
+    if (p_.id[i] < 0 || static_cast<std::size_t>(p_.id[i]) >= n)
+      throw std::runtime_error("checkpoint: grain " + std::to_string(i) + " has an id outside 0.." + std::to_string(n - 1));
+  }
   box_.L = ReadScalar<double>(g, "L");
   box_.h = ReadScalar<double>(g, "h");
   box_.offset = ReadScalar<double>(g, "offset");
+  if (!(box_.L > 0 && box_.h > 0 && std::isfinite(box_.L) && std::isfinite(box_.h) && std::isfinite(box_.offset)))
+    throw std::runtime_error("checkpoint: the cell (L, h, offset) is not finite and positive");
   SetShearRate(ReadScalar<double>(g, "shear_rate"));
   h0_ = ReadScalar<double>(g, "h0");
   offset_since_ = ReadScalar<double>(g, "offset_since");

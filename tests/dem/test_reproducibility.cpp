@@ -5,7 +5,10 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <functional>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "dem/engine.hpp"
 #include "dem/simulation.hpp"
@@ -102,6 +105,56 @@ TEST(Reproducibility, LoadRefusesAMismatchedScene) {
   Simulation wrong(other, Quick(1));
   H5::H5File file(path, H5F_ACC_RDONLY);
   EXPECT_THROW(wrong.Load(file.openGroup("state")), std::invalid_argument);
+  std::remove(path.c_str());
+}
+
+// A corrupt checkpoint that still parses must be refused at Load, not crash
+// the run later in a kernel that trusts its indices (found by reading the
+// loader after the run-file fuzzer; the fuzzer only loads).
+TEST(Reproducibility, LoadRefusesOutOfRangeIndicesAndBadRadii) {
+  Simulation sim(SmallScene(), Quick(1));
+  sim.Prepare();
+  const std::string path = ::testing::TempDir() + "granrheo_checkpoint_corrupt.h5";
+  auto corrupt = [&](const char* name, auto value, std::size_t at) {
+    {
+      H5::H5File file(path, H5F_ACC_TRUNC);
+      H5::Group g = file.createGroup("state");
+      sim.Save(g);
+    }
+    H5::H5File file(path, H5F_ACC_RDWR);
+    H5::DataSet ds = file.openDataSet(std::string("state/engine/") + name);
+    hsize_t dims[1] = {0};
+    ds.getSpace().getSimpleExtentDims(dims);
+    using T = decltype(value);
+    std::vector<T> v(dims[0]);
+    ASSERT_GT(v.size(), at);
+    ds.read(v.data(), ds.getDataType());
+    v[at] = value;
+    ds.write(v.data(), ds.getDataType());
+  };
+  const struct {
+    const char* name;
+    std::function<void()> spoil;
+    const char* message;
+  } cases[] = {
+      {"pair_j", [&] { corrupt("pair_j", std::int32_t{1000000}, 0); }, "contact pair 0 names a grain"},
+      {"pair_i", [&] { corrupt("pair_i", std::int32_t{-3}, 1); }, "contact pair 1 names a grain"},
+      {"radius", [&] { corrupt("radius", -0.5, 2); }, "radius must be > 0"},
+      {"x", [&] { corrupt("x", std::numeric_limits<double>::quiet_NaN(), 2); }, "grain 2 has a non-finite position"},
+      {"id", [&] { corrupt("id", std::int32_t{999999}, 3); }, "grain 3 has an id outside"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    c.spoil();
+    Simulation resumed(SmallScene(), Quick(1));
+    H5::H5File file(path, H5F_ACC_RDONLY);
+    try {
+      resumed.Load(file.openGroup("state"));
+      ADD_FAILURE() << "loaded a checkpoint with a corrupt " << c.name;
+    } catch (const std::exception& e) {  // runtime_error, or invalid_argument from the mass set-up
+      EXPECT_NE(std::string(e.what()).find(c.message), std::string::npos) << e.what();
+    }
+  }
   std::remove(path.c_str());
 }
 
