@@ -148,9 +148,13 @@ std::string ParseConfig(const std::string& path, const po::options_description& 
   for (std::size_t i = 0; i < lines.size(); ++i) {
     std::string t = lines[i].substr(0, lines[i].find('#'));
     const auto a = t.find_first_not_of(" \t\r");
-    if (a == std::string::npos || t[a] == '[') continue;
-    if (const std::string ph = granrheo::app::BoostPlaceholderIn(lines[i]); !ph.empty())
+    if (a == std::string::npos) continue;
+    // Section headers too: boost prefixes the section to every option name
+    // below it, so a placeholder there loops its error text as well (the CI
+    // fuzzer's regress_placeholder_in_section.ini).
+    if (const std::string ph = granrheo::app::BoostPlaceholderIn(t); !ph.empty())
       return "--config: " + path + ":" + std::to_string(i + 1) + ": contains '" + ph + "', which no option takes";
+    if (t[a] == '[') continue;
     if (t.find('=') == std::string::npos) {
       std::string shown = lines[i];
       while (!shown.empty() && (shown.back() == '\r' || shown.back() == ' ')) shown.pop_back();

@@ -151,6 +151,11 @@ TEST_F(Simulate, BoostPlaceholderInAWordIsRefusedNotAHang) {
   r = Run("--config p.ini", 20);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("p.ini:2: contains '%value%'"), std::string::npos) << r.err;
+  Write("s.ini", "# a section whose name holds a placeholder\n[run %original_token%]\nI = 0.1\n");
+  r = Run("--config s.ini", 20);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("s.ini:2: contains '%original_token%'"), std::string::npos) << r.err;
+  std::filesystem::remove(dir_ / "work" / "s.ini");
   // A lone percent sign is no placeholder: boost reports it as usual.
   r = Run("--I 5% --grains 200", 20);
   EXPECT_EQ(r.code, 2) << r.err;
