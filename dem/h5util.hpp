@@ -17,6 +17,18 @@ template <> inline H5::PredType Type<std::int32_t>() { return H5::PredType::NATI
 template <> inline H5::PredType Type<std::int8_t>() { return H5::PredType::NATIVE_INT8; }
 template <> inline H5::PredType Type<std::int64_t>() { return H5::PredType::NATIVE_INT64; }
 
+// Bytes of the file holding `ds` (0 when unknown): no dataset can claim more
+// values than that.
+inline hsize_t FileSizeOf(const H5::DataSet& ds) {
+  hsize_t size = 0;
+  const hid_t file = H5Iget_file_id(ds.getId());
+  if (file >= 0) {
+    H5Fget_filesize(file, &size);
+    H5Fclose(file);
+  }
+  return size;
+}
+
 // Checks on what a file claims before anything is read or allocated from it
 // (a corrupt or foreign file): they throw std::runtime_error naming `name`.
 //
@@ -31,12 +43,7 @@ inline hsize_t Length1D(const H5::DataSet& ds, const std::string& name, std::siz
   if (rank != 1) throw std::runtime_error("'" + name + "' has rank " + std::to_string(rank) + ", not 1");
   hsize_t dims[1] = {0};
   space.getSimpleExtentDims(dims);
-  hsize_t file_size = 0;
-  const hid_t file = H5Iget_file_id(ds.getId());
-  if (file >= 0) {
-    H5Fget_filesize(file, &file_size);
-    H5Fclose(file);
-  }
+  const hsize_t file_size = FileSizeOf(ds);
   if (dims[0] > file_size / element_size)
     throw std::runtime_error("'" + name + "' claims " + std::to_string(dims[0]) + " values, more than the file holds");
   return dims[0];
@@ -50,12 +57,7 @@ inline std::pair<hsize_t, hsize_t> Extent2D(const H5::DataSet& ds, const std::st
   if (rank != 2) throw std::runtime_error("'" + name + "' has rank " + std::to_string(rank) + ", not 2");
   hsize_t dims[2] = {0, 0};
   space.getSimpleExtentDims(dims);
-  hsize_t file_size = 0;
-  const hid_t file = H5Iget_file_id(ds.getId());
-  if (file >= 0) {
-    H5Fget_filesize(file, &file_size);
-    H5Fclose(file);
-  }
+  const hsize_t file_size = FileSizeOf(ds);
   if (dims[1] != 0 && dims[0] > file_size / element_size / dims[1])
     throw std::runtime_error("'" + name + "' claims " + std::to_string(dims[0]) + " x " + std::to_string(dims[1]) +
                              " values, more than the file holds");

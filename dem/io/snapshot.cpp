@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -11,22 +10,14 @@
 #include <vector>
 
 #include "dem/io/atomic_file.hpp"
+#include "dem/io/measurements_csv.hpp"
 
 namespace granrheo::dem::io {
 
 namespace {
 
-// Shortest round-trip text of a double.
-std::string D(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  for (int prec = 6; prec < 17; ++prec) {
-    char c[32];
-    std::snprintf(c, sizeof c, "%.*g", prec, v);
-    if (std::strtod(c, nullptr) == v) return c;
-  }
-  return b;
-}
+// Shortest round-trip text of a double (the measurements CSV's formatter).
+std::string D(double v) { return FormatCsvNumber(v, false); }
 
 void Commit(const std::filesystem::path& path, const std::string& text) {
   AtomicFile out(path);
