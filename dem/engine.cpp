@@ -91,6 +91,15 @@ void Engine::SetupWorkspaces() {
   for (int c = 0; c < T; ++c) chunks_[c].own1 = c + 1 < T ? chunks_[c + 1].own0 : n;
 }
 
+bool Engine::TouchingAnyImage(int a, int b) const {
+  const double reach = p_.radius[a] + p_.radius[b];
+  for (int sy = -1; sy <= 1; ++sy) {
+    const double dx = box_.Dx(p_.x[a], p_.x[b], sy), dy = box_.Dy(p_.y[a], p_.y[b], sy);
+    if (dx * dx + dy * dy < reach * reach) return true;
+  }
+  return false;
+}
+
 void Engine::Rebuild() {
   const int n = p_.size();
   // 1. Remember the histories of touching pairs (non-touching ones are zero).
@@ -151,8 +160,10 @@ void Engine::Rebuild() {
       ++q;
     if (q < pairs_.size() && pairs_.i[q] == k.a && pairs_.j[q] == k.b)
       pairs_.history[q] = k.s;
-    else
-      ++lost_histories_;
+    else if (TouchingAnyImage(k.a, k.b))
+      ++lost_histories_;  // a contact left out of the list: a bug
+    // else the pair separated since its last force: its history ends anyway
+    // (a skin smaller than one step's motion leaves such pairs out)
   }
 
   x0_ = p_.x;
@@ -342,6 +353,7 @@ void Engine::Step() {
       config_.barostat ? config_.barostat_law.Rate(barostat_syy()) : config_.fixed_height_rate;
   const double s = std::exp(rate * dt);
   const double doff = box_.shear_rate * box_.h * dt;
+  const double shear = box_.shear_rate;
   // Affine map since the rebuild: x' = x + a y, y' = sfac y.
   const double a = (offset_since_ + doff) / h0_;
   const double sfac = box_.h * s / h0_;
@@ -372,7 +384,14 @@ void Engine::Step() {
       vy[i] += hdt * fy[i] * im[i];
       w[i] += hdt * tq[i] * iI[i];
       x[i] += vx[i] * dt;
-      y[i] = (y[i] + vy[i] * dt) * s;
+      // The height change stretches y about y = 0 and the mean flow with it:
+      // vx keeps its peculiar part vx - gammadot y. Without this a grain's
+      // velocity relative to the flow depended on whether it had been wrapped
+      // across y = 0 (the image jump gammadot h follows h), so a run that
+      // rebuilds every step left the lazy one at the first crossing.
+      const double yt = y[i] + vy[i] * dt;
+      y[i] = yt * s;
+      vx[i] += shear * (y[i] - yt);
       const double ux = x[i] - x0[i] - a * (y0[i] - yc);
       const double uy = y[i] - sfac * y0[i];
       const double u2 = ux * ux + uy * uy;

@@ -92,7 +92,8 @@ class Engine {
   double time() const { return time_; }
   std::int64_t steps() const { return steps_; }
   std::int64_t rebuilds() const { return rebuilds_; }
-  // Touching pairs whose history could not be carried over a rebuild (must be 0).
+  // Pairs touching at a rebuild that the new list missed, so that their
+  // history could not be carried over (must be 0).
   std::int64_t lost_histories() const { return lost_histories_; }
   // syy (contact + kinetic, positive in compression) seen by the barostat at the last step.
   double barostat_syy() const { return syy_contact_ + syy_kinetic_; }
@@ -113,6 +114,7 @@ class Engine {
   template <class F> void DispatchLaw(F&& f) const;
   void ForcesDispatch();  // contact (+ external) forces into p_.fx, fy, torque
   void SetupWorkspaces();
+  bool TouchingAnyImage(int a, int b) const;  // overlapping under some image row (wrapped positions)
   void InitMasses();
 
   EngineConfig config_{};

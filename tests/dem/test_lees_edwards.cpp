@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -205,4 +206,67 @@ TEST(Neighbours, ListCoversEveryContactOverManyStepsAndHeightChanges) {
   EXPECT_GT(boundary_contacts, 0);  // the boundary was exercised
   EXPECT_GT(eng.rebuilds() - rebuilds0, 3);
   EXPECT_EQ(eng.lost_histories(), 0);
+}
+
+// Contact histories survive rebuilds and Lees-Edwards crossings: a run that
+// rebuilds its list only when the skin demands it follows the same
+// trajectory as one that rebuilds (and wraps every grain) at every step. A
+// tangential spring lost or reset at a rebuild, or carried to the wrong
+// image across the boundary, changes the trajectory by far more than the
+// round-off both runs share. Measured: positions agree to 2e-11 d after 3000
+// steps, growing smoothly from 1e-14. This test found that the barostat's
+// stretch of y left vx's mean-flow part behind, so the runs parted at the
+// first crossing (0.4 d by the end); it fails so without that fix.
+TEST(Neighbours, RebuildingEveryStepGivesTheSameTrajectory) {
+  Scene scene;
+  scene.grains = 200;
+  scene.I = 0.3;  // fast shear: grains cross the top and bottom within the run
+  scene.C = 1;
+  SimulationOptions opt;
+  opt.threads = 1;
+  opt.sort_every = 0;  // same array order in both runs
+  opt.prepare_min_strain = 0.1;
+  opt.prepare_max_strain = 0.3;
+  Simulation sim(scene, opt);
+  sim.Prepare();
+  Engine lazy = sim.engine();
+  Engine eager = sim.engine();
+  eager.mutable_config().skin = 1e-12;  // any motion triggers a rebuild
+  const std::int64_t lazy0 = lazy.rebuilds(), eager0 = eager.rebuilds();
+  constexpr int kSteps = 3000;
+  int crossings = 0;
+  for (int s = 0; s < kSteps; ++s) {
+    const std::vector<double> y_before = eager.particles().y;
+    lazy.Step();
+    eager.Step();
+    const auto& p = eager.particles();
+    for (int i = 0; i < p.size(); ++i) {
+      crossings += std::abs(p.y[i] - y_before[i]) > 0.5 * eager.box().h;
+      // Wrapped every step: no grain is outside the cell.
+      ASSERT_TRUE(p.x[i] >= 0 && p.x[i] < eager.box().L && p.y[i] >= 0 && p.y[i] < eager.box().h)
+          << "grain " << i << " at (" << p.x[i] << ", " << p.y[i] << ") step " << s;
+    }
+  }
+  EXPECT_GE(eager.rebuilds() - eager0, kSteps - 1);
+  EXPECT_LT(lazy.rebuilds() - lazy0, kSteps / 20);
+  EXPECT_GT(crossings, 0);  // the boundary was exercised
+  lazy.Rebuild();  // wraps the lazy run's grains too (no change to the dynamics)
+  const auto& a = lazy.particles();
+  const auto& b = eager.particles();
+  const LeesEdwardsBox& box = lazy.box();
+  double dmax = 0, vmax = 0;
+  for (int i = 0; i < a.size(); ++i) {
+    // A grain within round-off of y = 0 or h may be wrapped in one run only:
+    // compare it through the image rule.
+    const int sy = a.y[i] - b.y[i] > 0.5 * box.h ? 1 : (a.y[i] - b.y[i] < -0.5 * box.h ? -1 : 0);
+    dmax = std::max({dmax, std::abs(box.Dx(a.x[i], b.x[i], sy)), std::abs(box.Dy(a.y[i], b.y[i], sy))});
+    vmax = std::max({vmax, std::abs(box.Dvx(a.vx[i], b.vx[i], sy)), std::abs(a.vy[i] - b.vy[i]),
+                     std::abs(a.omega[i] - b.omega[i])});
+  }
+  EXPECT_LT(dmax, 1e-9);
+  EXPECT_LT(vmax, 1e-8);
+  EXPECT_EQ(lazy.lost_histories(), 0);
+  EXPECT_EQ(eager.lost_histories(), 0);
+  RecordProperty("max_position_difference", std::to_string(dmax));
+  std::printf("max position difference %.3g d, velocity %.3g, crossings %d\n", dmax, vmax, crossings);
 }
