@@ -3,6 +3,7 @@
 
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <boost/program_options.hpp>
 
@@ -11,6 +12,9 @@ namespace granrheo::app {
 // "granrheo <command>: <message>" and a pointer to --help on stderr; returns
 // the bad-input exit code 2. Defined in app/cli.cpp.
 int ReportBadInput(const char* command, const std::string& message);
+
+// "0.01,0.03,0.1" -> numbers; throws std::invalid_argument naming the flag.
+std::vector<double> ParseList(const std::string& flag, const std::string& text);
 
 // Shortest text of a value, so 0.1 prints as 0.1 rather than 0.10000000000000001
 // (--help defaults, run-file names, argument words).

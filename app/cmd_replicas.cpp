@@ -209,14 +209,8 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
      << " run files equals one of the recomputed ones exactly.\n";
   if (!notes.str().empty()) md << "\n" << notes.str();
   try {
-    for (const auto& [name, text] : {std::pair{"replicas.csv", csv.str()}, std::pair{"replicas.md", md.str()}}) {
-      gd::io::AtomicFile out(fs::path(dir) / name);
-      std::ofstream f(out.temp_path());
-      f << text;
-      f.close();
-      if (!f) throw std::runtime_error("cannot write '" + out.temp_path().string() + "'");
-      out.Commit();
-    }
+    for (const auto& [name, text] : {std::pair{"replicas.csv", csv.str()}, std::pair{"replicas.md", md.str()}})
+      gd::io::WriteTextAtomically(fs::path(dir) / name, text);
   } catch (const std::exception& e) {
     std::cerr << kName << ": " << e.what() << "\n";
     return 1;

@@ -324,7 +324,7 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
       ("profile-bins", po::value(&run.profile_bins)->default_value(run.profile_bins, Text(run.profile_bins)), "velocity-profile slabs for the banding check")
       ("threads", po::value(&sim.threads)->default_value(sim.threads, Text(sim.threads)), "OpenMP threads (0 = all cores from 10,000 grains, else 1: threads do not pay below)")
       ("skin", po::value(&sim.skin)->default_value(sim.skin, Text(sim.skin)), "Verlet skin, d")
-      ("max-overlap", po::value(&sim.max_overlap)->default_value(sim.max_overlap, Text(sim.max_overlap)), "stop when an overlap exceeds this, d");
+      ("max-overlap", po::value(&sim.max_overlap)->default_value(sim.max_overlap, Text(sim.max_overlap)), "stop as blown up when an overlap exceeds this, d (0 = max(0.1, 20 K): the largest contact forces reach ~10 P d)");
 
   po::options_description io_opts("Input and output");
   io_opts.add_options()
@@ -424,7 +424,7 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   } catch (const std::invalid_argument& e) {
     return BadInput(std::string("--se-method: ") + e.what());
   }
-  if (const std::string bad = scene.Validate(); !bad.empty()) return BadInput(FlagFor(bad));
+  if (const std::string bad = sim.Validate(scene); !bad.empty()) return BadInput(FlagFor(bad));
   if (const std::string bad = run.Validate(); !bad.empty()) return BadInput(FlagFor(bad));
   if (sim.threads < 0) return BadInput("--threads: must be >= 0");
   const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);

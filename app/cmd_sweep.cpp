@@ -58,21 +58,7 @@ using granrheo::app::Text;
 
 int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
-// "0.01,0.03,0.1" -> numbers; throws std::invalid_argument naming the flag.
-std::vector<double> ParseList(const std::string& flag, const std::string& text) {
-  std::vector<double> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    char* end = nullptr;
-    const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v))
-      throw std::invalid_argument(flag + ": '" + item + "' is not a number (expected a comma list)");
-    out.push_back(v);
-  }
-  if (out.empty()) throw std::invalid_argument(flag + ": empty list");
-  return out;
-}
+using granrheo::app::ParseList;
 
 std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
   std::vector<std::uint64_t> out;

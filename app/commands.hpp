@@ -11,5 +11,6 @@ int RunSweep(int argc, char** argv);     // app/cmd_sweep.cpp
 int RunMerge(int argc, char** argv);     // app/cmd_merge.cpp
 int RunReproduce(int argc, char** argv); // app/cmd_reproduce.cpp
 int RunReplicas(int argc, char** argv);  // app/cmd_replicas.cpp
+int RunStability(int argc, char** argv); // app/cmd_stability.cpp
 
 }  // namespace granrheo::app

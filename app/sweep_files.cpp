@@ -79,16 +79,6 @@ std::vector<std::string> ParseNumberArray(const std::string& text) {
   return out;
 }
 
-void WriteAtomically(const fs::path& path, const std::string& text) {
-  io::AtomicFile out(path);
-  {
-    std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
-    f << text;
-    if (!f.flush()) throw std::runtime_error("cannot write '" + out.temp_path().string() + "'");
-  }
-  out.Commit();
-}
-
 bool IsRunFile(const fs::path& p) {
   try {
     return io::ReadStringAttribute(p, "/", "format") == "granrheo-run";
@@ -150,7 +140,7 @@ void WritePlan(const fs::path& dir, const SweepPlan& p) {
     << "  \"grid\": " << StringArray(p.grid) << ",\n"
     << "  \"cases\": " << StringArray(p.cases) << "\n"
     << "}\n";
-  WriteAtomically(dir / "sweep.json", j.str());
+  io::WriteTextAtomically(dir / "sweep.json", j.str());
 }
 
 SweepPlan ReadPlan(const fs::path& dir) {
@@ -236,7 +226,7 @@ std::size_t WriteDataset(const fs::path& dir, const std::vector<std::string>& gr
       << "  \"git_describe\": " << Quote(granrheo::kGitDescribe) << ",\n"
       << "  \"written_utc\": \"" << io::UtcNow() << "\"\n"
       << "}\n";
-    WriteAtomically(dir / "measurements.json", j.str());
+    io::WriteTextAtomically(dir / "measurements.json", j.str());
     rows = csv.size();
     return csv;
   });

@@ -1,6 +1,7 @@
 # granrheo_add_test_dir(<dir> <label> <libs...>)
 # Every test_*.cpp in <dir> becomes one GoogleTest executable, registered with ctest
-# under <label>. Files named test_*_slow.cpp get <label>_slow instead (CI still runs them).
+# under <label>. Files named test_*_slow.cpp get <label>_slow instead, and
+# test_*_stability.cpp <label>_stability (ctest -L stability; CI runs all).
 function(granrheo_add_test_dir dir label)
   file(GLOB sources CONFIGURE_DEPENDS ${dir}/test_*.cpp)
   foreach(src ${sources})
@@ -17,6 +18,8 @@ function(granrheo_add_test_dir dir label)
     set(labels ${label})
     if(name MATCHES "_slow$")
       set(labels ${label}_slow)
+    elseif(name MATCHES "_stability$")
+      set(labels ${label}_stability)
     endif()
     gtest_discover_tests(${target}
       TEST_PREFIX "${label}."

@@ -110,10 +110,11 @@ void AnalyzeRun(RunResult& r) {
                          " effective samples; its SE is uncertain (run longer)");
 }
 
-SimulationOptions SimulationOptionsAsUsed(const SimulationOptions& simulation_options,
+SimulationOptions SimulationOptionsAsUsed(const Scene& scene, const SimulationOptions& simulation_options,
                                           const RunOptions& run_options) {
   SimulationOptions used = simulation_options;
   if (run_options.profile_bins > 0) used.profile_bins = run_options.profile_bins;
+  used.max_overlap = used.MaxOverlapFor(scene);
   return used;
 }
 
@@ -124,7 +125,7 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
 
 RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
                          const RunOptions& run_options, const RunControl& control) {
-  if (const std::string bad = scene.Validate(); !bad.empty()) throw std::invalid_argument(bad);
+  if (const std::string bad = simulation_options.Validate(scene); !bad.empty()) throw std::invalid_argument(bad);
   if (const std::string bad = run_options.Validate(); !bad.empty()) throw std::invalid_argument(bad);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -132,7 +133,7 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
   r.scene = scene;
   r.options = run_options;
   r.options.progress = nullptr;
-  r.simulation_options = SimulationOptionsAsUsed(simulation_options, run_options);
+  r.simulation_options = SimulationOptionsAsUsed(scene, simulation_options, run_options);
   const RunOptions& o = r.options;
 
   // The loop state lives in `st` (samples moved into r at the end), so that a

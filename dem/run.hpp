@@ -137,8 +137,8 @@ struct RunControl {
 };
 
 // The simulation options RunSteadyShear runs with (and records): profile_bins
-// taken from run_options when it sets them.
-SimulationOptions SimulationOptionsAsUsed(const SimulationOptions& simulation_options,
+// taken from run_options when it sets them, max_overlap resolved for the scene.
+SimulationOptions SimulationOptionsAsUsed(const Scene& scene, const SimulationOptions& simulation_options,
                                           const RunOptions& run_options);
 
 // Throws std::invalid_argument (bad scene or options, naming the field) and

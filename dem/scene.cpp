@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "dem/field_error.hpp"
 
@@ -9,7 +10,7 @@ namespace granrheo::dem {
 
 const char* SizeSamplingName(SizeSampling s) { return s == SizeSampling::kRandom ? "random" : "stratified"; }
 
-std::string Scene::Validate() const {
+std::string Scene::Validate(int min_steps_per_collision) const {
   if (!(I > 0) || !std::isfinite(I)) return FieldError("I", I, "must be > 0");
   if (!(C >= 0) || !std::isfinite(C)) return FieldError("C", C, "must be >= 0");
   if (!(K > 0) || !(K < 0.1)) return FieldError("K", K, "must satisfy 0 < K < 0.1");
@@ -22,10 +23,12 @@ std::string Scene::Validate() const {
   if (!(kt_over_k >= 0) || !std::isfinite(kt_over_k))
     return FieldError("kt_over_k", kt_over_k, "must be >= 0");
   // Velocity Verlet needs omega*dt < 2 (n > pi/2 for a lone pair); dense
-  // packings have modes near 3 omega and the damping loses accuracy well
-  // before that, so 10 keeps a margin (dem/README.md, "Time step").
-  if (steps_per_collision < 10)
-    return FieldError("steps_per_collision", steps_per_collision, "must be >= 10 (stability limit)");
+  // packings have faster modes, so the limit is measured (kMinStepsPerCollision).
+  if (steps_per_collision < min_steps_per_collision) {
+    const std::string reason = "must be >= " + std::to_string(min_steps_per_collision) +
+                               " (the stability limit with its margin, reports/stability.md)";
+    return FieldError("steps_per_collision", steps_per_collision, reason.c_str());
+  }
   if (!(barostat_gain > 0) || !std::isfinite(barostat_gain))
     return FieldError("barostat_gain", barostat_gain, "must be > 0");
   if (!(barostat_max_rate > 0) || !std::isfinite(barostat_max_rate))

@@ -29,6 +29,12 @@ enum class SizeSampling {
 };
 const char* SizeSamplingName(SizeSampling s);  // "stratified", "random"
 
+// The smallest accepted steps_per_collision (dt = t_c / n). Runs blow up at
+// n = 2-3 over K = 1e-5..1e-2 and C = 0..10 (reports/stability.md, made by
+// `granrheo stability`); 10 keeps a margin of at least 3 on that limit, and
+// mu and phi at n = 10 agree with n = 100 within their SE there.
+inline constexpr int kMinStepsPerCollision = 10;
+
 struct Scene {
   // --- Dimensionless control numbers (paper, Methods) ---
   double I = 0.1;   // inertial number, I = gammadot d sqrt(rho/P)
@@ -59,7 +65,9 @@ struct Scene {
   std::uint64_t seed = 1;
 
   // Empty when valid; otherwise "field: reason" for the first bad field.
-  std::string Validate() const;
+  // `min_steps_per_collision` is the refusal limit; only the stability
+  // envelope (dem/stability.hpp) lowers it, to find where runs blow up.
+  std::string Validate(int min_steps_per_collision = kMinStepsPerCollision) const;
 };
 
 // Dimensional parameters derived once from a Scene (d = rho = P = 1).

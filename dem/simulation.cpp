@@ -1,10 +1,13 @@
 #include "dem/simulation.hpp"
 
+#include "dem/field_error.hpp"
+
 #include <H5Cpp.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -43,7 +46,7 @@ struct Simulation::Impl {
     c.dt = params.dt;
     c.skin = options.skin;  // d = 1
     c.threads = options.threads > 0 ? options.threads : AutoThreads(scene.grains);
-    c.max_overlap = options.max_overlap;
+    c.max_overlap = options.MaxOverlapFor(scene);
     c.sort_every = options.sort_every;
     c.barostat = false;
     c.barostat_law = BarostatLaw{scene.barostat_gain, scene.barostat_max_rate, params.shear_rate, 1.0};
@@ -51,19 +54,44 @@ struct Simulation::Impl {
   }
 };
 
+double AutoMaxOverlap(double K) { return std::max(0.1, 20 * K); }
+
+double SimulationOptions::MaxOverlapFor(const Scene& scene) const {
+  return max_overlap > 0 ? max_overlap : AutoMaxOverlap(scene.K);
+}
+
+std::string SimulationOptions::Validate(const Scene& scene) const {
+  if (min_steps_per_collision < 1) return FieldError("min_steps_per_collision", min_steps_per_collision, "must be >= 1");
+  if (const std::string bad = scene.Validate(min_steps_per_collision); !bad.empty()) return bad;
+  if (threads < 0) return FieldError("threads", threads, "must be >= 0");
+  if (profile_bins < 0) return FieldError("profile_bins", profile_bins, "must be >= 0");
+  if (!(skin > 0)) return FieldError("skin", skin, "must be > 0");
+  if (!(max_overlap >= 0) || !std::isfinite(max_overlap))
+    return FieldError("max_overlap", max_overlap, "must be >= 0 (0 = automatic)");
+  // Adhesion alone holds a contact at k delta = f0, i.e. delta = C K d; an
+  // arriving grain overshoots to twice that, and cluster collapse and force
+  // chains add more. Measured at 200 grains, max_overlap 0.1: C = 10 ran at
+  // K = 2e-3 and stopped on max_overlap at K = 2.5e-3 and 3e-3; at K = 1e-2
+  // with max_overlap 0.2, C = 5 stopped too. Refused up front, not after the
+  // preparation.
+  if (const double limit = MaxOverlapFor(scene); scene.C * scene.K >= 0.25 * limit) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "C = %g: with K = %g the adhesion alone holds contacts at an overlap C K d = %g d, at least "
+                  "a quarter of max_overlap = %g d: such runs stop on it (lower C or K, or raise max_overlap)",
+                  scene.C, scene.K, scene.C * scene.K, limit);
+    return buf;
+  }
+  if (!(prepare_loose_fraction > 0 && prepare_loose_fraction < 0.5))
+    return FieldError("prepare_loose_fraction", prepare_loose_fraction, "must be in (0, 0.5)");
+  if (!(prepare_final_fraction > prepare_loose_fraction && prepare_final_fraction < 0.9))
+    return FieldError("prepare_final_fraction", prepare_final_fraction, "must be in (loose fraction, 0.9)");
+  return {};
+}
+
 Simulation::Simulation(const Scene& scene, const SimulationOptions& options)
     : impl_(std::make_unique<Impl>()) {
-  const std::string bad = scene.Validate();
-  if (!bad.empty()) throw std::invalid_argument("scene: " + bad);
-  if (options.threads < 0) throw std::invalid_argument("options: threads must be >= 0");
-  if (options.profile_bins < 0) throw std::invalid_argument("options: profile_bins must be >= 0");
-  if (!(options.skin > 0)) throw std::invalid_argument("options: skin must be > 0");
-  if (!(options.max_overlap > 0)) throw std::invalid_argument("options: max_overlap must be > 0");
-  if (!(options.prepare_loose_fraction > 0 && options.prepare_loose_fraction < 0.5))
-    throw std::invalid_argument("options: prepare_loose_fraction must be in (0, 0.5)");
-  if (!(options.prepare_final_fraction > options.prepare_loose_fraction &&
-        options.prepare_final_fraction < 0.9))
-    throw std::invalid_argument("options: prepare_final_fraction must be in (loose, 0.9)");
+  if (const std::string bad = options.Validate(scene); !bad.empty()) throw std::invalid_argument(bad);
   impl_->scene = scene;
   impl_->options = options;
   impl_->params = DeriveParameters(scene);

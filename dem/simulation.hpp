@@ -30,14 +30,22 @@ inline constexpr int kThreadsPayFromGrains = 10000;
 int AutoThreads(int grains);
 
 
+// The blow-up threshold on overlaps when SimulationOptions::max_overlap = 0:
+// max(0.1, 20 K) d. A contact carrying f overlaps by K f/(P d) d, and the
+// largest forces of a dense sheared cell reach ~10 P d: at K = 1e-2 a fixed
+// 0.1 d stopped healthy runs within two time units (reports/stability.md).
+// In the paper's range (K <= 1e-3) it is 0.1 d.
+double AutoMaxOverlap(double K);
+
 class Engine;  // dem/engine.hpp
 
 struct SimulationOptions {
   int threads = 0;           // OpenMP threads; 0 = AutoThreads(grains)
   int profile_bins = 0;      // velocity-profile slabs in Observe(); 0 = none
   double skin = 0.3;         // Verlet skin, in units of d (tuned by the bench)
-  // Stop with SimulationError when a contact overlap exceeds this (units of d).
-  double max_overlap = 0.1;
+  // Stop with SimulationError when a contact overlap exceeds this (units of
+  // d); 0 = AutoMaxOverlap(K).
+  double max_overlap = 0;
 
   // Preparation (Prepare()): random sequential addition at prepare_loose_fraction
   // in a cell of height prepare_final_fraction/prepare_loose_fraction times its
@@ -55,6 +63,15 @@ struct SimulationOptions {
   double prepare_tolerance = 0.05;
   // Spatial re-sort of the grains every this many neighbour-list rebuilds (0 = never).
   int sort_every = 8;
+  // Scenes with fewer steps per collision are refused. Only the stability
+  // envelope (dem/stability.hpp) lowers it, to find where runs blow up.
+  int min_steps_per_collision = kMinStepsPerCollision;
+
+  // Empty when these options can run `scene` (scene.Validate() included);
+  // otherwise "field: reason" or "field = value: reason" for the first bad one.
+  std::string Validate(const Scene& scene) const;
+  // max_overlap, or AutoMaxOverlap(scene.K) when it is 0.
+  double MaxOverlapFor(const Scene& scene) const;
 };
 
 // Thrown when the flow blows up (overlap beyond the limit, a NaN) or a scene

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <fstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -50,6 +51,16 @@ void AtomicFile::Commit() {
     ::fsync(fd);
     ::close(fd);
   }
+}
+
+void WriteTextAtomically(const std::filesystem::path& path, const std::string& text) {
+  AtomicFile out(path);
+  {
+    std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
+    f << text;
+    if (!f.flush()) throw std::runtime_error("cannot write '" + out.temp_path().string() + "'");
+  }
+  out.Commit();
 }
 
 }  // namespace granrheo::dem::io

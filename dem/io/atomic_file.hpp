@@ -28,4 +28,7 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+// `text` to `path` through an AtomicFile; throws std::runtime_error naming the file.
+void WriteTextAtomically(const std::filesystem::path& path, const std::string& text);
+
 }  // namespace granrheo::dem::io

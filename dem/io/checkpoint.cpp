@@ -24,7 +24,7 @@ void WriteCheckpoint(const std::filesystem::path& path, const Scene& scene, cons
     h5::WriteString(root, "command_line", command_line);
     H5::Group sg = file.createGroup("/scene");
     H5::Group rg = file.createGroup("/run");
-    WriteParameterGroups(sg, rg, scene, SimulationOptionsAsUsed(simulation, run), run);
+    WriteParameterGroups(sg, rg, scene, SimulationOptionsAsUsed(scene, simulation, run), run);
     H5::Group lg = file.createGroup("/loop");
     h5::WriteScalar(lg, "base_strain", loop.base_strain);
     h5::WriteScalar(lg, "next_check", loop.next_check);
@@ -84,7 +84,7 @@ Checkpoint ReadCheckpoint(const std::filesystem::path& path, const Scene& scene,
     c.loop.elapsed_seconds = h5::ReadScalar<double>(lg, "elapsed_seconds");
     c.loop.samples = ReadTimeSeriesGroup(lg.openGroup("timeseries"));
     if (c.loop.samples.empty()) throw std::runtime_error("the time series is empty");
-    c.simulation = std::make_shared<Simulation>(scene, SimulationOptionsAsUsed(simulation, run));
+    c.simulation = std::make_shared<Simulation>(scene, SimulationOptionsAsUsed(scene, simulation, run));
     c.simulation->Load(file.openGroup("/state"));
   } catch (const H5::Exception& e) {
     throw std::runtime_error("checkpoint '" + path.string() + "': HDF5 error in " + e.getFuncName() + ": " +

@@ -289,7 +289,7 @@ std::string RecordedParameter::Text() const {
 
 std::string FirstParameterDifference(const std::filesystem::path& path, const Scene& scene,
                                      const SimulationOptions& simulation, const RunOptions& run) {
-  const auto want = RecordedParameters(scene, SimulationOptionsAsUsed(simulation, run), run);
+  const auto want = RecordedParameters(scene, SimulationOptionsAsUsed(scene, simulation, run), run);
   return WithFile(path, "its parameters", [&](H5::H5File& file) -> std::string {
     for (const auto& p : want) {
       const std::string where = p.group + "." + p.name;

@@ -287,7 +287,7 @@ TEST(RunFile, FirstParameterDifferenceNamesTheParameter) {
   TempDir dir;
   const fs::path h5 = dir.path() / "run.h5";
   auto r = SomeResult();
-  r.simulation_options = gd::SimulationOptionsAsUsed(r.simulation_options, r.options);  // as RunSteadyShear records
+  r.simulation_options = gd::SimulationOptionsAsUsed(r.scene, r.simulation_options, r.options);  // as RunSteadyShear records
   io::WriteRunFile(h5, r);
   EXPECT_EQ(io::FirstParameterDifference(h5, r.scene, r.simulation_options, r.options), "");
 
@@ -485,7 +485,7 @@ TEST(RunFile, ReadAttributeRefusesAnArray) {
   TempDir dir;
   const fs::path h5 = dir.path() / "run.h5";
   auto r = SomeResult();
-  r.simulation_options = gd::SimulationOptionsAsUsed(r.simulation_options, r.options);
+  r.simulation_options = gd::SimulationOptionsAsUsed(r.scene, r.simulation_options, r.options);
   io::WriteRunFile(h5, r);
   {
     H5::H5File f(h5.string(), H5F_ACC_RDWR);

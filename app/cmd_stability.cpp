@@ -1,0 +1,162 @@
+// granrheo stability [--profile ci|full] [--out FILE]: maps the stability
+// envelope (dem/stability.hpp) and writes it as Markdown (reports/stability.md
+// is this command's output at --profile full). Exit: 0 all checks hold,
+// 1 a check failed or the report could not be written (the report is still
+// written when a check fails), 2 bad input.
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "dem/io/atomic_file.hpp"
+#include "dem/stability.hpp"
+#include "granrheo/version.hpp"
+
+namespace po = boost::program_options;
+namespace gd = granrheo::dem;
+
+namespace {
+
+constexpr const char* kName = "granrheo stability";
+
+int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
+
+// The profiles: ci is StabilityOptions' defaults (about a minute on one
+// core); full is the committed report's size.
+gd::StabilityOptions Profile(const std::string& name) {
+  gd::StabilityOptions o;
+  if (name == "full") {
+    o.grains = 1000;
+    o.window_strain = 5;
+    o.max_transient_strain = 5;
+  } else if (name != "ci") {
+    throw std::invalid_argument("--profile '" + name + "': expected 'ci' or 'full'");
+  }
+  return o;
+}
+
+std::string Join(const std::vector<double>& v) {
+  std::string s;
+  for (double x : v) {
+    if (!s.empty()) s += ',';
+    s += granrheo::app::Text(x);
+  }
+  return s;
+}
+
+}  // namespace
+
+int granrheo::app::RunStability(int argc, char** argv) {
+  std::string profile = "ci", out = "stability.md", K_list, C_list, steps_list;
+  int grains = 0, threads = 1;
+  double strain = 0, max_transient = 0;
+  std::uint64_t seed = 1;
+  po::options_description opts("Stability");
+  opts.add_options()
+      ("profile", po::value(&profile)->default_value(profile),
+       "'ci' (200 grains, window 2: a minute or two) or 'full' (1000 grains, window 5: reports/stability.md)")
+      ("out", po::value(&out)->default_value(out), "Markdown report to write (atomically)")
+      ("grains", po::value(&grains), "grains per run (overrides the profile)")
+      ("strain", po::value(&strain), "averaging window of every run, strain (overrides the profile)")
+      ("max-transient-strain", po::value(&max_transient), "give up waiting for steady state after this strain")
+      ("K", po::value(&K_list), "stiffness numbers of the time-step scan, comma list (default 1e-05,0.001,0.01)")
+      ("C", po::value(&C_list), "cohesion numbers of the time-step scan, comma list (default 0,10)")
+      ("steps", po::value(&steps_list),
+       "steps per collision to scan, finest first (the reference), comma list (default 100,50,20,10,7,5,4,3,2)")
+      ("no-corners", "run the time-step scans only")
+      ("seed", po::value(&seed)->default_value(seed), "random seed of every run")
+      ("threads", po::value(&threads)->default_value(threads), "OpenMP threads per run")
+      ("help,h", "show this help");
+  po::variables_map vm;
+  gd::StabilityOptions o;
+  try {
+    if (const std::string unused = ParseStrictly(argc, argv, opts, vm); !unused.empty())
+      return BadInput("unexpected argument '" + unused + "'");
+    if (vm.count("help")) {
+      std::cout << "usage: granrheo stability [--profile ci|full] [--out FILE]\n\n"
+                   "The stability envelope. For each (K, C) it shortens the time step dt = t_c / n\n"
+                   "from n = 100 until a run blows up, and compares mu and phi at each n with n = 100;\n"
+                   "then it runs the corners of the paper's range (strong cohesion at low I, stiff\n"
+                   "grains at high I, I = 0.5, soft cohesive grains). The report says where runs blow\n"
+                   "up, the margin that simulate's refusal of n < "
+                << gd::kMinStepsPerCollision
+                << " keeps, and each corner's outcome.\n"
+                   "Exit 1 when a check fails (the report is written all the same).\n\n"
+                << opts << "\n";
+      return 0;
+    }
+    o = Profile(profile);
+    if (vm.count("grains")) o.grains = grains;
+    if (vm.count("strain")) o.window_strain = strain;
+    if (vm.count("max-transient-strain")) o.max_transient_strain = max_transient;
+    if (vm.count("K")) o.K = ParseList("--K", K_list);
+    if (vm.count("C")) o.C = ParseList("--C", C_list);
+    if (vm.count("steps")) {
+      o.steps_per_collision.clear();
+      for (double n : ParseList("--steps", steps_list)) {
+        if (n != std::floor(n) || !(n >= 1 && n <= 1e6))
+          return BadInput("--steps: '" + Text(n) + "' is not a whole number of steps >= 1");
+        o.steps_per_collision.push_back(static_cast<int>(n));
+      }
+    }
+    if (vm.count("no-corners")) o.corners.clear();
+    o.seed = seed;
+    o.threads = threads;
+  } catch (const po::error& e) {
+    return BadInput(e.what());
+  } catch (const std::invalid_argument& e) {
+    return BadInput(e.what());
+  }
+  if (std::string bad = o.Validate(); !bad.empty()) {
+    // Validate() names fields; say the flag that sets each.
+    for (const auto& [field, flag] : {std::pair{"steps_per_collision", "steps"}, {"window_strain", "strain"},
+                                      {"max_transient_strain", "max-transient-strain"}})
+      if (bad.rfind(field, 0) == 0) bad.replace(0, std::string(field).size(), flag);
+    return BadInput("--" + bad);
+  }
+  // Fail before an hour of runs, not after: a temp file beside --out must be
+  // creatable (it is removed again; an existing report is left as it is).
+  try {
+    gd::io::AtomicFile probe(out);
+    std::ofstream f(probe.temp_path());
+    if (!f) {
+      std::cerr << kName << ": --out '" << out << "': cannot create a file in its directory\n";
+      return 1;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": --out '" << out << "': " << e.what() << "\n";
+    return 1;
+  }
+
+  std::string command = "granrheo stability --profile " + profile;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]).rfind("--profile", 0) != 0 && (i == 1 || std::string(argv[i - 1]) != "--profile"))
+      command += std::string(" ") + argv[i];
+  std::cerr << kName << ": " << o.K.size() * o.C.size() << " time-step scans (K " << Join(o.K) << "; C "
+            << Join(o.C) << ") and " << o.corners.size() << " corners at " << o.grains << " grains\n";
+  o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
+  gd::StabilityEnvelope env;
+  try {
+    env = gd::MapStabilityEnvelope(o);
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": " << e.what() << "\n";
+    return 1;
+  }
+  const std::string version = std::string(granrheo::kVersion) + ", " + granrheo::kGitDescribe;
+  const std::string md = env.Markdown(command, version);
+  try {
+    gd::io::WriteTextAtomically(out, md);
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": " << e.what() << "\n" << md;
+    return 1;
+  }
+  const auto failures = env.Failures();
+  std::cout << "wrote " << out << " (" << env.wall_seconds << " s); "
+            << (failures.empty() ? "all checks hold" : std::to_string(failures.size()) + " check(s) fail") << "\n";
+  for (const auto& f : failures) std::cerr << kName << ": " << f << "\n";
+  return failures.empty() ? 0 : 1;
+}

@@ -1,0 +1,69 @@
+// The stability envelope at CI size (StabilityOptions' defaults: 200 grains,
+// window 2; about 2 minutes on one core): the refusal of n < 10 keeps a margin
+// of at least 2 on the largest n that blew up, every n >= 10 runs with no
+// trend of mu or phi with dt, and every corner of the range finishes sane or
+// is refused with its reason. reports/stability.md is the same map at 1000
+// grains (granrheo stability --profile full).
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "dem/simulation.hpp"
+#include "dem/stability.hpp"
+
+namespace gd = granrheo::dem;
+
+namespace {
+
+const gd::StabilityEnvelope& Envelope() {
+  static const gd::StabilityEnvelope env = gd::MapStabilityEnvelope(gd::StabilityOptions{});
+  return env;
+}
+
+std::string Lines(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += "  " + x + "\n";
+  return s;
+}
+
+}  // namespace
+
+TEST(StabilityEnvelope, AllChecksHold) {
+  const auto& env = Envelope();
+  EXPECT_TRUE(env.Failures().empty()) << Lines(env.Failures()) << env.Markdown("test", "test");
+}
+
+// The margin is only shown if the scan went far enough to blow up: n = 1
+// (omega dt = pi > 2 for the lightest pair) must, for every scene that runs.
+TEST(StabilityEnvelope, EveryScanThatRunsReachesABlowUp) {
+  for (const auto& s : Envelope().scans) {
+    SCOPED_TRACE("K = " + std::to_string(s.K) + ", C = " + std::to_string(s.C));
+    ASSERT_FALSE(s.probes.empty());
+    if (s.probes.front().outcome.status == gd::ProbeStatus::kRefused) continue;
+    EXPECT_GT(s.largest_unstable, 0);
+    EXPECT_GE(s.margin(), Envelope().options.required_margin);
+    EXPECT_GE(s.mu_trend.points, 3);  // n = 100, 50, 20, 10
+  }
+}
+
+TEST(StabilityEnvelope, CornersFinishSaneOrAreRefusedWithAReason) {
+  for (const auto& c : Envelope().corners) {
+    SCOPED_TRACE(c.corner.name);
+    EXPECT_NE(c.outcome.status, gd::ProbeStatus::kBlewUp) << c.outcome.reason;
+    if (c.outcome.status == gd::ProbeStatus::kRefused) EXPECT_FALSE(c.outcome.reason.empty());
+  }
+}
+
+// C K = 0.1 at K = 1e-2: adhesion alone overlaps contacts by half of the
+// automatic max_overlap (0.2 d). It is refused before any work, naming C.
+TEST(StabilityEnvelope, StrongCohesionOnSoftGrainsIsRefusedUpFront) {
+  gd::Scene scene;
+  scene.C = 10;
+  scene.K = 1e-2;
+  const std::string bad = gd::SimulationOptions{}.Validate(scene);
+  EXPECT_EQ(bad.rfind("C = 10:", 0), 0u) << bad;
+  scene.C = 2;  // C K = 0.02 < 0.2 / 4
+  EXPECT_EQ(gd::SimulationOptions{}.Validate(scene), "");
+  EXPECT_DOUBLE_EQ(gd::AutoMaxOverlap(1e-3), 0.1);
+  EXPECT_DOUBLE_EQ(gd::AutoMaxOverlap(1e-2), 0.2);
+}
