@@ -24,11 +24,8 @@ fi
 # file written and opened by nine readers): a fraction of RUNS, to keep the
 # CI job short.
 declare -A ci_runs_divisor=([run_file]=40)
-SUDO=""; [[ $(id -u) -ne 0 ]] && SUDO=sudo
-command -v clang++ >/dev/null || { $SUDO apt-get update -qq; DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends clang; }
 build="$root/build-fuzz"
-CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRANRHEO_FUZZ=ON \
-  -DGRANRHEO_BUILD_TESTS=OFF -DGRANRHEO_BUILD_BENCH=OFF -DGRANRHEO_NATIVE=OFF -DGRANRHEO_WITH_MPI=OFF >/dev/null
+"$root/scripts/configure-sanitized.sh"
 targets=()
 for src in "$root"/tests/fuzz/fuzz_*.cpp; do targets+=("$(basename "$src" .cpp)"); done
 cmake --build "$build" -j"$(nproc)" --target "${targets[@]}"
