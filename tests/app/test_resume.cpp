@@ -154,6 +154,22 @@ TEST_F(Resume, SigtermWritesACheckpointAndResumeIsBitIdentical) {
   EXPECT_NE(log.find("wrote b.h5"), std::string::npos);
 }
 
+// A run that stops on its error target stops at a steady-state check, so
+// the checks' strains must survive the checkpoint too (RunLoopState::
+// next_check): re-anchoring them at the resumed strain moves the stop.
+TEST_F(Resume, StopOnTargetHappensAtTheSameCheckAfterResume) {
+  const std::vector<std::string> target = {"--target-se", "0.5", "--min-window", "0.5", "--check-strain", "0.37"};
+  ASSERT_EQ(Run(With(With(kCase, target), {"--out", "a.h5"}), "a"), 0) << Err("a");
+  ASSERT_NE(Out("a").find("(stopped: SE targets met)"), std::string::npos) << Out("a");
+  const auto args = With(With(kCase, target), {"--out", "t.h5", "--checkpoint-every", "0", "--progress-every", "0"});
+  const pid_t pid = Spawn(args, "t");
+  ASSERT_TRUE(WaitFor([&] { return Out("t").find("progress: strain 0.2") != std::string::npos; })) << Err("t");
+  ::kill(pid, SIGTERM);
+  ASSERT_EQ(Wait(pid), 128 + SIGTERM) << "the run ended before SIGTERM: " << Err("t");
+  ASSERT_EQ(Run(With(args, {"--resume"}), "t2"), 0) << Err("t2");
+  ExpectSameResult(Work("a.h5"), Work("t.h5"));
+}
+
 TEST_F(Resume, KillNineResumesFromThePeriodicCheckpointBitIdentically) {
   RunReference();
   const auto args = With(kCase, {"--out", "c.h5", "--checkpoint-every", "0", "--checkpoint-strain", "0.3"});
