@@ -638,7 +638,11 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
     const int sig = g_stop_signal;
     std::string msg = std::string("interrupted by ") + SignalName(sig) + " at strain " +
                       Text(result.interrupted_strain);
-    if (ckpt_path.empty()) {
+    if (result.interrupted_in_preparation) {
+      msg = std::string("interrupted by ") + SignalName(sig) + " during the preparation (" +
+            Text(std::round(result.prepare_seconds * 10) / 10) +
+            " s in): nothing was sheared, so there is no checkpoint; run the same command again to start over";
+    } else if (ckpt_path.empty()) {
       msg += "; no checkpoint (no --out, --csv or --checkpoint): the run is lost";
     } else {
       msg += "; checkpoint written to " + ckpt_path + "\nresume with: " + resume_command;

@@ -152,7 +152,11 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
     r.resumed_strain = st.samples.back().strain - st.base_strain;
   } else {
     sim = std::make_shared<Simulation>(scene, r.simulation_options);
-    sim->Prepare();
+    if (!sim->Prepare(control.stop)) {
+      r.interrupted = r.interrupted_in_preparation = true;
+      r.wall_seconds = r.prepare_seconds = Seconds(t0);
+      return r;
+    }
     r.prepare_seconds = Seconds(t0);
     st.prepare_seconds = r.prepare_seconds;
     const std::size_t expected =

@@ -95,6 +95,8 @@ struct RunResult {
   // after a checkpoint; samples hold the series so far, nothing is analysed.
   bool interrupted = false;
   double interrupted_strain = 0;
+  // ... during Prepare(): nothing was sheared and no checkpoint was written.
+  bool interrupted_in_preparation = false;
   bool resumed = false;          // started from RunControl::resume_simulation
   double resumed_strain = 0;     // ... at this strain
 

@@ -102,7 +102,10 @@ Simulation::~Simulation() = default;
 Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
-void Simulation::Prepare() {
+bool Simulation::Prepare(const volatile std::sig_atomic_t* stop) {
+  // Checked every kStopEvery steps: a few ms even at 100,000 grains.
+  constexpr std::int64_t kStopEvery = 256;
+  auto stopped = [stop] { return stop != nullptr && *stop != 0; };
   Impl& s = *impl_;
   const SimulationOptions& o = s.options;
   PackingOptions po;
@@ -133,6 +136,7 @@ void Simulation::Prepare() {
   for (std::int64_t k = 0; k < max_steps_a; ++k) {
     const double phi = grain_area / (s.engine.box().L * s.engine.box().h);
     if (phi >= o.prepare_final_fraction) break;
+    if (k % kStopEvery == 0 && stopped()) return false;
     const double room = std::clamp(1.0 - s.engine.barostat_syy(), 0.0, 1.0);  // P = 1
     s.engine.SetFixedHeightRate(-o.prepare_compression_rate * room);
     s.engine.Step();
@@ -155,6 +159,7 @@ void Simulation::Prepare() {
   while (true) {
     double sum = 0;
     for (std::int64_t k = 0; k < window_steps; ++k) {
+      if (k % kStopEvery == 0 && stopped()) return false;
       s.engine.Step();
       sum += s.engine.barostat_syy();
     }
@@ -167,6 +172,7 @@ void Simulation::Prepare() {
   s.requested_strain = 0;
   s.shear_steps = 0;
   s.prepared = true;
+  return true;
 }
 
 void Simulation::Advance(double strain) {

@@ -8,6 +8,7 @@
 //   sim.Prepare();                 // loose random packing, compressed to P
 //   while (...) { sim.Advance(0.01); auto s = sim.Observe(); }
 
+#include <csignal>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -90,8 +91,11 @@ class Simulation {
   Simulation& operator=(Simulation&&) noexcept;
 
   // Random loose packing, compression to P with the barostat, and a linear
-  // initial velocity profile. Afterwards strain() == 0.
-  void Prepare();
+  // initial velocity profile. Afterwards strain() == 0. When `stop` is given
+  // and becomes nonzero (a signal handler's flag) it returns false within a
+  // few thousand steps, unprepared: preparing 100,000 grains takes ~20 s, and
+  // Ctrl-C or a cluster's SIGTERM must not wait for it.
+  bool Prepare(const volatile std::sig_atomic_t* stop = nullptr);
 
   // Shear by `strain` (gammadot * elapsed time), whole time steps.
   void Advance(double strain);

@@ -170,6 +170,23 @@ TEST_F(Resume, StopOnTargetHappensAtTheSameCheckAfterResume) {
   ExpectSameResult(Work("a.h5"), Work("t.h5"));
 }
 
+// SIGTERM during a long preparation (40,000 grains: ~10 s) ends the run
+// within a few thousand steps, says there is nothing to resume, and leaves no
+// checkpoint or output behind.
+TEST_F(Resume, SigtermDuringPreparationStopsPromptlyAndSaysWhy) {
+  const pid_t pid = Spawn({"--grains", "40000", "--C", "1", "--strain", "1", "--threads", "1", "--out", "p.h5"}, "p");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const auto t_kill = std::chrono::steady_clock::now();
+  ::kill(pid, SIGTERM);
+  ASSERT_EQ(Wait(pid), 128 + SIGTERM) << Err("p");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_kill).count();
+  EXPECT_NE(Err("p").find("during the preparation"), std::string::npos) << Err("p");
+  EXPECT_NE(Err("p").find("run the same command again"), std::string::npos) << Err("p");
+  EXPECT_LT(seconds, 5.0) << "the preparation ran on after SIGTERM";
+  for (const auto& e : fs::directory_iterator(dir_ / "work"))
+    EXPECT_EQ(e.path().extension(), ".log") << "left behind: " << e.path();
+}
+
 TEST_F(Resume, KillNineResumesFromThePeriodicCheckpointBitIdentically) {
   RunReference();
   const auto args = With(kCase, {"--out", "c.h5", "--checkpoint-every", "0", "--checkpoint-strain", "0.3"});

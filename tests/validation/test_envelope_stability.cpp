@@ -50,7 +50,9 @@ TEST(StabilityEnvelope, CornersFinishSaneOrAreRefusedWithAReason) {
   for (const auto& c : Envelope().corners) {
     SCOPED_TRACE(c.corner.name);
     EXPECT_NE(c.outcome.status, gd::ProbeStatus::kBlewUp) << c.outcome.reason;
-    if (c.outcome.status == gd::ProbeStatus::kRefused) EXPECT_FALSE(c.outcome.reason.empty());
+    if (c.outcome.status == gd::ProbeStatus::kRefused) {
+      EXPECT_FALSE(c.outcome.reason.empty());
+    }
   }
 }
 
