@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # The dem and fitting unit tests (ctest labels dem, fitting; not the _slow
-# ones) built with AddressSanitizer and UndefinedBehaviorSanitizer, in
+# ones, nor the two Monte Carlo coverage campaigns, which rerun the fitting
+# paths the other fitting tests cover thousands of times: 190 of 740
+# CPU-seconds under the sanitizers) built with AddressSanitizer and
+# UndefinedBehaviorSanitizer, in
 # build-fuzz/ (scripts/configure-sanitized.sh). Any report fails the test
 # that triggered it: UBSan is built with -fno-sanitize-recover, ASan aborts
 # on its first error, LeakSanitizer runs at each test binary's exit.
@@ -12,7 +15,7 @@ targets=()
 for dir in dem fitting; do
   for src in "$root/tests/$dir"/test_*.cpp; do
     name=$(basename "$src" .cpp)
-    [[ $name == *_slow ]] || targets+=("${dir}_${name}")
+    [[ $name == *_slow || $name == test_coverage || $name == test_pipeline_coverage ]] || targets+=("${dir}_${name}")
   done
 done
 cmake --build "$root/build-fuzz" -j"$(nproc)" --target "${targets[@]}"
@@ -20,4 +23,4 @@ export ASAN_OPTIONS="detect_leaks=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 cd "$root/build-fuzz"
-ctest -L '^(dem|fitting)$' --output-on-failure -j"$(nproc)" --timeout 900 "$@"
+ctest -L '^(dem|fitting)$' -E 'StudentTCoverage|PipelineCoverage' --output-on-failure -j"$(nproc)" --timeout 900 "$@"
