@@ -353,7 +353,7 @@ void Engine::Step() {
       config_.barostat ? config_.barostat_law.Rate(barostat_syy()) : config_.fixed_height_rate;
   const double s = std::exp(rate * dt);
   const double doff = box_.shear_rate * box_.h * dt;
-  const double shear = box_.shear_rate;
+  const double stretch_kick = box_.shear_rate * (s - 1), half_h = 0.5 * box_.h;
   // Affine map since the rebuild: x' = x + a y, y' = sfac y.
   const double a = (offset_since_ + doff) / h0_;
   const double sfac = box_.h * s / h0_;
@@ -384,14 +384,15 @@ void Engine::Step() {
       vy[i] += hdt * fy[i] * im[i];
       w[i] += hdt * tq[i] * iI[i];
       x[i] += vx[i] * dt;
-      // The height change stretches y about y = 0 and the mean flow with it:
-      // vx keeps its peculiar part vx - gammadot y. Without this a grain's
+      // The height change stretches y by s and the mean flow with it: vx
+      // keeps its peculiar part vx - gammadot (y - h/2) (the flow is zero at
+      // mid-height, as the preparation sets it). Without this a grain's
       // velocity relative to the flow depended on whether it had been wrapped
       // across y = 0 (the image jump gammadot h follows h), so a run that
       // rebuilds every step left the lazy one at the first crossing.
       const double yt = y[i] + vy[i] * dt;
       y[i] = yt * s;
-      vx[i] += shear * (y[i] - yt);
+      vx[i] += stretch_kick * (yt - half_h);
       const double ux = x[i] - x0[i] - a * (y0[i] - yc);
       const double uy = y[i] - sfac * y0[i];
       const double u2 = ux * ux + uy * uy;

@@ -72,10 +72,17 @@ TEST(Conservation, ContactForcesAndTorquesSumToZero) {
   }
 }
 
-TEST(Conservation, PeculiarMomentumAcrossLeesEdwardsCrossings) {
+// Also while the cell height changes (a fixed rate here, the barostat in a
+// run): the stretch of y carries the mean flow, so the peculiar momentum about
+// mid-height follows the same law. Stretching the flow about y = 0 instead
+// shifts it by gammadot dh/2 per unit mass and fails the height-changing case.
+class PeculiarMomentum : public ::testing::TestWithParam<double> {};
+
+TEST_P(PeculiarMomentum, AcrossLeesEdwardsCrossings) {
   Engine eng = ShearedEngine();
   eng.SetBarostat(false);
-  eng.SetFixedHeightRate(0);
+  eng.SetFixedHeightRate(GetParam());
+  const double h_start = eng.box().h;
   const double gd = eng.box().shear_rate, dt = eng.config().dt;
   auto momenta = [&](double& px_pec, double& py, double& px_lab) {
     const auto& p = eng.particles();
@@ -100,14 +107,20 @@ TEST(Conservation, PeculiarMomentumAcrossLeesEdwardsCrossings) {
     double px, py, lab;
     momenta(px, py, lab);
     if (eng.rebuilds() != r) lab_jumps += std::abs(lab - lab_before);
-    // sum F = 0, so d/dt sum m v'_x = -gd sum m v_y (the grains move through the mean flow).
+    // sum F = 0, so d/dt sum m v'_x = -gd sum m v_y (the grains move through
+    // the mean flow; the stretch factor s - 1 <= 1e-4 per step adds < 1e-12).
     ASSERT_NEAR(px, px0 - s * gd * dt * py0, 1e-9) << "step " << s;
     ASSERT_NEAR(py, py0, 1e-10) << "step " << s;
   }
   EXPECT_GT(eng.rebuilds() - rebuilds0, 5);
+  if (GetParam() != 0) {
+    EXPECT_GT(std::abs(eng.box().h / h_start - 1), 0.01);  // the height did change
+  }
   // Wrapping a grain changes its lab-frame vx by gd*h: the crossings happened.
   EXPECT_GT(lab_jumps, 1.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(FixedAndChangingHeight, PeculiarMomentum, ::testing::Values(0.0, 0.01, -0.01));
 
 TEST(Conservation, ElasticFrictionlessEnergyIsBounded) {
   Engine sheared = ShearedEngine();

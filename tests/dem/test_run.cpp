@@ -133,7 +133,10 @@ TEST(Run, EveryTargetMustBeMetToStopAndEachIsReported) {
   opt.target_phi_se = 1e-9;     // never met
   const auto r = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
   EXPECT_FALSE(r.stopped_on_target);
-  EXPECT_NEAR(r.samples.back().strain - r.steady_strain, 2, 0.02);  // the whole window
+  // The whole window, not the 0.5 a stop on target would give: complete and
+  // no longer than one check (the steady start may move earlier between checks).
+  EXPECT_GE(r.samples.back().strain - r.steady_strain, 2 - 0.01);
+  EXPECT_LE(r.samples.back().strain - r.steady_strain, 2 + opt.check_strain + 0.01);
   EXPECT_TRUE(r.target_mu_met);
   EXPECT_FALSE(r.target_phi_met);
   bool warned = false;
