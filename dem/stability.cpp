@@ -433,6 +433,11 @@ std::string StabilityEnvelope::Markdown(const std::string& command_line, const s
      << " / n_blow-up | μ: shift 100 → 50 | μ: run SE | μ: trend z | φ: shift 100 → 50 | φ: run SE | φ: trend z |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const TimeStepScan& s : scans) {
+    if (!s.probes.empty() && s.probes.front().outcome.status == ProbeStatus::kRefused) {
+      md << "| " << G(s.K) << " | " << G(s.C) << " | refused before any run: "
+         << OneLine(s.probes.front().outcome.reason) << " | | | | | | | | |\n";
+      continue;
+    }
     md << "| " << G(s.K) << " | " << G(s.C) << " | "
        << (s.largest_unstable > 0 ? std::to_string(s.largest_unstable)
                                   : "none down to " + std::to_string(o.steps_per_collision.back()))
@@ -484,7 +489,7 @@ std::string StabilityEnvelope::Markdown(const std::string& command_line, const s
     md << "| " << c.corner.name << " | " << G(c.corner.I) << " | " << G(c.corner.C) << " | " << G(c.corner.K)
        << " | " << ProbeStatusName(q.status) << " | ";
     if (q.finished())
-      md << Pm(q.mu) << " | " << Pm(q.phi) << " | " << Pm(q.Z, 2) << " | " << (q.banded ? "yes" : "no");
+      md << Pm(q.mu) << " | " << Pm(q.phi) << " | " << Pm(q.Z, 3) << " | " << (q.banded ? "yes" : "no");
     else
       md << " | | | ";
     md << " | " << OneLine(q.reason) << " | " << Fixed(q.wall_seconds, 1) << " |\n";
@@ -506,7 +511,11 @@ std::string StabilityEnvelope::Markdown(const std::string& command_line, const s
       md << "failed: " << OneLine(b.error) << " | | | | | |\n";
       continue;
     }
-    md << (b.settle_strain > 0 ? Fixed(b.settle_strain, 2) : "never") << " | " << Fixed(b.mean_after, 3) << " | "
+    const bool first_block = b.settle_strain > 0 && b.settle_strain <= b.block_strain.front() * (1 + 1e-9);
+    md << (b.settle_strain <= 0 ? "never"
+           : first_block       ? "≤ " + Fixed(b.settle_strain, 2) + " (the first block)"
+                               : Fixed(b.settle_strain, 2))
+       << " | " << Fixed(b.mean_after, 3) << " | "
        << Fixed(b.sd_after, 3) << " | " << Fixed(b.sd_before, 3) << " | " << (b.settled ? "yes" : "**no**") << " | ";
     for (std::size_t k = 0; k < b.block_syy.size(); ++k) md << (k ? ", " : "") << Fixed(b.block_syy[k], 3);
     md << " |\n";
