@@ -8,6 +8,7 @@ granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app app granrheo_dem granrheo_
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_executable(app_test_sweep_mpi ${CMAKE_CURRENT_SOURCE_DIR}/app/mpi_test_sweep.cpp)
   target_link_libraries(app_test_sweep_mpi PRIVATE GTest::gtest GTest::gtest_main)
+  target_include_directories(app_test_sweep_mpi PRIVATE ${CMAKE_SOURCE_DIR})
   target_compile_definitions(app_test_sweep_mpi PRIVATE GRANRHEO_BINARY="$<TARGET_FILE:granrheo>"
                              GRANRHEO_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(app_test_sweep_mpi granrheo)

@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/file_text.hpp"
+
 namespace granrheo::testing {
 
 class BinaryTest : public ::testing::Test {
@@ -38,12 +40,7 @@ class BinaryTest : public ::testing::Test {
   }
   std::string Err() const { return Slurp(dir_ / "stderr.txt"); }
   std::string Out() const { return Slurp(dir_ / "stdout.txt"); }
-  static std::string Slurp(const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
+  static std::string Slurp(const std::filesystem::path& p) { return granrheo::testing::Slurp(p); }
   static std::vector<std::string> Lines(const std::string& text) {
     std::vector<std::string> out;
     std::istringstream in(text);

@@ -14,16 +14,13 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/file_text.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using granrheo::testing::Slurp;
 
 class MpiSweep : public ::testing::Test {
  protected:

@@ -18,6 +18,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/file_text.hpp"
+
 #include "dem/io/run_file.hpp"
 
 namespace fs = std::filesystem;
@@ -25,12 +27,7 @@ namespace io = granrheo::dem::io;
 
 namespace {
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using granrheo::testing::Slurp;
 
 // A case that runs for a few seconds: long enough to be interrupted.
 const std::vector<std::string> kCase = {"--grains", "300", "--strain", "4", "--I", "0.1", "--seed", "3",

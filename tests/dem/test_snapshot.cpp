@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/file_text.hpp"
+
 #include "dem/io/snapshot.hpp"
 #include "dem/simulation.hpp"
 
@@ -20,12 +22,7 @@ namespace gd = granrheo::dem;
 
 namespace {
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using granrheo::testing::Slurp;
 
 // The numbers of <DataArray ... Name="name" ...> in section `after` (e.g.
 // "<Lines>"), in order.
