@@ -30,9 +30,9 @@ enum class SizeSampling {
 const char* SizeSamplingName(SizeSampling s);  // "stratified", "random"
 
 // The smallest accepted steps_per_collision (dt = t_c / n). Runs blow up at
-// n = 2-3 over K = 1e-5..1e-2 and C = 0..10 (reports/stability.md, made by
-// `granrheo stability`); 10 keeps a margin of at least 3 on that limit, and
-// mu and phi at n = 10 agree with n = 100 within their SE there.
+// n = 2 for K = 1e-3 and 1e-2 and at n = 1 for K = 1e-5, C = 0 and 10
+// (reports/stability.md, made by `granrheo stability`): 10 keeps a margin of
+// at least 5, and over n = 10..100 mu and phi show no trend with dt.
 inline constexpr int kMinStepsPerCollision = 10;
 
 struct Scene {
