@@ -95,27 +95,6 @@ std::string Gigabytes(double bytes) {
   return buf;
 }
 
-// Refuse an output path before a long run rather than after it.
-std::string CheckOutputPath(const std::string& flag, const std::string& path) {
-  const fs::path p(path);
-  if (p.filename().empty()) return flag + ": '" + path + "' is a directory, not a file name";
-  std::error_code ec;
-  if (fs::is_directory(p, ec)) return flag + ": '" + path + "' is a directory";
-  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-  if (!fs::is_directory(dir, ec)) return flag + ": directory '" + dir.string() + "' does not exist";
-  if (::access(dir.c_str(), W_OK) != 0) return flag + ": directory '" + dir.string() + "' is not writable";
-  // access() says yes to root everywhere (e.g. /proc): really create a file.
-  const fs::path probe = dir / ("." + p.filename().string() + ".probe-" + std::to_string(::getpid()));
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) return flag + ": cannot create a file in '" + dir.string() + "': " + std::strerror(errno);
-  const bool wrote = ::write(fd, "x", 1) == 1;
-  const int saved = errno;
-  ::close(fd);
-  ::unlink(probe.c_str());
-  if (!wrote) return flag + ": cannot write a file in '" + dir.string() + "': " + std::strerror(saved);
-  return {};
-}
-
 // Options whose value must be an integer (boost's own message only says the
 // argument is invalid).
 bool IsIntegerOption(std::string name) {

@@ -5,7 +5,6 @@
 // written when a check fails), 2 bad input.
 #include <boost/program_options.hpp>
 #include <cmath>
-#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -118,17 +117,9 @@ int granrheo::app::RunStability(int argc, char** argv) {
       if (bad.rfind(field, 0) == 0) bad.replace(0, std::string(field).size(), flag);
     return BadInput("--" + bad);
   }
-  // Fail before an hour of runs, not after: a temp file beside --out must be
-  // creatable (it is removed again; an existing report is left as it is).
-  try {
-    gd::io::AtomicFile probe(out);
-    std::ofstream f(probe.temp_path());
-    if (!f) {
-      std::cerr << kName << ": --out '" << out << "': cannot create a file in its directory\n";
-      return 1;
-    }
-  } catch (const std::exception& e) {
-    std::cerr << kName << ": --out '" << out << "': " << e.what() << "\n";
+  // Fail before an hour of runs, not after (an existing report is left as it is).
+  if (const std::string bad = CheckOutputPath("--out '" + out + "'", out); !bad.empty()) {
+    std::cerr << kName << ": " << bad << "\n";
     return 1;
   }
 
