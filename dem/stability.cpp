@@ -87,6 +87,18 @@ std::string OneLine(const std::string& s) {
   return out;
 }
 
+// Every run of the envelope: the scene's defaults at (I, C, K), the
+// campaign's size and seed.
+Scene SceneAt(double I, double C, double K, const StabilityOptions& o) {
+  Scene scene;
+  scene.I = I;
+  scene.C = C;
+  scene.K = K;
+  scene.grains = o.grains;
+  scene.seed = o.seed;
+  return scene;
+}
+
 // Weighted least squares of y = a + b / n over the finished probes with
 // n >= kMinStepsPerCollision.
 TimeStepTrend FitTrend(const std::vector<TimeStepProbe>& probes, Estimate ProbeOutcome::*q) {
@@ -116,12 +128,7 @@ TimeStepScan ScanTimeStep(double K, double C, const StabilityOptions& o) {
   scan.K = K;
   scan.C = C;
   for (const int n : o.steps_per_collision) {
-    Scene scene;
-    scene.I = o.scan_I;
-    scene.C = C;
-    scene.K = K;
-    scene.grains = o.grains;
-    scene.seed = o.seed;
+    Scene scene = SceneAt(o.scan_I, C, K, o);
     scene.steps_per_collision = n;
     TimeStepProbe p;
     p.steps_per_collision = n;
@@ -173,11 +180,7 @@ BarostatStepResponse StepPressure(double K, const StabilityOptions& o) {
   r.K = K;
   r.pressure = 1 + o.barostat_step;
   try {
-    Scene scene;
-    scene.I = o.scan_I;
-    scene.K = K;
-    scene.grains = o.grains;
-    scene.seed = o.seed;
+    const Scene scene = SceneAt(o.scan_I, 0, K, o);
     SimulationOptions sim;
     sim.threads = o.threads;
     Simulation s(scene, sim);
@@ -324,13 +327,7 @@ StabilityEnvelope MapStabilityEnvelope(const StabilityOptions& options) {
   for (const double K : options.K)
     for (const double C : options.C) env.scans.push_back(ScanTimeStep(K, C, options));
   for (const StabilityCorner& c : options.corners) {
-    Scene scene;
-    scene.I = c.I;
-    scene.C = c.C;
-    scene.K = c.K;
-    scene.grains = options.grains;
-    scene.seed = options.seed;
-    CornerOutcome co{c, ProbeScene(scene, options, kMinStepsPerCollision)};
+    CornerOutcome co{c, ProbeScene(SceneAt(c.I, c.C, c.K, options), options, kMinStepsPerCollision)};
     if (options.progress)
       options.progress("stability: corner " + c.name + ": " + ProbeStatusName(co.outcome.status) + " (" +
                        Fixed(co.outcome.wall_seconds, 1) + " s)");
