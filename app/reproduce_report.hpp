@@ -9,34 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "app/report_figures.hpp"
 #include "fitting/compare.hpp"
 #include "fitting/dataset.hpp"
 
 namespace granrheo::app {
-
-// One figure of the paper the report redraws: one row per figure.
-struct FigureSpec {
-  const char* id;        // "2a": figures/fig2a.{dat,gp,png}
-  const char* title;
-  const char* x;         // "C" (the points at the lowest I), else a column: one curve per C
-  const char* y;         // dataset column; its SE is y + "_se"
-  const char* ylabel;
-  const char* model;     // gnuplot expression in x and c (cohesion), "" for none
-  std::vector<std::string> constants;  // fitted constants the model needs
-  const char* model_title;
-};
-const std::vector<FigureSpec>& ReportFigures();
-// The paper's figures the report does not draw, each with the reason (the
-// report lists them: no figure is skipped silently).
-const std::vector<std::pair<std::string, std::string>>& NotDrawnFigures();
-
-// What became of one figure.
-struct FigureResult {
-  std::string id, title;
-  bool rendered = false;
-  std::string png;               // path, when rendered
-  std::vector<std::string> notes;  // missing data, model not drawn, render error
-};
 
 struct ReportInput {
   std::string profile;           // profile name or "custom"

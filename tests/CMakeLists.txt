@@ -3,7 +3,7 @@ include(${CMAKE_SOURCE_DIR}/cmake/GranrheoTests.cmake)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/dem dem granrheo_dem)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/fitting fitting granrheo_fitting)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/validation validation granrheo_dem granrheo_fitting)
-granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app app granrheo_dem granrheo_fitting)
+granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app app granrheo_app_lib)
 # The sweep's MPI mode, only when the binary has it: mpirun -n 2 against one process.
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_executable(app_test_sweep_mpi ${CMAKE_CURRENT_SOURCE_DIR}/app/mpi_test_sweep.cpp)

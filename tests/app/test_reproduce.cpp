@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include "app/report_figures.hpp"
 #include "binary_fixture.hpp"
 
 namespace fs = std::filesystem;
@@ -35,6 +36,43 @@ class Reproduce : public granrheo::testing::BinaryTest {
     return n;
   }
 };
+
+// A CSV file as header names and rows of cells.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t At(const std::string& c) const {
+    const auto it = std::find(header.begin(), header.end(), c);
+    EXPECT_NE(it, header.end()) << "no column " << c;
+    return it - header.begin();
+  }
+};
+Table ReadCsv(const fs::path& file) {
+  std::ifstream in(file);
+  Table t;
+  std::string line, cell;
+  const auto split = [&](const std::string& l) {
+    std::vector<std::string> cells;
+    for (std::stringstream s(l); std::getline(s, cell, ',');) cells.push_back(cell);
+    return cells;
+  };
+  if (std::getline(in, line)) t.header = split(line);
+  while (std::getline(in, line)) t.rows.push_back(split(line));
+  return t;
+}
+// The (x, y) of a figure's .dat file (comment and blank lines skipped).
+std::vector<std::pair<double, double>> DataPoints(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::pair<double, double>> pts;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    double x, y;
+    if (s >> x >> y) pts.emplace_back(x, y);
+  }
+  return pts;
+}
+bool Near(double a, double b) { return std::abs(a - b) <= 1e-5 * std::max(std::abs(a), std::abs(b)); }
 
 // C = 0 at four I (mu_d: 3 constants), two C > 0 (b, I1; phi's cphi), one
 // extra K: 9 cases of 100 grains.
@@ -71,10 +109,41 @@ TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
     EXPECT_NE(md.find(item), std::string::npos) << item;
   const std::string html = Slurp(rep / "report.html");
   // Every figure of the table is drawn and embedded: the file stands alone.
-  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 10u) << "10 embedded PNGs";
+  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), granrheo::app::ReportFigures().size())
+      << "one embedded PNG per figure\n" << md;
   EXPECT_NE(md.find("| SE of each mean | spectral"), std::string::npos) << md;
-  for (const char* id : {"Fig. 2c:", "Fig. 2d:", "Fig. 4d:", "Fig. 6a-c:"})  // the ones not drawn say so
-    EXPECT_NE(md.find(id), std::string::npos) << id;
+  for (const auto& [id, why] : granrheo::app::NotDrawnFigures())  // the ones not drawn say so
+    EXPECT_NE(md.find("Fig. " + id + ":"), std::string::npos) << id;
+  // The derived figures recompute from the runs' CSV and the fitted constants (comparison.csv).
+  {
+    const Table runs = ReadCsv(rep / "runs" / "measurements.csv");
+    const Table fits = ReadCsv(rep / "comparison.csv");
+    const auto fitted = [&](const std::string& name) -> double {
+      for (std::size_t r = 0; r < fits.rows.size(); ++r)
+        if (fits.rows[r][fits.At("name")] == name) return std::stod(fits.rows[r][fits.At("value")]);
+      ADD_FAILURE() << "no fitted " << name;
+      return NAN;
+    };
+    const double mu0 = fitted("mu0"), mu2 = fitted("mu2"), I0 = fitted("I0"), alphac = fitted("alphac");
+    // Fig. 2c: the stiffness series I = 0.3, C = 2 at K = 1e-4 and 1e-3: (sqrt K, mu / mu_d(I)).
+    const auto c2 = DataPoints(rep / "figures" / "fig2c.dat");
+    ASSERT_EQ(c2.size(), 2u);
+    // Fig. 6b: mu^s = n_c alpha_l corr (1 + alphac C) against I.
+    const auto b6 = DataPoints(rep / "figures" / "fig6b.dat");
+    ASSERT_FALSE(b6.empty());
+    std::size_t matched_2c = 0, matched_6b = 0;
+    for (const auto& row : runs.rows) {
+      const auto v = [&](const char* c) { return std::stod(row[runs.At(c)]); };
+      const double g = v("mu") / (mu0 + (mu2 - mu0) / (1 + I0 / v("I")));
+      for (const auto& [x, y] : c2)
+        matched_2c += v("I") == 0.3 && v("C") == 2 && Near(x, std::sqrt(v("K"))) && Near(y, g);
+      if (v("K") != 1e-3) continue;
+      const double mu_s = v("nc") * v("alpha_l") * v("corr") * (1 + alphac * v("C"));
+      for (const auto& [x, y] : b6) matched_6b += Near(x, v("I")) && Near(y, mu_s);
+    }
+    EXPECT_EQ(matched_2c, 2u) << "fig2c points are not the runs' (sqrt K, g)";
+    EXPECT_EQ(matched_6b, b6.size()) << "fig6b points are not the runs' (I, mu^s)";
+  }
   // Fig. 4b plots F against n_c: its points are (nc, F) pairs of the runs.
   {
     std::ifstream dat(rep / "figures" / "fig4b.dat");

@@ -1,0 +1,418 @@
+#include "app/report_figures.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <tuple>
+
+namespace fs = std::filesystem;
+namespace gf = granrheo::fitting;
+
+namespace granrheo::app {
+
+namespace {
+
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+// The fit's name of a per-C constant: kappa_C2 (fitting/pipeline.cpp, "%g").
+std::string PerC(const std::string& stem, double C) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", C);
+  return stem + b;
+}
+
+double MuD(const DerivedColumn::Get& col, const DerivedColumn::Get& k) {
+  return k("mu0") + (k("mu2") - k("mu0")) / (1 + k("I0") / col("I"));
+}
+double Beta(const DerivedColumn::Get& col) { return col("nc") * col("alpha_l") * col("corr"); }
+double MuS(const DerivedColumn::Get& col, const DerivedColumn::Get& k) {
+  return Beta(col) * (1 + k("alphac") * col("C"));
+}
+double MuI(const DerivedColumn::Get& col, const DerivedColumn::Get& k) { return k("kappa_C") * Beta(col) * col("A"); }
+
+}  // namespace
+
+const std::vector<DerivedColumn>& DerivedColumns() {
+  using G = DerivedColumn::Get;
+  static const std::vector<DerivedColumn> kDerived = {
+      {"sqrtK", "sqrt(K)", {"K"}, {}, [](const G& c, const G&) { return std::sqrt(c("K")); }},
+      {"mu_d", "mu_d(I) = mu0 + (mu2 - mu0)/(1 + I0/I), paper Eq. (mud), fitted constants",
+       {"I"}, {"mu0", "mu2", "I0"}, MuD},
+      {"g", "friction enhancement g = mu / mu_d(I) (paper Fig. 2c, 2d)", {"mu", "I"}, {"mu0", "mu2", "I0"},
+       [](const G& c, const G& k) { return c("mu") / MuD(c, k); }},
+      {"g_se", "mu_se / mu_d(I): the SE of mu only (mu_d's fitted constants are held fixed)", {"mu_se", "I"},
+       {"mu0", "mu2", "I0"}, [](const G& c, const G& k) { return c("mu_se") / MuD(c, k); }},
+      {"beta", "beta = n_c alpha_l corr (paper Eq. mu = beta F, our convention: dem/MEASUREMENTS.md)",
+       {"nc", "alpha_l", "corr"}, {}, [](const G& c, const G&) { return Beta(c); }},
+      {"mu_s", "static component mu^s = beta F0(C), F0 = 1 + alphac C (paper Eq. musmui)",
+       {"nc", "alpha_l", "corr", "C"}, {"alphac"}, MuS},
+      {"mu_i", "inertial component mu^i = kappa(C) beta A, kappa fitted per C (paper Eq. musmui)",
+       {"nc", "alpha_l", "corr", "A", "C"}, {"kappa_C"}, MuI},
+      {"mu_si", "mu^s + mu^i", {"nc", "alpha_l", "corr", "A", "C"}, {"alphac", "kappa_C"},
+       [](const G& c, const G& k) { return MuS(c, k) + MuI(c, k); }},
+  };
+  return kDerived;
+}
+
+namespace {
+
+const DerivedColumn* FindDerived(const std::string& name) {
+  for (const auto& d : DerivedColumns())
+    if (name == d.name) return &d;
+  return nullptr;
+}
+
+}  // namespace
+
+std::string MissingFor(const gf::Dataset& ds, const std::string& column, const std::map<std::string, double>& fitted) {
+  const DerivedColumn* d = FindDerived(column);
+  if (!d) return ds.HasColumn(column) ? "" : "the measurements have no column '" + column + "'";
+  for (const auto& c : d->columns)
+    if (!ds.HasColumn(c)) return "the measurements have no column '" + c + "' (for " + column + ")";
+  for (const auto& k : d->constants) {
+    if (k == "kappa_C") {
+      const bool any = std::any_of(fitted.begin(), fitted.end(), [](auto& p) { return p.first.starts_with("kappa_C"); });
+      if (!any) return "no fitted value for kappa_C<C> (for " + column + ")";
+    } else if (!fitted.count(k)) {
+      return "no fitted value for " + k + " (for " + column + ")";
+    }
+  }
+  return "";
+}
+
+double ColumnValue(const gf::Dataset& ds, std::size_t r, const std::string& column,
+                   const std::map<std::string, double>& fitted) {
+  const DerivedColumn* d = FindDerived(column);
+  if (!d) return ds.Column(column)[r];
+  const DerivedColumn::Get col = [&](const std::string& c) { return ds.Column(c)[r]; };
+  const DerivedColumn::Get constant = [&](const std::string& k) {
+    const std::string name = k == "kappa_C" ? PerC(k, ds.Column("C")[r]) : k;
+    const auto it = fitted.find(name);
+    return it == fitted.end() ? NAN : it->second;
+  };
+  return d->value(col, constant);
+}
+
+const std::vector<FigureSpec>& ReportFigures() {
+  using R = FigureRows;
+  using V = FigureCurves;
+  // n_c is ours: contact ends per unit area (1/d^2); the paper's n_c = phi Z
+  // differs by a constant factor (dem/MEASUREMENTS.md).
+  static const std::vector<FigureSpec> kFigures = {
+      {"2a", "Fig. 2a: friction mu(I) per C, law mu_d(I) g(I,C,K)", "I", "mu", "I", "mu", R::kAtFigureK, V::kPerC,
+       true, false, "(mu0 + (mu2 - mu0)/(1 + I0/x)) * (1 + b*(c*sqrt(K)/x)/(1 + I1/x))",
+       {"mu0", "mu2", "I0", "b", "I1"}, "mu_d g"},
+      {"2b", "Fig. 2b: friction at the lowest I against C, linear fit", "C", "mu", "C", "mu(I_min)",
+       R::kLowestIAtFigureK, V::kOne, false, false, "qs_a + qs_s*x", {"qs_a", "qs_s"}, "qs_a + qs_s C"},
+      {"2c", "Fig. 2c: friction enhancement g = mu/mu_d(I) against sqrt(K) at fixed I and C, law g",
+       "sqrtK", "g", "sqrt(K)", "g = mu / mu_d(I)", R::kStiffnessSeries, V::kPerIC, false, false,
+       "1 + b*(c*x/i)/(1 + I1/i)", {"b", "I1"}, "g"},
+      {"2d", "Fig. 2d: regime map, markers coloured by the measured g = mu/mu_d(I), background the law g(C, W)",
+       "C", "W", "C", "W = C sqrt(K) / I", R::kAtFigureK, V::kOne, true, true,
+       "1 + b*y/(1 + I1*y/(x*sqrt(K)))", {"b", "I1"}, "g(C, W)", FigureStyle::kRegimeMap, "g",
+       "set arrow from 1, graph 0 to 1, graph 1 nohead lc 'white' lw 2 front\n"
+       "set arrow from graph 0, first 1 to graph 1, first 1 nohead lc 'white' lw 2 front\n",
+       "x with lines dt 2 lw 2 lc 'white' title 'C = W'"},
+      {"3a", "Fig. 3a: contact density n_c (contact ends per area) against I per C", "I", "nc", "I", "n_c"},
+      {"3b", "Fig. 3b: solid fraction phi(I) per C, law (phi0 - bphi I)(1 - cphi C)", "I", "phi", "I", "phi",
+       R::kAtFigureK, V::kPerC, true, false, "(phi0 - bphi*x)*(1 - cphi*c)", {"phi0", "bphi", "cphi"}, "phi law"},
+      {"3c", "Fig. 3c: coordination number Z against I per C", "I", "Z", "I", "Z"},
+      {"4a", "Fig. 4a: force fluctuation F against I per C, F0(C) = 1 + alphac C", "I", "F", "I", "F",
+       R::kAtFigureK, V::kPerC, true, false, "1 + alphac*c", {"alphac"}, "F0(C)"},
+      {"4b", "Fig. 4b: force fluctuation F against contact density n_c per C (paper: F n_c constant)", "nc", "F",
+       "n_c", "F"},
+      {"4c", "Fig. 4c: correlation of contact force and branch vector against I per C (no SE column)", "I", "corr",
+       "I", "corr"},
+      {"5a", "Fig. 5a: micro-acceleration A against I per C, A = aA I", "I", "A", "I", "A", R::kAtFigureK, V::kPerC,
+       true, false, "aA*x", {"aA"}, "aA I"},
+      {"5b", "Fig. 5b: force fluctuation F against acceleration fluctuation A per C (paper: F = F0(C) + kappa A)",
+       "A", "F", "A", "F"},
+      {"6a", "Fig. 6a: measured mu against mu^s + mu^i = beta (F0(C) + kappa A), per C", "mu_si", "mu",
+       "mu^s + mu^i", "mu", R::kAtFigureK, V::kPerC, false, false, "", {}, "", FigureStyle::kErrorBars, "", "",
+       "x with lines lc 'black' title 'mu = mu^s + mu^i'"},
+      {"6b", "Fig. 6b: static component mu^s = beta F0(C) against I per C (derived, no SE column)", "I", "mu_s", "I",
+       "mu^s"},
+      {"6c", "Fig. 6c: inertial component mu^i = kappa beta A against I per C (derived, no SE column)", "I", "mu_i",
+       "I", "mu^i"},
+  };
+  return kFigures;
+}
+
+const std::vector<std::pair<std::string, std::string>>& NotDrawnFigures() {
+  static const std::vector<std::pair<std::string, std::string>> kNotDrawn = {
+      {"4d", "force-chain snapshots: 'granrheo simulate --snapshot PREFIX' writes PREFIX.vtp (ParaView: "
+             "contacts coloured by force) and PREFIX.xyz (Ovito); the report does not render them yet"},
+  };
+  return kNotDrawn;
+}
+
+namespace {
+
+void WriteText(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write '" + p.string() + "'");
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool Close(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
+
+struct Point {
+  double x, y, se, c, i, colour;
+};
+
+// One curve: its points and its (C, I) label (I is NaN for a per-C curve).
+struct Curve {
+  double c = NAN, i = NAN;
+  std::vector<Point> points;
+};
+
+// The rows a figure draws (FigureRows).
+std::vector<std::size_t> SelectRows(const FigureSpec& f, const gf::Dataset& ds, double K) {
+  const auto &I = ds.Column("I"), &C = ds.Column("C"), &Kc = ds.Column("K");
+  std::vector<std::size_t> rows;
+  if (f.rows == FigureRows::kStiffnessSeries) {
+    std::map<std::pair<double, double>, std::set<double>> ks;  // (I, C) -> K values
+    for (std::size_t r = 0; r < ds.rows(); ++r) ks[{I[r], C[r]}].insert(Kc[r]);
+    for (std::size_t r = 0; r < ds.rows(); ++r)
+      if (ks[{I[r], C[r]}].size() >= 2) rows.push_back(r);
+    return rows;
+  }
+  double imin = INFINITY;
+  for (std::size_t r = 0; r < ds.rows(); ++r)
+    if (Close(Kc[r], K)) imin = std::min(imin, I[r]);
+  for (std::size_t r = 0; r < ds.rows(); ++r)
+    if (Close(Kc[r], K) && (f.rows != FigureRows::kLowestIAtFigureK || Close(I[r], imin))) rows.push_back(r);
+  return rows;
+}
+
+// The figure's curves; `why` says why there are none, `dropped` counts points
+// left out (not finite, or not positive on a log axis).
+std::vector<Curve> CollectCurves(const FigureSpec& f, const FigureInput& in, std::string* why, int* dropped) {
+  const gf::Dataset& ds = *in.data;
+  for (const std::string col : {"I", "C", "K"})
+    if (!ds.HasColumn(col)) {
+      *why = "the measurements have no column '" + col + "'";
+      return {};
+    }
+  std::vector<std::string> needed = {f.x, f.y};
+  if (*f.colour) needed.push_back(f.colour);
+  for (const auto& col : needed)
+    if (const std::string m = MissingFor(ds, col, in.fitted); !m.empty()) {
+      *why = m;
+      return {};
+    }
+  const std::string se = std::string(f.y) + "_se";
+  const bool has_se = f.style == FigureStyle::kErrorBars && MissingFor(ds, se, in.fitted).empty();
+  std::map<std::pair<double, double>, Curve> curves;  // ordered by (C, I)
+  for (const std::size_t r : SelectRows(f, ds, *in.K)) {
+    const double c = ds.Column("C")[r], i = ds.Column("I")[r];
+    Point p{ColumnValue(ds, r, f.x, in.fitted), ColumnValue(ds, r, f.y, in.fitted),
+            has_se ? ColumnValue(ds, r, se, in.fitted) : 0.0, c, i,
+            *f.colour ? ColumnValue(ds, r, f.colour, in.fitted) : 0.0};
+    const bool ok = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.se) && std::isfinite(p.colour) &&
+                    (!f.logx || p.x > 0) && (!f.logy || p.y > 0);
+    if (!ok) {
+      ++*dropped;
+      continue;
+    }
+    // Curves are ordered by (C, I); a label the grouping does not use is NaN.
+    const bool by_c = f.curves != FigureCurves::kOne, by_i = f.curves == FigureCurves::kPerIC;
+    auto [it, fresh] = curves.try_emplace({by_c ? c : 0.0, by_i ? i : 0.0});
+    if (fresh) std::tie(it->second.c, it->second.i) = std::pair{by_c ? c : NAN, by_i ? i : NAN};
+    it->second.points.push_back(p);
+  }
+  std::vector<Curve> out;
+  for (auto& [key, curve] : curves) {
+    std::sort(curve.points.begin(), curve.points.end(), [](auto& a, auto& b) { return a.x < b.x; });
+    out.push_back(std::move(curve));
+  }
+  if (out.empty())
+    *why = f.rows == FigureRows::kStiffnessSeries ? "no (I, C) was run at two K or more"
+                                                   : "no measured point at K = " + Num(*in.K);
+  return out;
+}
+
+std::string CurveTitle(const Curve& c) {
+  if (std::isnan(c.c)) return "DEM";
+  return "C = " + Num(c.c) + (std::isnan(c.i) ? "" : ", I = " + Num(c.i));
+}
+
+// figID.dat: one block per curve (gnuplot 'index k').
+void WriteFigureData(const FigureSpec& f, const std::vector<Curve>& curves, const fs::path& file) {
+  std::ostringstream o;
+  o << "# " << f.title << "\n# columns: " << f.x << " " << f.y << " " << f.y << "_se C I"
+    << (*f.colour ? std::string(" ") + f.colour : "") << "\n";
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    if (k) o << "\n\n";
+    o << "# " << CurveTitle(curves[k]) << "\n";
+    for (const Point& p : curves[k].points) {
+      o << Num(p.x) << " " << Num(p.y) << " " << Num(p.se) << " " << Num(p.c) << " " << Num(p.i);
+      if (*f.colour) o << " " << Num(p.colour);
+      o << "\n";
+    }
+  }
+  WriteText(file, o.str());
+}
+
+// A log axis range that holds the points and the reference value 1.
+std::pair<double, double> LogRange(const std::vector<Curve>& curves, bool x) {
+  double lo = 1, hi = 1;
+  for (const auto& c : curves)
+    for (const auto& p : c.points) {
+      lo = std::min(lo, x ? p.x : p.y);
+      hi = std::max(hi, x ? p.x : p.y);
+    }
+  return {lo / 2, hi * 2};
+}
+
+// "Fig. 2a: friction ..." -> "Fig. 2a:\n friction ..." (gnuplot's \n in a
+// double-quoted string), so that long titles fit the plot's width.
+std::string TwoLineTitle(const std::string& title) {
+  const auto colon = title.find(": ");
+  return colon == std::string::npos ? title : title.substr(0, colon + 1) + "\\n" + title.substr(colon + 2);
+}
+
+std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves, const FigureInput& in,
+                          bool with_model) {
+  const std::string id = std::string("fig") + f.id;
+  const bool all_k = f.rows == FigureRows::kStiffnessSeries;
+  std::ostringstream g;
+  g << "# " << f.title << "\n# re-render: cd figures && gnuplot " << id << ".gp\n"
+    << "set terminal pngcairo size 800,560 font ',11'\nset output '" << id << ".png'\n"
+    << "set title \"" << TwoLineTitle(f.title) << (all_k ? "" : " (K = " + Num(*in.K) + ")") << "\" noenhanced\n"
+    << "set xlabel '" << f.xlabel << "' noenhanced\nset ylabel '" << f.ylabel << "' noenhanced\n"
+    << (f.logx ? "set logscale x\n" : "") << (f.logy ? "set logscale y\n" : "")
+    << (f.style == FigureStyle::kRegimeMap ? "set key below noenhanced\n" : "set key outside right noenhanced\n")
+    << "set grid\n"
+    << "set datafile commentschars '#'\nK = " << Num(*in.K) << "\n";
+  if (f.style == FigureStyle::kErrorBars)
+    g << "set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame\n";
+  if (with_model) {
+    for (const auto& c : f.constants) g << c << " = " << Num(in.fitted.at(c)) << "\n";
+    g << (f.style == FigureStyle::kRegimeMap ? "model(x, y) = " : "model(x, c, i) = ") << f.model << "\n";
+  }
+  g << f.extra;
+  std::vector<std::string> items;
+  if (f.style == FigureStyle::kRegimeMap) {
+    const auto [x0, x1] = LogRange(curves, true);
+    const auto [y0, y1] = LogRange(curves, false);
+    g << "set xrange [" << Num(x0) << ":" << Num(x1) << "]\nset yrange [" << Num(y0) << ":" << Num(y1)
+      << "]\nset palette rgb 33,13,10\nset cblabel '" << f.colour << "' noenhanced\n";
+    if (with_model) {
+      // '++' samples (u, v) uniformly: sample the log10 of the ranges.
+      g << "set urange [" << Num(std::log10(x0)) << ":" << Num(std::log10(x1)) << "]\nset vrange ["
+        << Num(std::log10(y0)) << ":" << Num(std::log10(y1)) << "]\nset isosamples 80, 80\n";
+      items.push_back("'++' using (10**$1):(10**$2):(model(10**$1, 10**$2)) with points pt 5 ps 1.1 lc palette "
+                      "title '" + std::string(f.model_title) + " (background)'");
+    }
+    items.push_back("'" + id + ".dat' using 1:2:6 with points pt 7 ps 2 lc palette title 'DEM'");
+    items.push_back("'" + id + ".dat' using 1:2 with points pt 6 ps 2 lc 'black' notitle");
+  } else {
+    for (std::size_t k = 0; k < curves.size(); ++k) {
+      const bool labelled = curves.size() > 1 || !std::isnan(curves[k].c);
+      items.push_back("'" + id + ".dat' index " + std::to_string(k) + " using 1:2:3 with yerrorbars pt 7 lc " +
+                      std::to_string(k + 1) + " title '" + (labelled ? CurveTitle(curves[k]) : "DEM") + "'");
+      if (with_model) {
+        const std::string c = std::isnan(curves[k].c) ? "0" : Num(curves[k].c);
+        const std::string i = std::isnan(curves[k].i) ? "0" : Num(curves[k].i);
+        items.push_back("model(x, " + c + ", " + i + ") with lines lc " + std::to_string(k + 1) +
+                        (curves.size() == 1 ? " lw 2 title '" + std::string(f.model_title) + "'" : " notitle"));
+      }
+    }
+  }
+  if (*f.extra_plot) items.push_back(f.extra_plot);
+  g << "plot ";
+  for (std::size_t k = 0; k < items.size(); ++k) g << (k ? ", \\\n     " : "") << items[k];
+  g << "\n";
+  return g.str();
+}
+
+// Runs gnuplot on figID.gp in `dir`; "" on success, else the reason.
+std::string Render(const std::string& gnuplot, const fs::path& dir, const std::string& id) {
+  const std::string cmd = "cd '" + dir.string() + "' && '" + gnuplot + "' " + id + ".gp >" + id + ".log 2>&1";
+  const int status = std::system(cmd.c_str());
+  const fs::path png = dir / (id + ".png");
+  std::error_code ec;
+  if (status != 0 || !fs::exists(png) || fs::file_size(png, ec) == 0) {
+    std::string log = Slurp(dir / (id + ".log"));
+    if (log.size() > 300) log = log.substr(0, 300) + "...";
+    return "gnuplot failed on " + id + ".gp (exit status " + std::to_string(status) + "): " + log;
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string FindGnuplot(std::string* looked) {
+  const char* env = std::getenv("GRANRHEO_GNUPLOT");
+  const std::string name = env && *env ? env : "gnuplot";
+  *looked = env && *env ? "GRANRHEO_GNUPLOT=" + name : "'gnuplot' in PATH";
+  if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? name : "";
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/bin:/bin");
+  for (std::string d; std::getline(dirs, d, ':');) {
+    const fs::path p = fs::path(d.empty() ? "." : d) / name;
+    if (::access(p.c_str(), X_OK) == 0) return p.string();
+  }
+  return "";
+}
+
+FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const fs::path& fig_dir) {
+  FigureResult r{f.id, f.title, false, "", {}};
+  const std::string id = std::string("fig") + f.id;
+  std::string why;
+  int dropped = 0;
+  std::vector<Curve> curves;
+  if (!in.data || in.data->rows() == 0) why = "no measurements";
+  else if (!in.K) why = "no K column";
+  else curves = CollectCurves(f, in, &why, &dropped);
+  if (curves.empty()) {
+    r.notes.push_back("not drawn: " + why);
+    return r;
+  }
+  if (dropped > 0)
+    r.notes.push_back(std::to_string(dropped) + " run(s) left out: a value not finite" +
+                      (f.logx || f.logy ? std::string(" or not positive on a log axis (e.g. C = 0)") : ""));
+  std::vector<std::string> missing;
+  for (const auto& c : f.constants)
+    if (!in.fitted.count(c)) missing.push_back(c);
+  const bool with_model = *f.model && missing.empty();
+  if (!missing.empty()) {
+    std::string m;
+    for (const auto& c : missing) m += (m.empty() ? "" : ", ") + c;
+    r.notes.push_back("model line not drawn: no fitted value for " + m);
+  }
+  WriteFigureData(f, curves, fig_dir / (id + ".dat"));
+  WriteText(fig_dir / (id + ".gp"), GnuplotScript(f, curves, in, with_model));
+  if (in.gnuplot.empty()) {
+    r.notes.push_back("not rendered: " + in.no_gnuplot + " (data and script are in figures/" + id + ".{dat,gp})");
+    return r;
+  }
+  if (const std::string err = Render(in.gnuplot, fig_dir, id); !err.empty()) {
+    r.notes.push_back("not rendered: " + err);
+    return r;
+  }
+  r.rendered = true;
+  r.png = (fig_dir / (id + ".png")).string();
+  return r;
+}
+
+}  // namespace granrheo::app

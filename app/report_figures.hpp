@@ -1,0 +1,105 @@
+#pragma once
+// The figures of the reproduce report: the paper's figures redrawn from our
+// measurements, one row of a table per figure (ReportFigures), each written
+// as figures/figID.{dat,gp} and rendered to figID.png with gnuplot.
+//
+// Some figures draw quantities the measurements do not hold, computed per run
+// from measured columns and fitted constants (g = mu / mu_d(I), mu^s, mu^i):
+// one row per quantity in DerivedColumns().
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fitting/dataset.hpp"
+
+namespace granrheo::app {
+
+// Which runs a figure draws.
+enum class FigureRows {
+  kAtFigureK,         // the runs at the figure K
+  kLowestIAtFigureK,  // ... at the lowest I only (quasi-static limits)
+  kStiffnessSeries,   // every K, for the (I, C) pairs run at two K or more
+};
+// How the points are grouped into curves (gnuplot data blocks).
+enum class FigureCurves { kOne, kPerC, kPerIC };
+enum class FigureStyle {
+  kErrorBars,  // y with its SE bars
+  kRegimeMap,  // markers coloured by `colour` over the model's colour in (x, y)
+};
+
+struct FigureSpec {
+  const char* id;  // "2a": figures/fig2a.{dat,gp,png}
+  const char* title;
+  const char* x;   // a measured or derived column
+  const char* y;   // its SE, when drawn, is y + "_se"
+  const char* xlabel;
+  const char* ylabel;
+  FigureRows rows = FigureRows::kAtFigureK;
+  FigureCurves curves = FigureCurves::kPerC;
+  bool logx = false, logy = false;
+  // gnuplot expression in x, c (the curve's C) and i (its I), "" for none.
+  const char* model = "";
+  std::vector<std::string> constants = {};  // fitted constants `model` needs
+  const char* model_title = "";
+  FigureStyle style = FigureStyle::kErrorBars;
+  const char* colour = "";  // kRegimeMap: column of the markers' colour
+  const char* extra = "";   // gnuplot lines added before `plot` (reference lines)
+  const char* extra_plot = "";  // an extra plot element, e.g. "x title 'y = x'"
+};
+const std::vector<FigureSpec>& ReportFigures();
+
+// The paper's figures the report does not draw, each with the reason (the
+// report lists them: no figure is skipped silently).
+const std::vector<std::pair<std::string, std::string>>& NotDrawnFigures();
+
+// A column computed per run from measured columns and fitted constants.
+// A constant named "kappa_C" stands for the per-C constant kappa_C<C> of the
+// run's own C (the fit names them kappa_C0, kappa_C2, ...).
+struct DerivedColumn {
+  using Get = std::function<double(const std::string&)>;
+  const char* name;
+  const char* meaning;
+  std::vector<std::string> columns;    // measured columns it reads
+  std::vector<std::string> constants;  // fitted constants it reads
+  double (*value)(const Get& column, const Get& constant);
+};
+const std::vector<DerivedColumn>& DerivedColumns();
+
+// "" when `column` (measured or derived) can be computed from `ds` and
+// `fitted`, else what is missing ("no fitted value for alphac").
+std::string MissingFor(const fitting::Dataset& ds, const std::string& column,
+                       const std::map<std::string, double>& fitted);
+// The value of a measured or derived column at row r (NaN when a per-C
+// constant is missing for that row's C). Call MissingFor first.
+double ColumnValue(const fitting::Dataset& ds, std::size_t r, const std::string& column,
+                   const std::map<std::string, double>& fitted);
+
+// What became of one figure.
+struct FigureResult {
+  std::string id, title;
+  bool rendered = false;
+  std::string png;                 // path, when rendered
+  std::vector<std::string> notes;  // missing data, model not drawn, render error
+};
+
+struct FigureInput {
+  const fitting::Dataset* data = nullptr;  // may be null or empty
+  std::optional<double> K;                 // the figure K
+  std::map<std::string, double> fitted;    // fitted constants by name
+  std::string gnuplot;                     // executable, "" when none
+  std::string no_gnuplot;                  // why there is none
+};
+
+// Writes fig_dir/figID.{dat,gp} and renders figID.png. Throws
+// std::runtime_error when a file cannot be written.
+FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const std::filesystem::path& fig_dir);
+
+// GRANRHEO_GNUPLOT, else `gnuplot` in PATH; "" when none is executable, and
+// `looked` says where it looked.
+std::string FindGnuplot(std::string* looked);
+
+}  // namespace granrheo::app
