@@ -83,7 +83,8 @@ int RunSeries(const ga::ReproducePlan& plan, const Options& o, const fs::path& r
   for (const auto& s : plan.series) {
     std::vector<std::string> words = {"sweep"};
     for (auto& w : plan.SweepWords(s)) words.push_back(w);
-    words.insert(words.end(), {"--dir", runs.string(), "--jobs", std::to_string(o.jobs)});
+    // --snapshots: each case's final configuration, for Fig. 4d (and ParaView, Ovito).
+    words.insert(words.end(), {"--dir", runs.string(), "--jobs", std::to_string(o.jobs), "--snapshots"});
     if (o.rerun_changed) words.push_back("--rerun-changed");
     std::cout << kName << ": series '" << s.name << "': granrheo";
     for (const auto& w : words) std::cout << " " << w;
@@ -227,6 +228,7 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
   report.seeds = plan.seeds;
   report.command_line = command;
   report.data = &data;
+  report.snapshot_dir = dir / "runs" / "snapshots";
   report.total_seconds = SecondsSince(t0);
   try {
     const auto figs = WriteReport(dir, report);

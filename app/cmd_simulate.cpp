@@ -310,7 +310,8 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
       ("out", po::value(&out_path), "HDF5 run file to write (parameters, version, series, means, final state)")
       ("snapshot", po::value(&request.snapshot_prefix),
        "write the final configuration to PREFIX.vtp (ParaView: grains as points with radius, contacts as "
-       "lines coloured by force) and PREFIX.xyz (extended XYZ for Ovito)")
+       "lines coloured by force), PREFIX.xyz (extended XYZ for Ovito) and PREFIX.contacts.csv (the contact "
+       "network as a table: segments and forces)")
       ("csv", po::value(&csv_path),
        "measurements CSV to add this case's row to (created with header if absent); a row of the same "
        "case (I, C, K, seed) is replaced, never duplicated; concurrent writers take turns (file lock)")
@@ -426,7 +427,7 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
       return BadInput("--csv: " + bad);
   }
   if (!request.snapshot_prefix.empty())
-    for (const char* ext : {".vtp", ".xyz"})
+    for (const char* ext : {".vtp", ".xyz", ".contacts.csv"})
       if (const std::string bad = CheckOutputPath("--snapshot", request.snapshot_prefix + ext); !bad.empty())
         return BadInput(bad);
   if (!out_path.empty() && !csv_path.empty() && fs::absolute(out_path) == fs::absolute(csv_path))
@@ -685,7 +686,8 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
     try {
       gd::io::WriteVtp(request.snapshot_prefix + ".vtp", frame);
       gd::io::WriteExtendedXyz(request.snapshot_prefix + ".xyz", frame);
-      say("wrote " + request.snapshot_prefix + ".vtp and " + request.snapshot_prefix + ".xyz");
+      gd::io::WriteContactsCsv(request.snapshot_prefix + ".contacts.csv", frame);
+      say("wrote " + request.snapshot_prefix + ".{vtp,xyz,contacts.csv}");
     } catch (const std::exception& e) {
       fail(e.what());  // the run's outputs above stand; the exit status says this failed
       snapshot_failed = true;

@@ -502,7 +502,7 @@ int PlanRuns(const std::vector<Case>& cases, const std::vector<std::size_t>& min
 int granrheo::app::RunSweep(int argc, char** argv) {
   const MpiSession mpi;
   std::string I_list, C_list = "0", K_list = "1e-3", seed_list = "1", dir, shard_text = "1/1";
-  bool rerun = false, rerun_changed = false;
+  bool rerun = false, rerun_changed = false, snapshots = false;
   int jobs = 0;
   po::options_description opts("Sweep");
   opts.add_options()
@@ -517,6 +517,9 @@ int granrheo::app::RunSweep(int argc, char** argv) {
       ("shard", po::value(&shard_text)->default_value(shard_text),
        "run only shard i of n (1 <= i <= n) of the grid: a deterministic, cost-balanced subset, for "
        "job arrays; join the shards' directories with 'granrheo merge'")
+      ("snapshots", po::bool_switch(&snapshots),
+       "also write each case's final configuration to DIR/snapshots/<case>.{vtp,xyz,contacts.csv} "
+       "(simulate --snapshot: ParaView, Ovito, and the contact table of the reproduce report's Fig. 4d)")
       ("rerun", po::bool_switch(&rerun), "run every case again, even when its run file answers the request")
       ("rerun-changed", po::bool_switch(&rerun_changed),
        "run again (and replace) the cases whose run file records other parameters than requested "
@@ -557,8 +560,8 @@ int granrheo::app::RunSweep(int argc, char** argv) {
     return BadInput(e.what());
   }
   for (const auto& w : passthrough) {
-    for (const std::string_view own : {"--out", "--csv", "--seed", "--dry-run"}) {
-      if (HasFlag({w}, own)) return BadInput(w + ": set by the sweep itself (use --dir, --seeds)");
+    for (const std::string_view own : {"--out", "--csv", "--seed", "--dry-run", "--snapshot"}) {
+      if (HasFlag({w}, own)) return BadInput(w + ": set by the sweep itself (use --dir, --seeds, --snapshots)");
     }
   }
   if (jobs < 0) return BadInput("--jobs: must be >= 0 (0 = the number of cores)");
@@ -586,6 +589,9 @@ int granrheo::app::RunSweep(int argc, char** argv) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) return BadInput("--dir: cannot create directory '" + dir + "'");
+  const fs::path snapshot_dir = fs::path(dir) / "snapshots";
+  if (snapshots && (fs::create_directories(snapshot_dir, ec), ec || !fs::is_directory(snapshot_dir)))
+    return BadInput("--snapshots: cannot create directory '" + snapshot_dir.string() + "'");
 
   // The grid, each case checked as simulate would check it, before any runs.
   std::vector<Case> cases;
@@ -599,6 +605,10 @@ int granrheo::app::RunSweep(int argc, char** argv) {
           for (const std::string& x : {std::string("--I"), Text(I), std::string("--C"), Text(C), std::string("--K"),
                                        Text(K), std::string("--seed"), Text(seed), std::string("--out"), c.file.string()})
             c.words.push_back(x);
+          if (snapshots) {
+            c.words.push_back("--snapshot");
+            c.words.push_back((snapshot_dir / fs::path(c.name).stem()).string());
+          }
           std::vector<std::string> words = c.words;
           words.insert(words.begin(), "simulate");
           auto av = Argv(words);

@@ -1,5 +1,7 @@
 #include "app/report_figures.hpp"
 
+#include "app/sweep_files.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -124,6 +126,9 @@ const std::vector<FigureSpec>& ReportFigures() {
        "set arrow from 1, graph 0 to 1, graph 1 nohead lc 'white' lw 2 front\n"
        "set arrow from graph 0, first 1 to graph 1, first 1 nohead lc 'white' lw 2 front\n",
        "x with lines dt 2 lw 2 lc 'white' title 'C = W'"},
+      {"4d", "Fig. 4d: contact forces in steady flow at the lowest and highest I, smallest and largest C; "
+             "colour log10 |f| / (P d), width 1, 2, 3 for |f| < 1, < 3, >= 3",
+       "", "", "x / d", "y / d", R::kAtFigureK, V::kOne, false, false, "", {}, "", FigureStyle::kForceChains},
       {"3a", "Fig. 3a: contact density n_c (contact ends per area) against I per C", "I", "nc", "I", "n_c"},
       {"3b", "Fig. 3b: solid fraction phi(I) per C, law (phi0 - bphi I)(1 - cphi C)", "I", "phi", "I", "phi",
        R::kAtFigureK, V::kPerC, true, false, "(phi0 - bphi*x)*(1 - cphi*c)", {"phi0", "bphi", "cphi"}, "phi law"},
@@ -150,9 +155,9 @@ const std::vector<FigureSpec>& ReportFigures() {
 }
 
 const std::vector<std::pair<std::string, std::string>>& NotDrawnFigures() {
+  // Every figure of the paper's Figs. 2-6 is drawn; Fig. 1 is the set-up sketch.
   static const std::vector<std::pair<std::string, std::string>> kNotDrawn = {
-      {"4d", "force-chain snapshots: 'granrheo simulate --snapshot PREFIX' writes PREFIX.vtp (ParaView: "
-             "contacts coloured by force) and PREFIX.xyz (Ovito); the report does not render them yet"},
+      {"1", "the set-up sketch and the contact law (no data)"},
   };
   return kNotDrawn;
 }
@@ -359,6 +364,105 @@ std::string Render(const std::string& gnuplot, const fs::path& dir, const std::s
   return "";
 }
 
+// A snapshot of one run for Fig. 4d.
+struct Snapshot {
+  double I, C;
+  fs::path file;
+};
+
+// Up to four runs at the figure K with a snapshot: the lowest and highest I,
+// each at the smallest and largest C.
+std::vector<Snapshot> ForceChainRuns(const FigureInput& in, std::string* why) {
+  const gf::Dataset& ds = *in.data;
+  for (const std::string col : {"I", "C", "K", "seed"})
+    if (!ds.HasColumn(col)) {
+      *why = "the measurements have no column '" + col + "'";
+      return {};
+    }
+  std::vector<Snapshot> all;
+  int missing = 0;
+  for (std::size_t r = 0; r < ds.rows(); ++r) {
+    const double I = ds.Column("I")[r], C = ds.Column("C")[r], K = ds.Column("K")[r];
+    if (!Close(K, *in.K)) continue;
+    const auto seed = static_cast<std::uint64_t>(ds.Column("seed")[r]);
+    const fs::path f = in.snapshot_dir / (fs::path(CaseFileName(I, C, K, seed)).stem().string() + ".contacts.csv");
+    std::error_code ec;
+    if (fs::exists(f, ec)) all.push_back({I, C, f});
+    else ++missing;
+  }
+  if (all.empty()) {
+    *why = "no snapshot in " + in.snapshot_dir.string() + " (" + std::to_string(missing) +
+           " runs at the figure K without one: runs made before sweep --snapshots; rerun them to draw it)";
+    return {};
+  }
+  const auto [imin, imax] = std::minmax_element(all.begin(), all.end(), [](auto& a, auto& b) { return a.I < b.I; });
+  const auto [cmin, cmax] = std::minmax_element(all.begin(), all.end(), [](auto& a, auto& b) { return a.C < b.C; });
+  std::vector<Snapshot> out;
+  for (const double I : {imin->I, imax->I})
+    for (const double C : {cmin->C, cmax->C}) {
+      const auto it = std::find_if(all.begin(), all.end(), [&](auto& s) { return s.I == I && s.C == C; });
+      const bool dup = std::any_of(out.begin(), out.end(), [&](auto& s) { return s.I == I && s.C == C; });
+      if (it != all.end() && !dup) out.push_back(*it);
+    }
+  return out;
+}
+
+std::string ForceChainScript(const FigureSpec& f, const std::vector<Snapshot>& runs, const FigureInput& in,
+                             const fs::path& fig_dir) {
+  const std::string id = std::string("fig") + f.id;
+  std::ostringstream g;
+  g << "# " << f.title << "\n# re-render: cd figures && gnuplot " << id << ".gp\n"
+    << "# data: the runs' final contact networks (sweep --snapshots), x1 y1 x2 y2 = columns 3-6, |f| = 8\n"
+    << "set terminal pngcairo size 1000,1000 font ',11'\nset output '" << id << ".png'\n"
+    << "set datafile separator ','\nset size ratio -1\nset palette rgb 33,13,10\n"
+    << "set cbrange [-2:1]\nset cblabel 'log10 |f| / (P d)'\nunset key\n"
+    << "set multiplot layout " << (runs.size() > 2 ? 2 : 1) << "," << (runs.size() > 1 ? 2 : 1) << " title \""
+    << TwoLineTitle(f.title) << " (K = " << Num(*in.K) << ")\" noenhanced\n";
+  for (const auto& s : runs) {
+    std::error_code ec;
+    fs::path rel = fs::relative(s.file, fig_dir, ec);
+    if (ec || rel.empty()) rel = fs::absolute(s.file);
+    std::string file = "'";  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "'" + ...
+    file += rel.string();
+    file += "'";
+    g << "set title 'I = " << Num(s.I) << ", C = " << Num(s.C) << "'\nset xlabel '" << f.xlabel << "'\nset ylabel '"
+      << f.ylabel << "'\n"
+      << "plot " << file << " skip 1 using 3:4:($5-$3):($6-$4):($8 < 1 ? log10($8) : NaN) with vectors nohead lw 1 lc palette, \\\n"
+      << "     " << file << " skip 1 using 3:4:($5-$3):($6-$4):($8 >= 1 && $8 < 3 ? log10($8) : NaN) with vectors nohead lw 2 lc palette, \\\n"
+      << "     " << file << " skip 1 using 3:4:($5-$3):($6-$4):($8 >= 3 ? log10($8) : NaN) with vectors nohead lw 3 lc palette\n";
+  }
+  g << "unset multiplot\n";
+  return g.str();
+}
+
+// Renders figID.gp; fills r.rendered / r.png or the reason in r.notes.
+void RenderInto(FigureResult& r, const FigureInput& in, const fs::path& fig_dir, const std::string& id) {
+  if (in.gnuplot.empty()) {
+    r.notes.push_back("not rendered: " + in.no_gnuplot + " (data and script are in figures/" + id + ".{dat,gp})");
+    return;
+  }
+  if (const std::string err = Render(in.gnuplot, fig_dir, id); !err.empty()) {
+    r.notes.push_back("not rendered: " + err);
+    return;
+  }
+  r.rendered = true;
+  r.png = (fig_dir / (id + ".png")).string();
+}
+
+FigureResult MakeForceChainFigure(const FigureSpec& f, const FigureInput& in, const fs::path& fig_dir) {
+  FigureResult r{f.id, f.title, false, "", {}};
+  std::string why;
+  const auto runs = ForceChainRuns(in, &why);
+  if (runs.empty()) {
+    r.notes.push_back("not drawn: " + why);
+    return r;
+  }
+  const std::string id = std::string("fig") + f.id;
+  WriteText(fig_dir / (id + ".gp"), ForceChainScript(f, runs, in, fig_dir));
+  RenderInto(r, in, fig_dir, id);
+  return r;
+}
+
 }  // namespace
 
 std::string FindGnuplot(std::string* looked) {
@@ -383,6 +487,7 @@ FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const fs::pa
   std::vector<Curve> curves;
   if (!in.data || in.data->rows() == 0) why = "no measurements";
   else if (!in.K) why = "no K column";
+  else if (f.style == FigureStyle::kForceChains) return MakeForceChainFigure(f, in, fig_dir);
   else curves = CollectCurves(f, in, &why, &dropped);
   if (curves.empty()) {
     r.notes.push_back("not drawn: " + why);
@@ -402,16 +507,7 @@ FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const fs::pa
   }
   WriteFigureData(f, curves, fig_dir / (id + ".dat"));
   WriteText(fig_dir / (id + ".gp"), GnuplotScript(f, curves, in, with_model));
-  if (in.gnuplot.empty()) {
-    r.notes.push_back("not rendered: " + in.no_gnuplot + " (data and script are in figures/" + id + ".{dat,gp})");
-    return r;
-  }
-  if (const std::string err = Render(in.gnuplot, fig_dir, id); !err.empty()) {
-    r.notes.push_back("not rendered: " + err);
-    return r;
-  }
-  r.rendered = true;
-  r.png = (fig_dir / (id + ".png")).string();
+  RenderInto(r, in, fig_dir, id);
   return r;
 }
 

@@ -29,6 +29,7 @@ enum class FigureCurves { kOne, kPerC, kPerIC };
 enum class FigureStyle {
   kErrorBars,  // y with its SE bars
   kRegimeMap,  // markers coloured by `colour` over the model's colour in (x, y)
+  kForceChains,  // contact networks of a few runs (FigureInput::snapshot_dir)
 };
 
 struct FigureSpec {
@@ -92,6 +93,9 @@ struct FigureInput {
   std::map<std::string, double> fitted;    // fitted constants by name
   std::string gnuplot;                     // executable, "" when none
   std::string no_gnuplot;                  // why there is none
+  // Where the runs' final configurations are (sweep --snapshots): one
+  // <case>.contacts.csv per run, <case> as the run file's name without .h5.
+  std::filesystem::path snapshot_dir;
 };
 
 // Writes fig_dir/figID.{dat,gp} and renders figID.png. Throws

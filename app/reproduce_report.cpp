@@ -326,6 +326,7 @@ std::vector<FigureResult> WriteReport(const fs::path& dir, const ReportInput& in
   fin.data = in.data;
   fin.K = in.data ? FigureK(*in.data, in.figure_K) : std::nullopt;
   fin.fitted = FittedValues(in.table);
+  fin.snapshot_dir = in.snapshot_dir;
   const auto K = fin.K;
   std::vector<FigureResult> figs;
   for (const auto& f : ReportFigures()) figs.push_back(MakeFigure(f, fin, fig_dir));

@@ -30,6 +30,7 @@ struct ReportInput {
   std::string fit_error;                          // why, when unset
   const fitting::Dataset* data = nullptr;         // the runs' rows (may be empty)
   std::optional<double> figure_K;                 // K of the figures (default: most rows)
+  std::filesystem::path snapshot_dir;             // the runs' snapshots (Fig. 4d), e.g. DIR/runs/snapshots
 };
 
 // Writes figures/*.dat and *.gp, renders them with gnuplot (GRANRHEO_GNUPLOT

@@ -139,4 +139,19 @@ void WriteExtendedXyz(const std::filesystem::path& path, const SnapshotFrame& fr
   Commit(path, o.str());
 }
 
+void WriteContactsCsv(const std::filesystem::path& path, const SnapshotFrame& frame) {
+  Require(frame);
+  const Engine& e = *frame.engine;
+  const ParticleArrays& p = e.particles();
+  const ContactSnapshot c = e.Contacts();
+  std::ostringstream o;
+  o << "i,j,x1,y1,x2,y2,force_normal,force_magnitude\n";
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const int i = c.i[k], j = c.j[k];
+    o << p.id[i] << "," << p.id[j] << "," << D(p.x[i]) << "," << D(p.y[i]) << "," << D(p.x[i] - c.dx[k]) << ","
+      << D(p.y[i] - c.dy[k]) << "," << D(c.fn[k]) << "," << D(std::hypot(c.fx[k], c.fy[k])) << "\n";
+  }
+  Commit(path, o.str());
+}
+
 }  // namespace granrheo::dem::io

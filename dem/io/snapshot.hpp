@@ -10,6 +10,10 @@
 //   WriteExtendedXyz  extended XYZ (Ovito): id, position, velocity, radius,
 //                   omega per grain; the cell in Lattice, with the Lees-
 //                   Edwards offset, strain and time as frame attributes.
+//   WriteContactsCsv  the contact network as a CSV table (pandas, gnuplot):
+//                   grain ids i, j, the segment from grain i's centre to
+//                   its partner's image nearest to it (x1, y1, x2, y2), and
+//                   force_normal, force_magnitude; a header line, no comment.
 //
 // Both are written to a temp file and renamed; they throw std::runtime_error
 // naming the file.
@@ -28,5 +32,6 @@ struct SnapshotFrame {
 
 void WriteVtp(const std::filesystem::path& path, const SnapshotFrame& frame);
 void WriteExtendedXyz(const std::filesystem::path& path, const SnapshotFrame& frame);
+void WriteContactsCsv(const std::filesystem::path& path, const SnapshotFrame& frame);
 
 }  // namespace granrheo::dem::io

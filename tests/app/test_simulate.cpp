@@ -335,7 +335,9 @@ TEST_F(Simulate, SnapshotWritesParaViewAndOvitoFilesOfTheFinalState) {
   EXPECT_EQ(xyz.substr(0, xyz.find('\n')), "100");
   EXPECT_NE(vtp.find("NumberOfVerts=\"100\""), std::string::npos);
   EXPECT_NE(vtp.find("Name=\"force_magnitude\""), std::string::npos);
-  EXPECT_NE(r.out.find("wrote snap.vtp and snap.xyz"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wrote snap.{vtp,xyz,contacts.csv}"), std::string::npos) << r.out;
+  const std::string contacts = Slurp(dir_ / "work" / "snap.contacts.csv");
+  EXPECT_EQ(contacts.substr(0, contacts.find('\n')), "i,j,x1,y1,x2,y2,force_normal,force_magnitude");
   // An unwritable snapshot path is refused before the run.
   const auto bad = Run("--grains 100 --I 0.3 --strain 1 --snapshot no/such/dir/snap");
   EXPECT_EQ(bad.code, 2);

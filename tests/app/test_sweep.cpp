@@ -51,6 +51,17 @@ TEST_F(Sweep, OneRunFilePerPointAndADatasetOfThemAll) {
   EXPECT_EQ(from_csv.Column("C")[2], 1.0);
 }
 
+// --snapshots: every case's final configuration in DIR/snapshots/<case>.*;
+// a --snapshot of its own would make every case write one file, so it is refused.
+TEST_F(Sweep, SnapshotsWriteOneSetPerCase) {
+  ASSERT_EQ(Run(std::string("--I 0.2,0.3 --dir out --snapshots") + kTiny), 0) << Err();
+  for (const char* c : {"I0.2_C0_K0.001_s1", "I0.3_C0_K0.001_s1"})
+    for (const char* ext : {".vtp", ".xyz", ".contacts.csv"})
+      EXPECT_TRUE(fs::exists(dir_ / "out" / "snapshots" / (std::string(c) + ext))) << c << ext;
+  EXPECT_EQ(Run(std::string("--I 0.3 --dir other --snapshot s") + kTiny), 2);
+  EXPECT_NE(Err().find("--snapshot: set by the sweep itself"), std::string::npos) << Err();
+}
+
 // No guessing, neither of sweep's flags (--see is not --seeds) nor of those it
 // hands to simulate (--gra is not --grains).
 TEST_F(Sweep, AbbreviatedFlagsAreRefused) {

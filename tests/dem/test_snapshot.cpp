@@ -3,6 +3,7 @@
 // contact line spanning the cell (periodic contacts go to the image).
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -134,4 +135,39 @@ TEST_F(Snapshot, VtpHoldsGrainsAndContactForcesAndNoLineSpansTheCell) {
   }
   EXPECT_GT(crossing, 0) << "a sheared periodic cell has contacts across its boundaries";
   EXPECT_EQ(points, p.size() + crossing);
+}
+
+TEST_F(Snapshot, ContactsCsvJoinsTouchingGrainsWithTheirForce) {
+  gd::io::WriteContactsCsv(dir_ / "s.contacts.csv", Frame());
+  std::ifstream in(dir_ / "s.contacts.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "i,j,x1,y1,x2,y2,force_normal,force_magnitude");
+  const auto& p = sim_->engine().particles();
+  std::vector<int> at(p.size());  // id -> index
+  for (int k = 0; k < p.size(); ++k) at[p.id[k]] = k;
+  double total = 0;
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    std::istringstream s(line);
+    std::vector<double> v;
+    for (std::string cell; std::getline(s, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 8u) << line;
+    const int i = at[static_cast<int>(v[0])], j = at[static_cast<int>(v[1])];
+    EXPECT_EQ(v[2], p.x[i]);
+    EXPECT_EQ(v[3], p.y[i]);
+    // The segment ends at j's image in contact with i: touching, so its length
+    // is at most the sum of the radii (and no line spans the cell).
+    const double len = std::hypot(v[4] - v[2], v[5] - v[3]);
+    EXPECT_LE(len, p.radius[i] + p.radius[j] + 1e-12) << "contact " << rows;
+    EXPECT_GT(len, 0.5 * (p.radius[i] + p.radius[j])) << "contact " << rows;
+    // The far end is grain j or its image one cell period above or below.
+    const double h = sim_->engine().box().h, dy = v[5] - p.y[j];
+    EXPECT_LT(std::min({std::abs(dy), std::abs(dy - h), std::abs(dy + h)}), 1e-9) << "contact " << rows;
+    EXPECT_GE(v[7], std::abs(v[6]) - 1e-12);
+    total += v[7];
+    ++rows;
+  }
+  EXPECT_EQ(rows, sim_->engine().Contacts().size());
+  EXPECT_GT(total, 0);
 }
