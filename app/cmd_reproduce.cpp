@@ -13,6 +13,7 @@
 #include <boost/program_options.hpp>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -40,6 +41,15 @@ namespace ga = granrheo::app;
 namespace {
 
 constexpr const char* kName = "granrheo reproduce";
+constexpr const char* kPlanCopy = "plan.plan";  // DIR/plan.plan: the plan a reproduce ran
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read '" + p.string() + "'");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 int BadInput(const std::string& message) { return ga::ReportBadInput(kName, message); }
 
@@ -127,14 +137,62 @@ gf::Dataset ReadRuns(const std::vector<fs::path>& files, std::vector<std::string
   return gf::ReadDatasets(present);
 }
 
-std::vector<std::pair<std::string, std::string>> Settings(const std::string& command, const ga::ReproducePlan& plan,
+std::vector<std::pair<std::string, std::string>> Settings(const std::string& command, const std::string& plan_path,
                                                           const gf::PipelineOptions& p) {
   return {{"granrheo_version", granrheo::kVersion},
           {"git_describe", granrheo::kGitDescribe},
           {"command_line", command},
-          {"plan", plan.path},
+          {"plan", plan_path},
           {"mode", "staged"},
           {"drop_banded", p.drop_banded ? "true" : "false"}};
+}
+
+// Stage fit: RunPipeline -> Compare -> DIR/comparison.*; the table (or why
+// there is none) goes into `report`. Returns 0, or 1 when the fit failed.
+int FitStage(const char* name, const gf::Dataset& data, bool keep_banded, const std::string& command,
+             const std::string& plan_path, const fs::path& dir, ga::ReportInput& report) {
+  const auto t_fit = std::chrono::steady_clock::now();
+  int code = 0;
+  try {
+    if (!report.fit_error.empty()) throw std::runtime_error(report.fit_error);
+    gf::PipelineOptions popt;
+    popt.drop_banded = !keep_banded;
+    if (data.rows() == 0) throw std::runtime_error("no run file of the plan was written");
+    const gf::PipelineResult result = gf::RunPipeline(data, popt);
+    gf::ComparisonTable table = gf::Compare(result.fits, gf::ReadPaperConstants(gf::DefaultPaperConstantsPath()),
+                                            {}, result.provenance);
+    table.notes = result.notes;
+    table.settings = Settings(command, plan_path, popt);
+    gf::WriteComparisonFiles(table, dir.string());
+    report.table = std::move(table);
+  } catch (const std::exception& e) {
+    report.fit_error = e.what();
+    std::cerr << name << ": fit failed: " << e.what() << "\n";
+    code = 1;
+  }
+  report.fit_seconds = SecondsSince(t_fit);
+  return code;
+}
+
+// Stage report: DIR/report.{md,html} and DIR/figures/. Returns 0, or 1 when
+// a file could not be written.
+int ReportStage(const char* name, const fs::path& dir, const ga::ReportInput& report,
+                std::chrono::steady_clock::time_point t0) {
+  try {
+    const auto figs = WriteReport(dir, report);
+    int rendered = 0;
+    for (const auto& f : figs) {
+      rendered += f.rendered;
+      for (const auto& n : f.notes) std::cout << "figure " << f.id << ": " << n << "\n";
+    }
+    std::cout << name << ": " << rendered << " of " << figs.size() << " figures rendered; wrote "
+              << (dir / "report.md").string() << " and " << (dir / "report.html").string() << " in "
+              << ga::Text(static_cast<long>(SecondsSince(t0))) << " s\n";
+  } catch (const std::exception& e) {
+    std::cerr << name << ": report: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace
@@ -196,29 +254,23 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
   report.sweep_seconds = SecondsSince(t_sweep);
 
   // ---- fit
-  const auto t_fit = std::chrono::steady_clock::now();
   gf::Dataset data;
   int code = sweep == 1 ? 1 : 0;
   try {
     data = ReadRuns(PlanRunFiles(plan, dir / "runs"), &report.run_notes, &report.se_methods);
-    gf::PipelineOptions popt;
-    popt.drop_banded = !o.keep_banded;
-    if (data.rows() == 0) throw std::runtime_error("no run file of the plan was written");
-    const gf::PipelineResult result = gf::RunPipeline(data, popt);
-    gf::ComparisonTable table = gf::Compare(result.fits, gf::ReadPaperConstants(gf::DefaultPaperConstantsPath()),
-                                            {}, result.provenance);
-    table.notes = result.notes;
-    table.settings = Settings(command, plan, popt);
-    gf::WriteComparisonFiles(table, dir.string());
-    report.table = std::move(table);
   } catch (const std::exception& e) {
     report.fit_error = e.what();
-    std::cerr << kName << ": fit failed: " << e.what() << "\n";
-    code = 1;
   }
-  report.fit_seconds = SecondsSince(t_fit);
+  if (FitStage(kName, data, o.keep_banded, command, plan.path, dir, report) != 0) code = 1;
 
-  // ---- report
+  // ---- report (the plan beside it, so that `granrheo report DIR` can say what was run)
+  try {
+    gf::WriteFileAtomically((dir / kPlanCopy).string(),
+                            "# profile: " + profile + " (copied from " + plan.path + " by granrheo reproduce)\n" +
+                                Slurp(plan.path));
+  } catch (const std::exception& e) {
+    report.run_notes.push_back(std::string("the plan was not copied beside the report: ") + e.what());
+  }
   report.profile = profile;
   report.plan_path = plan.path;
   report.plan_text = plan.Text();
@@ -230,19 +282,104 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
   report.data = &data;
   report.snapshot_dir = dir / "runs" / "snapshots";
   report.total_seconds = SecondsSince(t0);
+  if (ReportStage(kName, dir, report, t0) != 0) return 1;
+  return code;
+}
+
+// granrheo report: the fit and the report of `reproduce` from measurements
+// already made (a reproduce directory, a committed reference, a user's files).
+int granrheo::app::RunReport(int argc, char** argv) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string in_dir, out;
+  std::vector<std::string> data_files;
+  bool keep_banded = false;
+  po::options_description opts(
+      "usage: granrheo report DIR [--data FILE ...] [--out OUT] [--keep-banded]\n\n"
+      "Fits the paper's laws to measurements already made and writes the reproduce report\n"
+      "(OUT/report.md, OUT/report.html, OUT/figures/, OUT/comparison.*) without simulating.\n"
+      "DIR is a reproduce directory or a directory holding measurements.csv (e.g.\n"
+      GRANRHEO_SOURCE_DIR "/data/reference/quick). The data: --data files (CSV or HDF5), else\n"
+      "DIR/runs/measurements.csv, else DIR/measurements.csv. DIR/plan.plan, when present, says\n"
+      "what was run; snapshots (Fig. 4d) are read from DIR/runs/snapshots or DIR/snapshots.\n\noptions");
+  opts.add_options()
+      ("help,h", "show this help")
+      ("dir", po::value(&in_dir), "the directory (also the first positional argument)")
+      ("data", po::value(&data_files)->multitoken(), "measurement files (CSV or HDF5) instead of DIR's")
+      ("out", po::value(&out), "output directory (default: DIR)")
+      ("keep-banded", po::bool_switch(&keep_banded), "fit banded (inhomogeneous) runs too (default: dropped, as the paper)");
+  po::positional_options_description pos;
+  pos.add("dir", 1);
+  po::variables_map vm;
+  const auto bad = [](const std::string& m) { return ga::ReportBadInput("granrheo report", m); };
   try {
-    const auto figs = WriteReport(dir, report);
-    int rendered = 0;
-    for (const auto& f : figs) {
-      rendered += f.rendered;
-      for (const auto& n : f.notes) std::cout << "figure " << f.id << ": " << n << "\n";
-    }
-    std::cout << kName << ": " << rendered << " of " << figs.size() << " figures rendered; wrote "
-              << (dir / "report.md").string() << " and " << (dir / "report.html").string() << " in "
-              << Text(static_cast<long>(SecondsSince(t0))) << " s\n";
-  } catch (const std::exception& e) {
-    std::cerr << kName << ": report: " << e.what() << "\n";
-    return 1;
+    po::store(po::command_line_parser(argc, argv).options(opts).positional(pos).style(ga::kNoGuessing).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    return bad(e.what());
   }
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  if (in_dir.empty()) return bad("no DIR given (granrheo report DIR)");
+  const fs::path dir(in_dir);
+  if (!fs::is_directory(dir)) return bad("DIR: '" + in_dir + "' is not a directory");
+  if (data_files.empty()) {
+    for (const fs::path& f : {dir / "runs" / "measurements.csv", dir / "measurements.csv"})
+      if (fs::exists(f)) {
+        data_files.push_back(f.string());
+        break;
+      }
+    if (data_files.empty())
+      return bad("DIR: neither '" + (dir / "runs" / "measurements.csv").string() + "' nor '" +
+                 (dir / "measurements.csv").string() + "' exists (or give --data FILE)");
+  }
+  for (const auto& f : data_files)
+    if (!fs::exists(f)) return bad("--data: '" + f + "' does not exist");
+  const fs::path out_dir = out.empty() ? dir : fs::path(out);
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) return bad("--out: cannot create '" + out_dir.string() + "': " + ec.message());
+  std::string command = "granrheo";
+  for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
+  FLAGS_minloglevel = 3;
+
+  ReportInput report;
+  report.profile = "none: rendered from data (granrheo report)";
+  report.plan_path = "none";
+  if (fs::exists(dir / kPlanCopy)) {
+    try {
+      const ReproducePlan plan = ReadReproducePlan(dir / kPlanCopy);
+      const std::string text = Slurp(dir / kPlanCopy);
+      const std::string tag = "# profile: ";
+      report.profile = text.starts_with(tag) ? text.substr(tag.size(), text.find(' ', tag.size()) - tag.size())
+                                             : "custom";
+      report.plan_path = (dir / kPlanCopy).string();
+      report.plan_text = plan.Text();
+      report.identifies = plan.identifies;
+      report.grains = plan.grains;
+      report.strain = plan.strain;
+      report.seeds = plan.seeds;
+    } catch (const std::exception& e) {
+      report.run_notes.push_back(std::string("the plan beside the data was not read: ") + e.what());
+    }
+  }
+  gf::Dataset data;
+  try {
+    data = gf::ReadDatasets(data_files);
+  } catch (const std::exception& e) {
+    std::cerr << "granrheo report: " << e.what() << "\n";
+    return 2;
+  }
+  std::string files;
+  for (const auto& f : data_files) files += (files.empty() ? "" : ", ") + f;
+  report.run_notes.push_back("measurements read from " + files + " (no simulation in this command)");
+  report.se_methods = "as recorded when the data were made (not in the CSV)";
+  const int code = FitStage("granrheo report", data, keep_banded, command, report.plan_path, out_dir, report);
+  report.command_line = command;
+  report.data = &data;
+  report.snapshot_dir = fs::exists(dir / "runs" / "snapshots") ? dir / "runs" / "snapshots" : dir / "snapshots";
+  report.total_seconds = SecondsSince(t0);
+  if (ReportStage("granrheo report", out_dir, report, t0) != 0) return 1;
   return code;
 }

@@ -10,6 +10,7 @@ int RunFit(int argc, char** argv);       // app/cmd_fit.cpp
 int RunSweep(int argc, char** argv);     // app/cmd_sweep.cpp
 int RunMerge(int argc, char** argv);     // app/cmd_merge.cpp
 int RunReproduce(int argc, char** argv); // app/cmd_reproduce.cpp
+int RunReport(int argc, char** argv);    // app/cmd_reproduce.cpp (the fit and report stages alone)
 int RunReplicas(int argc, char** argv);  // app/cmd_replicas.cpp
 int RunStability(int argc, char** argv); // app/cmd_stability.cpp
 

@@ -25,6 +25,7 @@ constexpr Command kCommands[] = {
     {"replicas", "check reported SEs against the spread of replicas (runs differing only in seed)", granrheo::app::RunReplicas},
     {"stability", "map where runs blow up (time step against K and C) and the corners of the range", granrheo::app::RunStability},
     {"reproduce", "the paper in one command: plan -> sweep -> fit -> report (html, figures)", granrheo::app::RunReproduce},
+    {"report", "the reproduce report (fit, table, figures) from measurements already made", granrheo::app::RunReport},
 };
 
 void PrintUsage(std::ostream& out) {

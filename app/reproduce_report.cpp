@@ -126,9 +126,11 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
     << "| item | value |\n|---|---|\n"
     << "| profile | " << in.profile << " |\n"
     << "| plan | " << in.plan_path << " |\n"
-    << "| grains | " << in.grains << " |\n"
-    << "| strain window | " << Num(in.strain) << " |\n"
-    << "| seeds | " << in.seeds << " |\n"
+    << "| grains | " << (in.grains > 0 ? std::to_string(in.grains) : "not planned: see the data's grains column")
+    << " |\n"
+    << "| strain window | " << (in.strain > 0 ? Num(in.strain) : "not planned: see the data's strain column")
+    << " |\n"
+    << "| seeds | " << (in.seeds.empty() ? "not planned: see the data's seed column" : in.seeds) << " |\n"
     << "| SE of each mean | " << (in.se_methods.empty() ? std::string("n/a") : in.se_methods)
     << " (dem/MEASUREMENTS.md) |\n"
     << "| measured runs | " << (in.data ? in.data->rows() : 0) << " |\n"
@@ -140,7 +142,8 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
     << "| finished | " << Now() << " |\n"
     << "| command | `" << in.command_line << "` |\n\n";
   if (!in.identifies.empty()) o << "The plan says it identifies: " << in.identifies << ".\n\n";
-  o << "Plan (series share one run directory, `runs/`):\n\n```\n" << in.plan_text << "```\n\n";
+  if (!in.plan_text.empty())
+    o << "Plan (series share one run directory, `runs/`):\n\n```\n" << in.plan_text << "```\n\n";
   if (!in.run_notes.empty()) {
     o << "Runs:\n\n";
     for (const auto& n : in.run_notes) o << "- " << n << "\n";

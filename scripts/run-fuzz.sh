@@ -28,7 +28,7 @@ build="$root/build-fuzz"
 "$root/scripts/configure-sanitized.sh"
 targets=()
 for src in "$root"/tests/fuzz/fuzz_*.cpp; do targets+=("$(basename "$src" .cpp)"); done
-cmake --build "$build" -j"$(nproc)" --target "${targets[@]}"
+cmake --build "$build" -j"$(nproc)" --target fuzz_all  # every fuzz_* target, side by side
 mkdir -p "$build/findings"
 # Leaks inside libhdf5 on corrupt files are not ours (tests/fuzz/lsan.supp).
 # libhdf5 mallocs sizes read from a corrupt file (H5C_protect: ~7e18 bytes);

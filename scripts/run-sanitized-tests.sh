@@ -11,14 +11,8 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/configure-sanitized.sh"
-targets=()
-for dir in dem fitting; do
-  for src in "$root/tests/$dir"/test_*.cpp; do
-    name=$(basename "$src" .cpp)
-    [[ $name == *_slow || $name == test_coverage || $name == test_pipeline_coverage ]] || targets+=("${dir}_${name}")
-  done
-done
-cmake --build "$root/build-fuzz" -j"$(nproc)" --target "${targets[@]}"
+# The target lists the test binaries (tests/CMakeLists.txt), so they build side by side.
+cmake --build "$root/build-fuzz" -j"$(nproc)" --target sanitized_unit_tests
 export ASAN_OPTIONS="detect_leaks=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"

@@ -15,3 +15,19 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   gtest_discover_tests(app_test_sweep_mpi TEST_PREFIX "app." PROPERTIES LABELS app
                        ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_TIMEOUT 60)
 endif()
+
+# The unit tests scripts/run-sanitized-tests.sh builds under ASan + UBSan: dem
+# and fitting, not the _slow ones nor the two Monte Carlo coverage campaigns
+# (they rerun paths the other fitting tests cover, thousands of times). One
+# target, so that its test binaries compile side by side (several --target
+# goals are built one after another).
+add_custom_target(sanitized_unit_tests)
+foreach(dir dem fitting)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  foreach(src ${sources})
+    get_filename_component(name ${src} NAME_WE)
+    if(NOT name MATCHES "_slow$" AND NOT name STREQUAL "test_coverage" AND NOT name STREQUAL "test_pipeline_coverage")
+      add_dependencies(sanitized_unit_tests ${dir}_${name})
+    endif()
+  endforeach()
+endforeach()

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -228,3 +229,43 @@ TEST_F(Reproduce, MissingGnuplotIsNamedAndTheReportIsStillWritten) {
 }
 
 }  // namespace
+
+// `granrheo report` refits and redraws from the measurements alone: the same
+// table as the reproduce that made them, the plan read back from DIR/plan.plan,
+// and a bad DIR named.
+TEST_F(Reproduce, ReportFromMeasurementsGivesTheSameTableWithoutSimulating) {
+  WritePlan("tiny.plan", kTinyPlan);
+  ASSERT_EQ(Run("--plan tiny.plan --out rep --jobs 2"), 0) << Err() << Out();
+  ASSERT_EQ(RunCommand("report rep --out again"), 0) << Err() << Out();
+  const Table a = ReadCsv(dir_ / "rep" / "comparison.csv"), b = ReadCsv(dir_ / "again" / "comparison.csv");
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  ASSERT_FALSE(a.rows.empty());
+  // The CSV lists the runs in another order than the plan's run files, so sums
+  // run in another order: equal to round-off, in any row order.
+  const auto number = [](const std::string& cell) { return cell.empty() ? NAN : std::stod(cell); };
+  std::map<std::string, std::pair<double, double>> refit;
+  for (const auto& row : b.rows) refit[row[b.At("name")]] = {number(row[b.At("value")]), number(row[b.At("se")])};
+  for (const auto& row : a.rows) {
+    const std::string name = row[a.At("name")];
+    ASSERT_TRUE(refit.count(name)) << name;
+    const double value = number(row[a.At("value")]), se = number(row[a.At("se")]);
+    EXPECT_EQ(std::isnan(value), std::isnan(refit[name].first)) << name;
+    if (!std::isnan(value)) {
+      EXPECT_NEAR(refit[name].first, value, 1e-7 * std::abs(value)) << name;
+    }
+    if (!std::isnan(se)) {
+      EXPECT_NEAR(refit[name].second, se, 1e-6 * std::abs(se)) << name;
+    }
+  }
+  const std::string md = Slurp(dir_ / "again" / "report.md");
+  EXPECT_NE(md.find("| profile | custom |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| grains | 100 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("no simulation in this command"), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(dir_ / "again" / "figures" / "fig4d.png")) << "snapshots read from rep/runs/snapshots";
+  EXPECT_FALSE(fs::exists(dir_ / "again" / "runs")) << "report must not simulate";
+  // A user's own file, no plan: said so.
+  ASSERT_EQ(RunCommand("report rep --data rep/runs/measurements.csv --out mine"), 0) << Err();
+  EXPECT_TRUE(fs::exists(dir_ / "mine" / "report.html"));
+  EXPECT_EQ(RunCommand("report nosuchdir"), 2);
+  EXPECT_NE(Err().find("'nosuchdir' is not a directory"), std::string::npos) << Err();
+}

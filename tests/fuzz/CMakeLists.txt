@@ -9,3 +9,11 @@ foreach(src ${sources})
   target_link_libraries(${name} PRIVATE granrheo_app_lib granrheo_dem granrheo_fitting)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+# One goal for scripts/run-fuzz.sh: `cmake --build --target a b c` builds the
+# goals one after another (each single-file, so -j has nothing to share);
+# one target that depends on all of them compiles them side by side.
+add_custom_target(fuzz_all)
+foreach(src ${sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_dependencies(fuzz_all ${name})
+endforeach()

@@ -15,11 +15,6 @@ namespace gd = granrheo::dem;
 
 namespace {
 
-const gd::StabilityEnvelope& Envelope() {
-  static const gd::StabilityEnvelope env = gd::MapStabilityEnvelope(gd::StabilityOptions{});
-  return env;
-}
-
 std::string Lines(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& x : v) s += "  " + x + "\n";
@@ -28,27 +23,26 @@ std::string Lines(const std::vector<std::string>& v) {
 
 }  // namespace
 
-TEST(StabilityEnvelope, AllChecksHold) {
-  const auto& env = Envelope();
+// One test, one map: ctest runs each test in its own process, so three tests
+// sharing the map would compute it three times (2.5 CPU-minutes each).
+TEST(StabilityEnvelope, TheMapAtCiSizeHoldsEveryCheck) {
+  const gd::StabilityEnvelope env = gd::MapStabilityEnvelope(gd::StabilityOptions{});
   EXPECT_TRUE(env.Failures().empty()) << Lines(env.Failures()) << env.Markdown("test", "test");
-}
 
-// The margin is only shown if the scan went far enough to blow up: n = 1
-// (omega dt = pi > 2 for the lightest pair) must, for every scene that runs.
-TEST(StabilityEnvelope, EveryScanThatRunsReachesABlowUp) {
-  for (const auto& s : Envelope().scans) {
-    SCOPED_TRACE("K = " + std::to_string(s.K) + ", C = " + std::to_string(s.C));
+  // The margin is only shown if the scan went far enough to blow up: n = 1
+  // (omega dt = pi > 2 for the lightest pair) must, for every scene that runs.
+  for (const auto& s : env.scans) {
+    SCOPED_TRACE("scan K = " + std::to_string(s.K) + ", C = " + std::to_string(s.C));
     ASSERT_FALSE(s.probes.empty());
     if (s.probes.front().outcome.status == gd::ProbeStatus::kRefused) continue;
     EXPECT_GT(s.largest_unstable, 0);
-    EXPECT_GE(s.margin(), Envelope().options.required_margin);
+    EXPECT_GE(s.margin(), env.options.required_margin);
     EXPECT_GE(s.mu_trend.points, 3);  // n = 100, 50, 20, 10
   }
-}
 
-TEST(StabilityEnvelope, CornersFinishSaneOrAreRefusedWithAReason) {
-  for (const auto& c : Envelope().corners) {
-    SCOPED_TRACE(c.corner.name);
+  // Every corner finishes sane or is refused with a reason.
+  for (const auto& c : env.corners) {
+    SCOPED_TRACE("corner " + c.corner.name);
     EXPECT_NE(c.outcome.status, gd::ProbeStatus::kBlewUp) << c.outcome.reason;
     if (c.outcome.status == gd::ProbeStatus::kRefused) {
       EXPECT_FALSE(c.outcome.reason.empty());
