@@ -30,6 +30,7 @@
 #include "fitting/dataset.hpp"
 #include "fitting/paper.hpp"
 #include "fitting/pipeline.hpp"
+#include "fitting/reference_check.hpp"
 #include "granrheo/version.hpp"
 
 namespace po = boost::program_options;
@@ -58,7 +59,7 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 struct Options {
-  std::string profile = "quick", plan_file, out;
+  std::string profile = "quick", plan_file, out, check_reference;
   int jobs = 0;
   bool keep_banded = false, rerun_changed = false;
 };
@@ -174,6 +175,34 @@ int FitStage(const char* name, const gf::Dataset& data, bool keep_banded, const 
   return code;
 }
 
+// Stage check: the runs against REF/measurements.csv (--check-reference).
+// Returns 0 when every run is within its band, else 1 (said on stderr).
+int CheckReference(const fs::path& ref_dir, const gf::Dataset& data, const fs::path& dir, ga::ReportInput& report) {
+  try {
+    const fs::path ref = fs::is_directory(ref_dir) ? ref_dir / "measurements.csv" : ref_dir;
+    const gf::ReferenceCheck check = gf::CheckAgainstReference(data, gf::ReadDataset(ref.string()));
+    report.reference_check = check.Markdown() + "\nReference: `" + ref.string() + "`.\n";
+    // The file is the report's section as a page of its own: "## Check ..." -> "# Check ...".
+    gf::WriteFileAtomically((dir / "reference_check.md").string(), report.reference_check.substr(1));
+    std::cout << kName << ": reference check " << (check.Passed() ? "passed" : "FAILED") << " ("
+              << check.comparisons.size() << " comparisons, |z| <= " << check.z_max << "); "
+              << (dir / "reference_check.md").string() << "\n";
+    if (check.Passed()) return 0;
+    for (const auto& c : check.comparisons)
+      if (!c.pass)
+        std::cerr << kName << ": outside the band: I = " << c.I << ", C = " << c.C << ", K = " << c.K
+                  << ", seed = " << c.seed << ": " << c.column << " = " << c.value << " +- " << c.se
+                  << " against the reference " << c.reference << " +- " << c.reference_se << " (z = " << c.z
+                  << ")\n";
+    for (const auto& u : check.unmatched) std::cerr << kName << ": " << u << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    report.reference_check = "The check against the reference `" + ref_dir.string() + "` failed: " + e.what();
+    std::cerr << kName << ": reference check: " << e.what() << "\n";
+    return 1;
+  }
+}
+
 // Stage report: DIR/report.{md,html} and DIR/figures/. Returns 0, or 1 when
 // a file could not be written.
 int ReportStage(const char* name, const fs::path& dir, const ga::ReportInput& report,
@@ -214,7 +243,11 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
       ("jobs", po::value(&o.jobs)->default_value(o.jobs), "cases run at once (0 = the number of cores), as for sweep")
       ("keep-banded", po::bool_switch(&o.keep_banded), "fit banded (inhomogeneous) runs too (default: dropped, as the paper)")
       ("rerun-changed", po::bool_switch(&o.rerun_changed),
-       "run again the finished cases the plan now contradicts (default: refuse, naming them)");
+       "run again the finished cases the plan now contradicts (default: refuse, naming them)")
+      ("check-reference", po::value(&o.check_reference),
+       "compare every run's mu and phi with the same case in REF/measurements.csv (e.g. " GRANRHEO_SOURCE_DIR
+       "/data/reference/smoke) within bands of their combined SE (fitting/reference_check.hpp); "
+       "writes DIR/reference_check.md, adds it to the report, and exits 1 when a run is outside its band");
   po::variables_map vm;
   try {
     // No abbreviated flags (--da is not --data); no word may be left unused.
@@ -262,6 +295,9 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
     report.fit_error = e.what();
   }
   if (FitStage(kName, data, o.keep_banded, command, plan.path, dir, report) != 0) code = 1;
+
+  // ---- check against the reference (optional)
+  if (!o.check_reference.empty() && CheckReference(o.check_reference, data, dir, report) != 0) code = 1;
 
   // ---- report (the plan beside it, so that `granrheo report DIR` can say what was run)
   try {

@@ -31,6 +31,7 @@ struct ReportInput {
   const fitting::Dataset* data = nullptr;         // the runs' rows (may be empty)
   std::optional<double> figure_K;                 // K of the figures (default: most rows)
   std::filesystem::path snapshot_dir;             // the runs' snapshots (Fig. 4d), e.g. DIR/runs/snapshots
+  std::string reference_check;                    // Markdown of --check-reference ("" when not asked)
 };
 
 // Writes figures/*.dat and *.gp, renders them with gnuplot (GRANRHEO_GNUPLOT
