@@ -126,8 +126,8 @@ const std::vector<FigureSpec>& ReportFigures() {
        "set arrow from 1, graph 0 to 1, graph 1 nohead lc 'white' lw 2 front\n"
        "set arrow from graph 0, first 1 to graph 1, first 1 nohead lc 'white' lw 2 front\n",
        "x with lines dt 2 lw 2 lc 'white' title 'C = W'"},
-      {"4d", "Fig. 4d: contact forces in steady flow at the lowest and highest I, smallest and largest C; "
-             "colour log10 |f| / (P d), width 1, 2, 3 for |f| < 1, < 3, >= 3",
+      {"4d", "Fig. 4d: contact forces at the lowest and highest I, smallest and largest C; colour log10 |f|/(P d), "
+             "width 1, 2, 3 for |f| < 1, < 3, >= 3",
        "", "", "x / d", "y / d", R::kAtFigureK, V::kOne, false, false, "", {}, "", FigureStyle::kForceChains},
       {"3a", "Fig. 3a: contact density n_c (contact ends per area) against I per C", "I", "nc", "I", "n_c"},
       {"3b", "Fig. 3b: solid fraction phi(I) per C, law (phi0 - bphi I)(1 - cphi C)", "I", "phi", "I", "phi",
@@ -407,29 +407,64 @@ std::vector<Snapshot> ForceChainRuns(const FigureInput& in, std::string* why) {
   return out;
 }
 
-std::string ForceChainScript(const FigureSpec& f, const std::vector<Snapshot>& runs, const FigureInput& in,
-                             const fs::path& fig_dir) {
+// figID.dat: three blocks per run (|f| < 1, < 3, >= 3 in units of P d), each
+// line "x y dx dy log10|f| |f|" from the run's contacts CSV. (gnuplot draws
+// only the last of several `vectors` elements that filter one file by a
+// NaN colour; blocks avoid that.) Returns the runs it could read.
+std::vector<Snapshot> WriteForceChainData(const std::vector<Snapshot>& runs, const fs::path& file,
+                                          std::vector<std::string>* notes) {
+  static constexpr double kBins[] = {1, 3};
+  std::ostringstream o;
+  o << "# the runs' final contact networks (sweep --snapshots): x y dx dy log10|f| |f|, |f| in P d;\n"
+    << "# per run three blocks: |f| < 1, 1 <= |f| < 3, |f| >= 3\n";
+  std::vector<Snapshot> read;
+  for (const auto& s : runs) {
+    std::ifstream in(s.file);
+    std::string line;
+    std::getline(in, line);  // header
+    if (line.rfind("i,j,x1,y1,x2,y2,force_normal,force_magnitude", 0) != 0) {
+      notes->push_back(s.file.string() + ": not a contacts table (header '" + line + "'), left out");
+      continue;
+    }
+    std::ostringstream block[3];
+    while (std::getline(in, line)) {
+      std::istringstream cells(line);
+      double v[8];
+      std::string cell;
+      int n = 0;
+      while (n < 8 && std::getline(cells, cell, ',')) v[n++] = std::strtod(cell.c_str(), nullptr);
+      if (n < 8 || !(v[7] > 0)) continue;
+      const int b = v[7] < kBins[0] ? 0 : v[7] < kBins[1] ? 1 : 2;
+      block[b] << Num(v[2]) << " " << Num(v[3]) << " " << Num(v[4] - v[2]) << " " << Num(v[5] - v[3]) << " "
+               << Num(std::log10(v[7])) << " " << Num(v[7]) << "\n";
+    }
+    for (int b = 0; b < 3; ++b) {
+      o << "# I = " << Num(s.I) << ", C = " << Num(s.C) << ", block " << b << "\n";
+      const std::string text = block[b].str();
+      o << (text.empty() ? "NaN NaN NaN NaN NaN NaN\n" : text) << "\n\n";  // a block gnuplot can skip
+    }
+    read.push_back(s);
+  }
+  WriteText(file, o.str());
+  return read;
+}
+
+std::string ForceChainScript(const FigureSpec& f, const std::vector<Snapshot>& runs, const FigureInput& in) {
   const std::string id = std::string("fig") + f.id;
   std::ostringstream g;
   g << "# " << f.title << "\n# re-render: cd figures && gnuplot " << id << ".gp\n"
-    << "# data: the runs' final contact networks (sweep --snapshots), x1 y1 x2 y2 = columns 3-6, |f| = 8\n"
     << "set terminal pngcairo size 1000,1000 font ',11'\nset output '" << id << ".png'\n"
-    << "set datafile separator ','\nset size ratio -1\nset palette rgb 33,13,10\n"
+    << "set size ratio -1\nset palette rgb 33,13,10\n"
     << "set cbrange [-2:1]\nset cblabel 'log10 |f| / (P d)'\nunset key\n"
     << "set multiplot layout " << (runs.size() > 2 ? 2 : 1) << "," << (runs.size() > 1 ? 2 : 1) << " title \""
     << TwoLineTitle(f.title) << " (K = " << Num(*in.K) << ")\" noenhanced\n";
-  for (const auto& s : runs) {
-    std::error_code ec;
-    fs::path rel = fs::relative(s.file, fig_dir, ec);
-    if (ec || rel.empty()) rel = fs::absolute(s.file);
-    std::string file = "'";  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "'" + ...
-    file += rel.string();
-    file += "'";
-    g << "set title 'I = " << Num(s.I) << ", C = " << Num(s.C) << "'\nset xlabel '" << f.xlabel << "'\nset ylabel '"
-      << f.ylabel << "'\n"
-      << "plot " << file << " skip 1 using 3:4:($5-$3):($6-$4):($8 < 1 ? log10($8) : NaN) with vectors nohead lw 1 lc palette, \\\n"
-      << "     " << file << " skip 1 using 3:4:($5-$3):($6-$4):($8 >= 1 && $8 < 3 ? log10($8) : NaN) with vectors nohead lw 2 lc palette, \\\n"
-      << "     " << file << " skip 1 using 3:4:($5-$3):($6-$4):($8 >= 3 ? log10($8) : NaN) with vectors nohead lw 3 lc palette\n";
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    g << "set title 'I = " << Num(runs[k].I) << ", C = " << Num(runs[k].C) << "'\nset xlabel '" << f.xlabel
+      << "'\nset ylabel '" << f.ylabel << "'\nplot ";
+    for (int b = 0; b < 3; ++b)
+      g << (b ? ", \\\n     " : "") << "'" << id << ".dat' index " << 3 * k + b
+        << " using 1:2:3:4:5 with vectors nohead lw " << b + 1 << " lc palette";
+    g << "\n";
   }
   g << "unset multiplot\n";
   return g.str();
@@ -458,7 +493,12 @@ FigureResult MakeForceChainFigure(const FigureSpec& f, const FigureInput& in, co
     return r;
   }
   const std::string id = std::string("fig") + f.id;
-  WriteText(fig_dir / (id + ".gp"), ForceChainScript(f, runs, in, fig_dir));
+  const auto drawn = WriteForceChainData(runs, fig_dir / (id + ".dat"), &r.notes);
+  if (drawn.empty()) {
+    r.notes.push_back("not drawn: no snapshot could be read");
+    return r;
+  }
+  WriteText(fig_dir / (id + ".gp"), ForceChainScript(f, drawn, in));
   RenderInto(r, in, fig_dir, id);
   return r;
 }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -169,6 +170,28 @@ TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
                  std::abs(std::stod(f[at("F")]) - y) <= 1e-5 * std::abs(y);
     }
     EXPECT_TRUE(matched) << "fig4b point (" << x << ", " << y << ") is no run's (nc, F)";
+  }
+  // Fig. 4d draws every contact of the runs it shows, each once.
+  {
+    std::ifstream dat(rep / "figures" / "fig4d.dat");
+    std::size_t drawn = 0, expected = 0, panels = 0;
+    for (std::string line; std::getline(dat, line);) {
+      if (line.starts_with("# I = ") && line.ends_with("block 0")) {
+        ++panels;
+        double I = 0, C = 0;
+        ASSERT_EQ(std::sscanf(line.c_str(), "# I = %lf, C = %lf", &I, &C), 2) << line;
+        std::ostringstream name;
+        name << "I" << I << "_C" << C << "_K0.001_s1.contacts.csv";
+        const std::string csv = Slurp(rep / "runs" / "snapshots" / name.str());
+        ASSERT_FALSE(csv.empty()) << name.str();
+        expected += Count(csv, "\n") - 1;  // minus the header
+      } else if (!line.empty() && line[0] != '#' && !line.starts_with("NaN")) {
+        ++drawn;
+      }
+    }
+    EXPECT_EQ(panels, 4u) << "lowest and highest I at C = 0 and 2";
+    EXPECT_EQ(drawn, expected);
+    EXPECT_GT(drawn, 0u);
   }
   EXPECT_EQ(Count(html, "src=\"figures/"), 0u);
   EXPECT_NE(html.find("<td>mu0</td>"), std::string::npos);
