@@ -319,14 +319,22 @@ std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves,
   if (f.style == FigureStyle::kRegimeMap) {
     const auto [x0, x1] = LogRange(curves, true);
     const auto [y0, y1] = LogRange(curves, false);
+    double cmax = 1.5;  // colour range [1, cmax]: g >= 1 by the law; the data's largest g plus 10%
+    for (const auto& c : curves)
+      for (const auto& p : c.points) cmax = std::max(cmax, 1.1 * p.colour);
     g << "set xrange [" << Num(x0) << ":" << Num(x1) << "]\nset yrange [" << Num(y0) << ":" << Num(y1)
-      << "]\nset palette rgb 33,13,10\nset cblabel '" << f.colour << "' noenhanced\n";
+      << "]\nset palette rgb 33,13,10\nset cbrange [1:" << Num(cmax) << "]\nset cblabel '" << f.colour
+      << "' noenhanced\n";
     if (with_model) {
-      // '++' samples (u, v) uniformly: sample the log10 of the ranges.
-      g << "set urange [" << Num(std::log10(x0)) << ":" << Num(std::log10(x1)) << "]\nset vrange ["
+      // gnuplot 5.4 drew only one of two palette-coloured elements here, so the
+      // background computes the same colours (rgbformulae 33, 13, 10) itself.
+      g << "clip(v) = v < 0 ? 0 : v > 1 ? 1 : v\nfrac(v) = clip((v - 1) / (" << Num(cmax) << " - 1))\n"
+        << "rgb(f) = int(255*clip(abs(2*f - 0.5)))*65536 + int(255*clip(sin(pi*f)))*256 + int(255*clip(cos(pi/2*f)))\n"
+        // '++' samples (u, v) uniformly: sample the log10 of the ranges.
+        << "set urange [" << Num(std::log10(x0)) << ":" << Num(std::log10(x1)) << "]\nset vrange ["
         << Num(std::log10(y0)) << ":" << Num(std::log10(y1)) << "]\nset isosamples 80, 80\n";
-      items.push_back("'++' using (10**$1):(10**$2):(model(10**$1, 10**$2)) with points pt 5 ps 1.1 lc palette "
-                      "title '" + std::string(f.model_title) + " (background)'");
+      items.push_back("'++' using (10**$1):(10**$2):(rgb(frac(model(10**$1, 10**$2)))) with points pt 5 ps 1.1 "
+                      "lc rgb variable title '" + std::string(f.model_title) + " (background)'");
     }
     items.push_back("'" + id + ".dat' using 1:2:6 with points pt 7 ps 2 lc palette title 'DEM'");
     items.push_back("'" + id + ".dat' using 1:2 with points pt 6 ps 2 lc 'black' notitle");
