@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "fitting/paper.hpp"
 #include "granrheo/version.hpp"
 
 namespace fs = std::filesystem;
@@ -117,6 +118,62 @@ std::vector<std::string> FitWarnings(const ReportInput& in) {
   return out;
 }
 
+// "Where our measurement and the paper's differ, show both": n_c and alpha_l.
+// The mean and sd over the runs at the figure K of each convention's alpha_l
+// and of beta F / mu, which is 1 (up to the kinetic stress) for the
+// convention that closes mu = beta F.
+std::string ConventionsMarkdown(const ReportInput& in, std::optional<double> K) {
+  std::ostringstream o;
+  o << "\n## Conventions: n_c and alpha_l (ours and the paper's)\n\n";
+  if (!in.data || !K) return o.str() + "No measurements.\n";
+  const gf::Dataset& ds = *in.data;
+  const std::map<std::string, double> none;
+  for (const std::string c : {"alpha_l", "alpha_l_cc", "phi", "Z", "nc", "corr", "F", "mu", "K"})
+    if (!ds.HasColumn(c)) return o.str() + "Not shown: the measurements have no column '" + c + "' (runs made before it).\n";
+  const auto stats = [&](auto value) {
+    double s = 0, ss = 0;
+    int n = 0;
+    for (std::size_t r = 0; r < ds.rows(); ++r) {
+      if (std::abs(ds.Column("K")[r] - *K) > 1e-9 * *K) continue;
+      const double v = value(r);
+      if (!std::isfinite(v)) continue;
+      s += v;
+      ss += v * v;
+      ++n;
+    }
+    const double mean = n ? s / n : NAN;
+    const double sd = n > 1 ? std::sqrt(std::max(0.0, (ss - n * mean * mean) / (n - 1))) : NAN;
+    return Num(mean) + " +- " + Num(sd) + " (" + std::to_string(n) + " runs)";
+  };
+  const auto col = [&](const char* c) { return [&ds, c](std::size_t r) { return ds.Column(c)[r]; }; };
+  const auto ratio = [&](const char* beta) {
+    return [&ds, beta, &none](std::size_t r) { return ColumnValue(ds, r, beta, none) * ds.Column("F")[r] / ds.Column("mu")[r]; };
+  };
+  double paper_alpha = NAN;
+  try {
+    paper_alpha = gf::ReadPaperConstants(gf::DefaultPaperConstantsPath()).Value("alpha_l");
+  } catch (const std::exception&) {
+  }
+  o << "The paper defines l as joining a grain's centre to the contact point and n_c as contacts per unit "
+       "volume (with n_c = phi Z), and quotes alpha_l = std(l^x)/d = "
+    << Num(paper_alpha)
+    << " (data/paper/constants.csv). We measure over contact ends (each contact twice) with the centre-to-contact "
+       "l, for which mu = beta F holds exactly for the contact stress; both conventions are shown, over the runs at K = "
+    << Num(*K) << " (mean +- sd over runs):\n\n"
+    << "| convention | alpha_l | beta F / mu |\n|---|---|---|\n"
+    << "| ours: contact ends, centre to contact (nc alpha_l corr) | " << stats(col("alpha_l")) << " | "
+    << stats(ratio("beta")) << " |\n"
+    << "| each contact once, centre to centre ((nc/2) alpha_l_cc corr) | " << stats(col("alpha_l_cc")) << " | "
+    << stats(ratio("beta_cc")) << " |\n"
+    << "| the paper's n_c = phi Z, centre to centre (phi Z alpha_l_cc corr) | " << stats(col("alpha_l_cc")) << " | "
+    << stats(ratio("beta_phiZ")) << " |\n"
+    << "| the paper | " << Num(paper_alpha) << " | 1 (Eq. mu = beta F) |\n\n"
+    << "beta F / mu differs from 1 by the kinetic part of the stress (mu includes it, beta F does not); the "
+       "convention that closes the paper's mu = beta F is the row nearest 1. In 2D phi Z = (pi/4) <d^2> nc. "
+       "Figs. 3a and 4b draw our nc (contact ends per area).\n";
+  return o.str();
+}
+
 std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult>& figs, std::optional<double> K) {
   std::ostringstream o;
   o << "# Reproduction of Macaulay & Rognon, profile `" << in.profile << "`\n\n"
@@ -160,6 +217,7 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
     o << "\nWarnings of the fits (intervals, solver, misfit):\n\n";
     for (const auto& w : warnings) o << "- " << w << "\n";
   }
+  o << ConventionsMarkdown(in, K);
   o << "\n## Figures\n\nData and gnuplot scripts are in `figures/` (`cd figures && gnuplot figNN.gp`). The figures "
        "show the runs at K = " << (K ? Num(*K) : std::string("n/a"))
     << " (the K with most runs, as the paper's Figs. 2-6), except Fig. 2c, which draws the stiffness series at "

@@ -38,7 +38,9 @@ Sample ObserveEngine(const Engine& engine, const ObserveOptions& opt) {
   const std::size_t nc = c.size();
   double fxlx = 0, fyly = 0, fxly = 0, fylx = 0, max_delta = 0;
   double sum_f = 0, sum_l = 0, sum_ff = 0, sum_ll = 0, sum_fl = 0;
+  double sum_bb = 0;  // centre-to-centre branch b = r_i - r_j, once per contact
   for (std::size_t k = 0; k < nc; ++k) {
+    sum_bb += c.dx[k] * c.dx[k];
     const double dist = std::sqrt(c.dx[k] * c.dx[k] + c.dy[k] * c.dy[k]);
     const double nx = c.dx[k] / dist, ny = c.dy[k] / dist;
     const double ends_l[2][2] = {{-c.ai[k] * nx, -c.ai[k] * ny}, {c.aj[k] * nx, c.aj[k] * ny}};
@@ -77,6 +79,9 @@ Sample ObserveEngine(const Engine& engine, const ObserveOptions& opt) {
     const double sf = std::sqrt(var_f), sl = std::sqrt(var_l);
     s.F = sf / (opt.pressure * opt.diameter);
     s.alpha_l = sl / opt.diameter;
+    // std(b^x) over contacts: b and -b are the same contact seen from either
+    // grain, so the mean is zero and the sd is the rms.
+    s.alpha_l_cc = std::sqrt(sum_bb / nc) / opt.diameter;
     s.corr = (sf > 0 && sl > 0) ? cov / (sf * sl) : 0;
     // beta F = nc * cov(f^y, l^x) d^2... with d = 1: nc * std_l * corr * std_f / P.
     s.beta = s.nc * s.alpha_l * s.corr * opt.diameter * opt.diameter;

@@ -10,38 +10,18 @@
 
 #include <vector>
 
+#include "dem/observables.hpp"
+
 namespace granrheo::dem {
 
 struct Sample {
-  double strain = 0;   // accumulated shear strain gammadot * t since shear start
-  double time = 0;
-
-  // Full stress tensor, contact + kinetic (velocity relative to mean flow).
-  double sxx = 0, syy = 0, sxy = 0, syx = 0;
-  double syy_contact = 0, sxy_contact = 0;  // contact parts only
-  double mu = 0;       // sxy / syy
-
-  double phi = 0;      // solid (area) fraction
-  double Z = 0;        // contacts per grain, 2 N_c / N
-  double nc = 0;       // contact density 2 N_c / area (ends per area, d = 1)
-
-  // Contact-force decomposition (paper Eq. mu = beta F), over contact ends:
-  double F = 0;        // std(f^y) / (P d)
-  double corr = 0;     // correlation of f^y and l^x
-  double alpha_l = 0;  // std(l^x) / d
-  double beta = 0;     // nc * alpha_l * corr (2D, d = 1)
-  double identity_residual = 0;  // sxy_contact - beta * F  (should be ~0)
-
-  // Acceleration fluctuation, in units of d / t_i^2 with t_i = I / gammadot.
-  // The paper's "standard deviation of grain acceleration" is ambiguous:
-  // A is the std of one Cartesian component (x and y pooled, about the mean);
-  // A_magnitude is the rms of |a - <a>|, i.e. sqrt(2) * A for isotropic noise.
-  double A = 0;
-  double A_magnitude = 0;
-  double height = 0;   // cell height h
-  double width = 0;    // cell width L
-  double max_overlap = 0;  // largest delta / d among contacts
-  double kinetic_energy = 0;  // peculiar translational + rotational, per grain
+  // One double per row of the observables table (dem/observables.hpp: name,
+  // unit, meaning). The force decomposition is the paper's mu = beta F over
+  // contact ends; the paper's "standard deviation of grain acceleration" is
+  // ambiguous, hence both A (one component) and A_magnitude.
+#define GRANRHEO_SAMPLE_MEMBER(name, unit, meaning) double name = 0;
+  GRANRHEO_SAMPLE_FIELDS(GRANRHEO_SAMPLE_MEMBER)
+#undef GRANRHEO_SAMPLE_MEMBER
 
   // Mean x-velocity in `profile_bins` horizontal slabs, divided by gammadot*h
   // (so the homogeneous profile runs from -0.5 to 0.5). Empty when not requested.

@@ -417,26 +417,9 @@ Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& 
   };
   m.mu = RatioOfMeans(Extract(samples, start, end, &Sample::sxy),
                       Extract(samples, start, end, &Sample::syy), blocking);
-  m.mu_instantaneous = est(&Sample::mu);
-  m.sxx = est(&Sample::sxx);
-  m.syy = est(&Sample::syy);
-  m.sxy = est(&Sample::sxy);
-  m.syx = est(&Sample::syx);
-  m.syy_contact = est(&Sample::syy_contact);
-  m.sxy_contact = est(&Sample::sxy_contact);
-  m.phi = est(&Sample::phi);
-  m.Z = est(&Sample::Z);
-  m.nc = est(&Sample::nc);
-  m.F = est(&Sample::F);
-  m.corr = est(&Sample::corr);
-  m.alpha_l = est(&Sample::alpha_l);
-  m.beta = est(&Sample::beta);
-  m.A = est(&Sample::A);
-  m.A_magnitude = est(&Sample::A_magnitude);
-  m.kinetic_energy = est(&Sample::kinetic_energy);
-  m.height = est(&Sample::height);
-  m.max_overlap = est(&Sample::max_overlap);
-  m.identity_residual = est(&Sample::identity_residual);
+#define GRANRHEO_ESTIMATE_MEAN(name, field) m.name = est(&Sample::field);
+  GRANRHEO_ESTIMATES(GRANRHEO_ESTIMATE_MEAN)
+#undef GRANRHEO_ESTIMATE_MEAN
   m.identity_relative = m.sxy_contact.mean != 0
                             ? std::abs(m.identity_residual.mean / m.sxy_contact.mean)
                             : std::abs(m.identity_residual.mean);

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/observables.hpp"
 #include "dem/sample.hpp"
 #include "dem/scene.hpp"
 
@@ -208,15 +209,12 @@ struct Measurements {
   // mu = mean(sxy) / mean(syy) (ratio of means, as the paper averages the
   // stresses); SE by the delta method on block means.
   Estimate mu;
-  Estimate mu_instantaneous;   // mean of the per-sample ratio, for comparison
-  Estimate sxx, syy, sxy, syx, syy_contact, sxy_contact;
-  Estimate phi, Z, nc;
-  Estimate F, corr, alpha_l, beta;
-  Estimate A, A_magnitude, kinetic_energy, height, max_overlap;
+  // The mean of one Sample field each (dem/observables.hpp, GRANRHEO_ESTIMATES).
+#define GRANRHEO_ESTIMATE_MEMBER(name, field) Estimate name;
+  GRANRHEO_ESTIMATES(GRANRHEO_ESTIMATE_MEMBER)
+#undef GRANRHEO_ESTIMATE_MEMBER
 
-  // mu = beta F: the per-sample residual sxy_contact - beta F averaged, and
-  // |mean residual| / |mean sxy_contact|.
-  Estimate identity_residual;
+  // mu = beta F: |mean identity_residual| / |mean sxy_contact|.
   double identity_relative = 0;
 
   // Time-averaged velocity profile (units gammadot h, slab centres

@@ -17,36 +17,48 @@
 
 namespace granrheo {
 
+// X(name, unit, meaning, value): one row per CSV column. `value` is an
+// expression of the DEM's `const dem::Measurements& m` (dem/io/
+// measurements_csv.cpp); the fitter only reads names, units and meanings.
+// Units as in dem/observables.hpp ("1": a pure number).
+#define GRANRHEO_MEASUREMENT_COLUMNS(X)                                                                  \
+  X(I, "1", "inertial number gammadot d sqrt(rho/P)", m.I)                                               \
+  X(C, "1", "cohesion number f0/(P d)", m.C)                                                             \
+  X(K, "1", "stiffness number P/k", m.K)                                                                 \
+  X(W, "1", "cohesion energy number C sqrt(K)/I", m.W)                                                   \
+  X(mu, "1", "friction coefficient tau/sigma_yy (ratio of the mean stresses)", m.mu.mean)               \
+  X(mu_se, "1", "standard error of mu", m.mu.se)                                                         \
+  X(phi, "1", "solid fraction", m.phi.mean)                                                              \
+  X(phi_se, "1", "standard error of phi", m.phi.se)                                                      \
+  X(Z, "1", "coordination number 2 N_c/N", m.Z.mean)                                                     \
+  X(Z_se, "1", "standard error of Z", m.Z.se)                                                            \
+  X(nc, "d^-2", "contact density 2 N_c d^2/area (contact ends per area)", m.nc.mean)                     \
+  X(nc_se, "d^-2", "standard error of nc", m.nc.se)                                                      \
+  X(F, "P d", "force fluctuation std(f^y)/(P d)", m.F.mean)                                              \
+  X(F_se, "P d", "standard error of F", m.F.se)                                                          \
+  X(corr, "1", "correlation of f^y and l^x", m.corr.mean)                                                \
+  X(alpha_l, "d", "std(l^x)/d, l the centre-to-contact branch vector", m.alpha_l.mean)                   \
+  X(A, "d/t_i^2", "acceleration fluctuation std(a)/(d/t_i^2)", m.A.mean)                                 \
+  X(A_se, "d/t_i^2", "standard error of A", m.A.se)                                                      \
+  X(syy, "P", "mean normal stress sigma_yy/P", m.syy.mean)                                               \
+  X(syy_se, "P", "standard error of syy", m.syy.se)                                                      \
+  X(grains, "1", "number of grains N", m.grains)                                                         \
+  X(strain, "1", "averaging strain window", m.window_strain)                                             \
+  X(seed, "1", "random seed", m.seed)                                                                    \
+  X(banded, "1", "1 if the velocity profile was flagged inhomogeneous, else 0", m.banded ? 1 : 0)       \
+  X(alpha_l_cc, "d", "std(b^x)/d, b the centre-to-centre branch vector (the paper's alpha_l, ~0.71)",    \
+    m.alpha_l_cc.mean)
+
 struct MeasurementColumn {
   std::string_view name;
+  std::string_view unit;
   std::string_view meaning;
 };
 
-inline constexpr std::array<MeasurementColumn, 24> kMeasurementColumns{{
-    {"I", "inertial number gammadot d sqrt(rho/P)"},
-    {"C", "cohesion number f0/(P d)"},
-    {"K", "stiffness number P/k"},
-    {"W", "cohesion energy number C sqrt(K)/I"},
-    {"mu", "friction coefficient tau/sigma_yy"},
-    {"mu_se", "standard error of mu"},
-    {"phi", "solid fraction"},
-    {"phi_se", "standard error of phi"},
-    {"Z", "coordination number 2 N_c/N"},
-    {"Z_se", "standard error of Z"},
-    {"nc", "contact density 2 N_c d^2/area"},
-    {"nc_se", "standard error of nc"},
-    {"F", "force fluctuation std(f^y)/(P d)"},
-    {"F_se", "standard error of F"},
-    {"corr", "correlation of f^y and l^x"},
-    {"alpha_l", "std(l^x)/d"},
-    {"A", "acceleration fluctuation std(a)/(d/t_i^2)"},
-    {"A_se", "standard error of A"},
-    {"syy", "mean normal stress sigma_yy/P"},
-    {"syy_se", "standard error of syy"},
-    {"grains", "number of grains N"},
-    {"strain", "averaging strain window"},
-    {"seed", "random seed"},
-    {"banded", "1 if the velocity profile was flagged inhomogeneous, else 0"},
-}};
+inline constexpr std::array kMeasurementColumns{
+#define GRANRHEO_SCHEMA_ENTRY(name, unit, meaning, value) MeasurementColumn{#name, unit, meaning},
+    GRANRHEO_MEASUREMENT_COLUMNS(GRANRHEO_SCHEMA_ENTRY)
+#undef GRANRHEO_SCHEMA_ENTRY
+};
 
 }  // namespace granrheo

@@ -48,36 +48,10 @@ bool IsIntegerColumn(std::string_view name) {
 
 std::array<double, kMeasurementColumnCount> MeasurementValues(const Measurements& m) {
   std::array<double, kMeasurementColumnCount> v{};
-  for (std::size_t i = 0; i < kMeasurementColumnCount; ++i) {
-    const std::string_view c = kMeasurementColumns[i].name;
-    double x;
-    if (c == "I") x = m.I;
-    else if (c == "C") x = m.C;
-    else if (c == "K") x = m.K;
-    else if (c == "W") x = m.W;
-    else if (c == "mu") x = m.mu.mean;
-    else if (c == "mu_se") x = m.mu.se;
-    else if (c == "phi") x = m.phi.mean;
-    else if (c == "phi_se") x = m.phi.se;
-    else if (c == "Z") x = m.Z.mean;
-    else if (c == "Z_se") x = m.Z.se;
-    else if (c == "nc") x = m.nc.mean;
-    else if (c == "nc_se") x = m.nc.se;
-    else if (c == "F") x = m.F.mean;
-    else if (c == "F_se") x = m.F.se;
-    else if (c == "corr") x = m.corr.mean;
-    else if (c == "alpha_l") x = m.alpha_l.mean;
-    else if (c == "A") x = m.A.mean;
-    else if (c == "A_se") x = m.A.se;
-    else if (c == "syy") x = m.syy.mean;
-    else if (c == "syy_se") x = m.syy.se;
-    else if (c == "grains") x = m.grains;
-    else if (c == "strain") x = m.window_strain;
-    else if (c == "seed") x = static_cast<double>(m.seed);
-    else if (c == "banded") x = m.banded ? 1.0 : 0.0;
-    else throw std::logic_error("measurement schema column '" + std::string(c) + "' has no value");
-    v[i] = x;
-  }
+  std::size_t i = 0;
+#define GRANRHEO_SCHEMA_VALUE(name, unit, meaning, value) v[i++] = static_cast<double>(value);
+  GRANRHEO_MEASUREMENT_COLUMNS(GRANRHEO_SCHEMA_VALUE)
+#undef GRANRHEO_SCHEMA_VALUE
   return v;
 }
 

@@ -5,6 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
+#include <string_view>
 #include <stdexcept>
 #include <charconv>
 #include <utility>
@@ -21,32 +23,14 @@ namespace {
 struct SampleField {
   const char* name;
   double Sample::*member;
+  const char* unit;
+  const char* description;
 };
 
 constexpr SampleField kSampleFields[] = {
-    {"strain", &Sample::strain},
-    {"time", &Sample::time},
-    {"sxx", &Sample::sxx},
-    {"syy", &Sample::syy},
-    {"sxy", &Sample::sxy},
-    {"syx", &Sample::syx},
-    {"syy_contact", &Sample::syy_contact},
-    {"sxy_contact", &Sample::sxy_contact},
-    {"mu", &Sample::mu},
-    {"phi", &Sample::phi},
-    {"Z", &Sample::Z},
-    {"nc", &Sample::nc},
-    {"F", &Sample::F},
-    {"corr", &Sample::corr},
-    {"alpha_l", &Sample::alpha_l},
-    {"beta", &Sample::beta},
-    {"identity_residual", &Sample::identity_residual},
-    {"A", &Sample::A},
-    {"A_magnitude", &Sample::A_magnitude},
-    {"height", &Sample::height},
-    {"width", &Sample::width},
-    {"max_overlap", &Sample::max_overlap},
-    {"kinetic_energy", &Sample::kinetic_energy},
+#define GRANRHEO_SAMPLE_ENTRY(name, unit, meaning) {#name, &Sample::name, unit, meaning},
+    GRANRHEO_SAMPLE_FIELDS(GRANRHEO_SAMPLE_ENTRY)
+#undef GRANRHEO_SAMPLE_ENTRY
 };
 
 // A new Sample field must be added to kSampleFields (run files, checkpoints).
@@ -60,27 +44,14 @@ struct EstimateField {
 
 constexpr EstimateField kEstimates[] = {
     {"mu", &Measurements::mu},
-    {"mu_instantaneous", &Measurements::mu_instantaneous},
-    {"sxx", &Measurements::sxx},
-    {"syy", &Measurements::syy},
-    {"sxy", &Measurements::sxy},
-    {"syx", &Measurements::syx},
-    {"syy_contact", &Measurements::syy_contact},
-    {"sxy_contact", &Measurements::sxy_contact},
-    {"phi", &Measurements::phi},
-    {"Z", &Measurements::Z},
-    {"nc", &Measurements::nc},
-    {"F", &Measurements::F},
-    {"corr", &Measurements::corr},
-    {"alpha_l", &Measurements::alpha_l},
-    {"beta", &Measurements::beta},
-    {"A", &Measurements::A},
-    {"A_magnitude", &Measurements::A_magnitude},
-    {"kinetic_energy", &Measurements::kinetic_energy},
-    {"height", &Measurements::height},
-    {"max_overlap", &Measurements::max_overlap},
-    {"identity_residual", &Measurements::identity_residual},
+#define GRANRHEO_ESTIMATE_ENTRY(name, field) {#name, &Measurements::name},
+    GRANRHEO_ESTIMATES(GRANRHEO_ESTIMATE_ENTRY)
+#undef GRANRHEO_ESTIMATE_ENTRY
 };
+
+// Time series and measurement columns added after the first run-file format:
+// absent from older files, where they read as NaN (an empty CSV cell).
+bool IsAddedLater(std::string_view name) { return name == "alpha_l_cc"; }
 
 void Attr(H5::Group& g, const std::string& name, double v) {
   g.createAttribute(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR))
@@ -95,20 +66,29 @@ void AttrU64(H5::Group& g, const std::string& name, std::uint64_t v) {
   g.createAttribute(name, H5::PredType::NATIVE_UINT64, H5::DataSpace(H5S_SCALAR))
       .write(H5::PredType::NATIVE_UINT64, &v);
 }
-void AttrStr(H5::Group& g, const std::string& name, const std::string& v) {
+void AttrStr(H5::H5Object& g, const std::string& name, const std::string& v) {
   H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
   g.createAttribute(name, type, H5::DataSpace(H5S_SCALAR)).write(type, v);
 }
 
-void Dataset(H5::Group& g, const std::string& name, const std::vector<double>& v) {
+H5::DataSet Dataset(H5::Group& g, const std::string& name, const std::vector<double>& v) {
   hsize_t dims[1] = {static_cast<hsize_t>(v.size())};
   H5::DataSet ds = g.createDataSet(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(1, dims));
   if (!v.empty()) ds.write(v.data(), H5::PredType::NATIVE_DOUBLE);
+  return ds;
 }
-void DatasetInt(H5::Group& g, const std::string& name, const std::vector<std::int64_t>& v) {
+
+// The unit and meaning of a dataset, as attributes h5py and ParaView show.
+void Describe(H5::DataSet ds, std::string_view unit, std::string_view meaning) {
+  AttrStr(ds, "unit", std::string(unit));
+  AttrStr(ds, "description", std::string(meaning));
+}
+
+H5::DataSet DatasetInt(H5::Group& g, const std::string& name, const std::vector<std::int64_t>& v) {
   hsize_t dims[1] = {static_cast<hsize_t>(v.size())};
   H5::DataSet ds = g.createDataSet(name, H5::PredType::NATIVE_INT64, H5::DataSpace(1, dims));
   if (!v.empty()) ds.write(v.data(), H5::PredType::NATIVE_INT64);
+  return ds;
 }
 
 void WriteParameter(H5::Group& g, const RecordedParameter& p) {
@@ -139,7 +119,7 @@ void WriteTimeSeries(H5::Group g, const std::vector<Sample>& samples) {
   std::vector<double> column(samples.size());
   for (const auto& f : kSampleFields) {
     for (std::size_t i = 0; i < samples.size(); ++i) column[i] = samples[i].*(f.member);
-    Dataset(g, f.name, column);
+    Describe(Dataset(g, f.name, column), f.unit, f.description);
   }
   const std::size_t bins = samples.empty() ? 0 : samples.front().velocity_profile.size();
   bool uniform = bins > 0;
@@ -187,9 +167,10 @@ void WriteMeasurements(H5::Group g, const Measurements& m) {
   for (std::size_t i = 0; i < kMeasurementColumnCount; ++i) {
     const std::string name(kMeasurementColumns[i].name);
     if (IsIntegerColumn(name)) {
-      DatasetInt(g, name, {name == "seed" ? static_cast<std::int64_t>(m.seed) : std::llround(values[i])});
+      Describe(DatasetInt(g, name, {name == "seed" ? static_cast<std::int64_t>(m.seed) : std::llround(values[i])}),
+               kMeasurementColumns[i].unit, kMeasurementColumns[i].meaning);
     } else {
-      Dataset(g, name, {values[i]});
+      Describe(Dataset(g, name, {values[i]}), kMeasurementColumns[i].unit, kMeasurementColumns[i].meaning);
     }
   }
 }
@@ -332,6 +313,9 @@ void WriteTimeSeriesGroup(H5::Group& group, const std::vector<Sample>& samples) 
 std::vector<Sample> ReadTimeSeriesGroup(const H5::Group& group) {
   std::vector<Sample> samples;
   for (const auto& f : kSampleFields) {
+    if (!group.nameExists(f.name) && IsAddedLater(f.name)) {
+      continue;  // filled with NaN below, once the length is known
+    }
     H5::DataSet ds = group.openDataSet(f.name);
     std::vector<double> v(h5::Length1D(ds, f.name, sizeof(double)));
     if (!v.empty()) ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
@@ -339,6 +323,9 @@ std::vector<Sample> ReadTimeSeriesGroup(const H5::Group& group) {
     if (v.size() != samples.size()) throw std::runtime_error(std::string("time series '") + f.name + "' has the wrong length");
     for (std::size_t i = 0; i < v.size(); ++i) samples[i].*(f.member) = v[i];
   }
+  for (const auto& f : kSampleFields)
+    if (!group.nameExists(f.name))
+      for (auto& s : samples) s.*(f.member) = std::numeric_limits<double>::quiet_NaN();
   if (group.nameExists("velocity_profile")) {
     H5::DataSet ds = group.openDataSet("velocity_profile");
     const auto [rows, bins] = h5::Extent2D(ds, "velocity_profile", sizeof(double));
@@ -414,6 +401,10 @@ std::string MeasurementsCsvRowOfRunFile(const std::filesystem::path& path) {
     std::string row;
     for (std::size_t i = 0; i < kMeasurementColumnCount; ++i) {
       const std::string name(kMeasurementColumns[i].name);
+      if (!g.nameExists(name) && IsAddedLater(name)) {
+        if (i) row += ',';
+        continue;  // an empty cell: NaN to the readers
+      }
       if (!g.nameExists(name))
         throw std::runtime_error("/measurements has no column '" + name + "'");
       H5::DataSet ds = g.openDataSet(name);

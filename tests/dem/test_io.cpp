@@ -115,10 +115,12 @@ TEST(MeasurementsCsv, HeaderIsTheSchema) {
   const auto cols = Split(io::MeasurementsCsvHeader());
   ASSERT_EQ(cols.size(), granrheo::kMeasurementColumns.size());
   for (std::size_t i = 0; i < cols.size(); ++i) EXPECT_EQ(cols[i], granrheo::kMeasurementColumns[i].name);
-  // The literal list, independently of the schema header.
+  // The literal list, independently of the schema header; alpha_l_cc
+  // (the paper's centre-to-centre alpha_l) came later and goes last, so that
+  // the first 24 columns keep their positions.
   EXPECT_EQ(io::MeasurementsCsvHeader(),
             "I,C,K,W,mu,mu_se,phi,phi_se,Z,Z_se,nc,nc_se,F,F_se,corr,alpha_l,A,A_se,syy,syy_se,"
-            "grains,strain,seed,banded");
+            "grains,strain,seed,banded,alpha_l_cc");
 }
 
 TEST(MeasurementsCsv, CreatesThenAppendsAndRoundTrips) {
@@ -379,6 +381,54 @@ TEST(RunFile, LayoutAndRoundTrip) {
   file.openDataSet("/timeseries/velocity_profile").getSpace().getSimpleExtentDims(dims);
   EXPECT_EQ(dims[0], r.samples.size());
   EXPECT_EQ(dims[1], 6u);
+}
+
+// Every dataset of /measurements and /timeseries carries its unit and meaning
+// (h5py: ds.attrs["unit"]); a run file written before alpha_l_cc existed
+// still reads, alpha_l_cc as NaN and an empty CSV cell.
+TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  const auto r = SomeResult();
+  io::WriteRunFile(h5, r);
+  const auto attr = [&](const std::string& ds, const std::string& name) {
+    H5::H5File f(h5.string(), H5F_ACC_RDONLY);
+    H5::Attribute a = f.openDataSet(ds).openAttribute(name);
+    std::string v;
+    a.read(a.getStrType(), v);
+    return v;
+  };
+  EXPECT_EQ(attr("/measurements/mu", "unit"), "1");
+  EXPECT_EQ(attr("/measurements/nc", "unit"), "d^-2");
+  EXPECT_EQ(attr("/measurements/seed", "unit"), "1");
+  EXPECT_EQ(attr("/timeseries/F", "unit"), "P d");
+  EXPECT_EQ(attr("/timeseries/time", "unit"), "t0");
+  EXPECT_NE(attr("/timeseries/alpha_l_cc", "description").find("centre-to-centre"), std::string::npos);
+  for (const auto& c : granrheo::kMeasurementColumns)
+    EXPECT_FALSE(attr("/measurements/" + std::string(c.name), "description").empty()) << c.name;
+
+  {  // An older file: no alpha_l_cc anywhere.
+    H5::H5File f(h5.string(), H5F_ACC_RDWR);
+    f.unlink("/measurements/alpha_l_cc");
+    f.unlink("/timeseries/alpha_l_cc");
+  }
+  const auto samples = io::ReadSamples(h5);
+  ASSERT_EQ(samples.size(), r.samples.size());
+  EXPECT_TRUE(std::isnan(samples[0].alpha_l_cc));
+  EXPECT_EQ(samples[3].phi, r.samples[3].phi);
+  const std::string row = io::MeasurementsCsvRowOfRunFile(h5);
+  EXPECT_EQ(row.back(), ',') << "alpha_l_cc is the last column, empty: " << row;
+  EXPECT_EQ(std::count(row.begin(), row.end(), ','), static_cast<long>(granrheo::kMeasurementColumns.size() - 1));
+  {  // Another missing column is still an error naming it.
+    H5::H5File f(h5.string(), H5F_ACC_RDWR);
+    f.unlink("/measurements/phi");
+  }
+  try {
+    io::MeasurementsCsvRowOfRunFile(h5);
+    ADD_FAILURE() << "a run file without /measurements/phi was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("phi"), std::string::npos) << e.what();
+  }
 }
 
 TEST(RunFile, FailureLeavesNoFile) {

@@ -93,6 +93,8 @@ TEST(Stress, ThreeDisksByHand) {
   }
   EXPECT_NEAR(s.F, std::sqrt(vf), 1e-12);
   EXPECT_NEAR(s.alpha_l, std::sqrt(vl), 1e-12);
+  // Centre to centre, each contact once (b and -b are one contact: mean 0).
+  EXPECT_NEAR(s.alpha_l_cc, std::sqrt((rAB[0] * rAB[0] + rAC[0] * rAC[0]) / 2), 1e-12);
   EXPECT_NEAR(s.corr, cov / std::sqrt(vf * vl), 1e-12);
   EXPECT_NEAR(s.beta, s.nc * s.alpha_l * s.corr, 1e-12);
   EXPECT_GT(s.corr, 0);

@@ -81,6 +81,8 @@ TEST(Replicas, PooledSpreadMatchesTheReportedSE) {
                 pooled.by_method[1].high);
     EXPECT_NE(spectral.verdict, "SE low") << q.name;
     EXPECT_LT(spectral.ratio, 1.3) << q.name;
-    if (std::string(q.name) == "phi") EXPECT_EQ(pooled.by_method[1].verdict, "SE low") << "blocking, phi";
+    if (std::string(q.name) == "phi") {
+      EXPECT_EQ(pooled.by_method[1].verdict, "SE low") << "blocking, phi";
+    }
   }
 }
