@@ -21,11 +21,7 @@ namespace granrheo::app {
 
 namespace {
 
-std::string Num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+std::string Num(double v) { return ReportNumber(v); }
 
 // The fit's name of a per-C constant: kappa_C2 (fitting/pipeline.cpp, "%g").
 std::string PerC(const std::string& stem, double C) {
@@ -178,12 +174,7 @@ void WriteText(const fs::path& p, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write '" + p.string() + "'");
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string Slurp(const fs::path& p) { return ReadFileOrEmpty(p); }
 
 bool Close(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
 
@@ -520,6 +511,19 @@ FigureResult MakeForceChainFigure(const FigureSpec& f, const FigureInput& in, co
 }
 
 }  // namespace
+
+std::string ReportNumber(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string ReadFileOrEmpty(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 std::string FindGnuplot(std::string* looked) {
   const char* env = std::getenv("GRANRHEO_GNUPLOT");

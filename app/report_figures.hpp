@@ -102,6 +102,11 @@ struct FigureInput {
 // std::runtime_error when a file cannot be written.
 FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const std::filesystem::path& fig_dir);
 
+// Text helpers shared by the figures and the report: a number in "%.6g", and
+// a file's whole content ("" when it cannot be read).
+std::string ReportNumber(double v);
+std::string ReadFileOrEmpty(const std::filesystem::path& p);
+
 // GRANRHEO_GNUPLOT, else `gnuplot` in PATH; "" when none is executable, and
 // `looked` says where it looked.
 std::string FindGnuplot(std::string* looked);

@@ -24,18 +24,9 @@ namespace granrheo::app {
 
 namespace {
 
-std::string Num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
+std::string Num(double v) { return ReportNumber(v); }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string Slurp(const fs::path& p) { return ReadFileOrEmpty(p); }
 
 // The K of the figures: the caller's, else the K with most rows (as the pipeline).
 std::optional<double> FigureK(const gf::Dataset& ds, std::optional<double> asked) {
