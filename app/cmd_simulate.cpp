@@ -303,6 +303,9 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
       ("profile-bins", po::value(&run.profile_bins)->default_value(run.profile_bins, Text(run.profile_bins)), "velocity-profile slabs for the banding check")
       ("threads", po::value(&sim.threads)->default_value(sim.threads, Text(sim.threads)), "OpenMP threads (0 = all cores from 10,000 grains, else 1: threads do not pay below)")
       ("skin", po::value(&sim.skin)->default_value(sim.skin, Text(sim.skin)), "Verlet skin, d")
+      ("accel-filter-time", po::value(&sim.accel_filter_time)->default_value(sim.accel_filter_time, Text(sim.accel_filter_time)),
+       "time constant of the low-pass filter on each grain's acceleration behind A_filtered, t_i = d sqrt(rho/P) "
+       "(0 = off); >> the collision time, it gives the rigid-grain limit")
       ("max-overlap", po::value(&sim.max_overlap)->default_value(sim.max_overlap, Text(sim.max_overlap)), "stop as blown up when an overlap exceeds this, d (0 = max(0.1, 20 K): the largest contact forces reach ~10 P d)");
 
   po::options_description io_opts("Input and output");
@@ -312,6 +315,9 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
        "write the final configuration to PREFIX.vtp (ParaView: grains as points with radius, contacts as "
        "lines coloured by force), PREFIX.xyz (extended XYZ for Ovito) and PREFIX.contacts.csv (the contact "
        "network as a table: segments and forces)")
+      ("snapshots", po::value(&run.frame_every_strain)->default_value(run.frame_every_strain, Text(run.frame_every_strain)),
+       "keep a frame (grains and contact forces) at strain 0, every this much strain and at the end, in --out's "
+       "/frames group (h5py: one group per frame); 'granrheo export' writes them for Ovito and ParaView (0 = none)")
       ("csv", po::value(&csv_path),
        "measurements CSV to add this case's row to (created with header if absent); a row of the same "
        "case (I, C, K, seed) is replaced, never duplicated; concurrent writers take turns (file lock)")
@@ -681,8 +687,8 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
   }
   bool snapshot_failed = false;
   if (!request.snapshot_prefix.empty() && result.simulation) {
-    const gd::io::SnapshotFrame frame{&result.simulation->engine(), result.simulation->strain(),
-                                      result.simulation->time()};
+    const gd::io::SnapshotFrame frame = gd::io::CaptureFrame(
+        result.simulation->engine(), result.simulation->strain(), result.simulation->time());
     try {
       gd::io::WriteVtp(request.snapshot_prefix + ".vtp", frame);
       gd::io::WriteExtendedXyz(request.snapshot_prefix + ".xyz", frame);

@@ -13,5 +13,6 @@ int RunReproduce(int argc, char** argv); // app/cmd_reproduce.cpp
 int RunReport(int argc, char** argv);    // app/cmd_reproduce.cpp (the fit and report stages alone)
 int RunReplicas(int argc, char** argv);  // app/cmd_replicas.cpp
 int RunStability(int argc, char** argv); // app/cmd_stability.cpp
+int RunExport(int argc, char** argv);    // app/cmd_export.cpp
 
 }  // namespace granrheo::app

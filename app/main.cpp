@@ -20,6 +20,7 @@ struct Command {
 constexpr Command kCommands[] = {
     {"simulate", "run one steady plane-shear DEM experiment", granrheo::app::RunSimulate},
     {"sweep", "run simulate over a grid of I, C, K, seeds; one dataset of all points", granrheo::app::RunSweep},
+    {"export", "write a run's snapshot frames for Ovito (extended XYZ) or ParaView (VTP + PVD)", granrheo::app::RunExport},
     {"merge", "join the output directories of sweep shards (--shard i/n) into one dataset", granrheo::app::RunMerge},
     {"fit", "fit the paper's laws to measurements (CSV/HDF5)", granrheo::app::RunFit},
     {"replicas", "check reported SEs against the spread of replicas (runs differing only in seed)", granrheo::app::RunReplicas},

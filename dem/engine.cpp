@@ -41,6 +41,38 @@ Engine::Engine(const EngineConfig& config, ParticleArrays particles, LeesEdwards
   box_.shear_rate = config_.shear_rate;
   config_.barostat_law.shear_rate = config_.shear_rate;
   Refresh();
+  ResetAccelFilter();
+}
+
+void Engine::ResetAccelFilter() {
+  if (!(config_.accel_filter_time > 0)) {
+    p_.afx.clear();
+    p_.afy.clear();
+    return;
+  }
+  const int n = p_.size();
+  p_.afx.resize(n);
+  p_.afy.resize(n);
+  for (int i = 0; i < n; ++i) {
+    p_.afx[i] = p_.fx[i] * p_.inv_mass[i];
+    p_.afy[i] = p_.fy[i] * p_.inv_mass[i];
+  }
+}
+
+// Exact for a force constant over the step: the filter of a step input after
+// k steps is 1 - e^(-k dt / tau).
+void Engine::FilterAccelerations() {
+  const int n = p_.size();
+  const double c = -std::expm1(-config_.dt / config_.accel_filter_time);
+  double* __restrict ax = p_.afx.data();
+  double* __restrict ay = p_.afy.data();
+  const double* __restrict fx = p_.fx.data();
+  const double* __restrict fy = p_.fy.data();
+  const double* __restrict im = p_.inv_mass.data();
+  for (int i = 0; i < n; ++i) {
+    ax[i] += c * (fx[i] * im[i] - ax[i]);
+    ay[i] += c * (fy[i] * im[i] - ay[i]);
+  }
 }
 
 void Engine::InitMasses() {
@@ -128,6 +160,10 @@ void Engine::Rebuild() {
     for (auto* v : {&p_.x, &p_.y, &p_.vx, &p_.vy, &p_.omega, &p_.radius, &p_.inv_mass,
                     &p_.inv_inertia, &p_.fx, &p_.fy, &p_.torque})
       permute(*v);
+    if (!p_.afx.empty()) {
+      permute(p_.afx);
+      permute(p_.afy);
+    }
     permute(p_.id);
     for (auto& k : kept) {
       k.a = new_index[k.a];
@@ -464,6 +500,7 @@ void Engine::Step() {
   double k = 0;
   for (int c = 0; c < T; ++c) k += kin[c];
   syy_kinetic_ = k / (box_.L * box_.h);
+  if (!p_.afx.empty()) FilterAccelerations();
 }
 
 template <class Law>
@@ -518,6 +555,10 @@ void Engine::Save(H5::Group& g) const {
   WriteVector(g, "fy", p_.fy);
   WriteVector(g, "torque", p_.torque);
   WriteVector(g, "id", p_.id);
+  if (!p_.afx.empty()) {
+    WriteVector(g, "afx", p_.afx);
+    WriteVector(g, "afy", p_.afy);
+  }
   WriteVector(g, "pair_i", pairs_.i);
   WriteVector(g, "pair_j", pairs_.j);
   WriteVector(g, "pair_sy", pairs_.sy);
@@ -611,6 +652,15 @@ void Engine::Load(const EngineConfig& config, const H5::Group& g) {
   config_.barostat = ReadScalar<std::int64_t>(g, "barostat") != 0;
   config_.fixed_height_rate = ReadScalar<double>(g, "fixed_height_rate");
   SetupWorkspaces();
+  // The filter's state, when the checkpoint has it and this run wants it
+  // (a checkpoint written without the filter starts it from F/m).
+  ResetAccelFilter();
+  if (config_.accel_filter_time > 0 && g.nameExists("afx") && g.nameExists("afy")) {
+    auto ax = ReadVector<double>(g, "afx"), ay = ReadVector<double>(g, "afy");
+    if (ax.size() != n || ay.size() != n) throw std::runtime_error("checkpoint: filtered accelerations have the wrong length");
+    p_.afx = std::move(ax);
+    p_.afy = std::move(ay);
+  }
 }
 
 }  // namespace granrheo::dem

@@ -43,6 +43,11 @@ struct EngineConfig {
   bool barostat = false;
   BarostatLaw barostat_law{};
   double fixed_height_rate = 0;
+  // Time constant of the exponential low-pass filter on each grain's
+  // acceleration F/m (particles().afx, afy): a_f += (1 - e^(-dt/tau)) (F/m - a_f)
+  // every step. A fixed tau >> t_c gives the rigid-grain limit of the
+  // acceleration fluctuation (dem/MEASUREMENTS.md). 0 = off: no arrays, no cost.
+  double accel_filter_time = 0;
   // Tests: run the adhesive kernel even when f0 == 0 (must match the plain one).
   bool force_adhesion_kernel = false;
 };
@@ -116,6 +121,8 @@ class Engine {
   void SetupWorkspaces();
   bool TouchingAnyImage(int a, int b) const;  // overlapping under some image row (wrapped positions)
   void InitMasses();
+  void ResetAccelFilter();  // a_f = F/m (or no arrays when the filter is off)
+  void FilterAccelerations();
 
   EngineConfig config_{};
   ParticleArrays p_;

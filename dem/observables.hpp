@@ -37,6 +37,7 @@
   X(identity_residual, "P", "sxy_contact - beta F P (zero up to round-off)")                       \
   X(A, "d/t_i^2", "acceleration fluctuation: std of one Cartesian component (x, y pooled)")        \
   X(A_magnitude, "d/t_i^2", "rms of |a - <a>|, sqrt(2) A for isotropic noise")                     \
+  X(A_filtered, "d/t_i^2", "A of the accelerations low-pass filtered over accel_filter_time (rigid-grain limit)") \
   X(height, "d", "cell height h")                                                                  \
   X(width, "d", "cell width L")                                                                    \
   X(max_overlap, "d", "largest overlap delta / d among contacts")                                  \
@@ -63,6 +64,7 @@
   X(beta, beta)                         \
   X(A, A)                               \
   X(A_magnitude, A_magnitude)           \
+  X(A_filtered, A_filtered)             \
   X(kinetic_energy, kinetic_energy)     \
   X(height, height)                     \
   X(max_overlap, max_overlap)           \

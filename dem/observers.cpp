@@ -2,9 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 #include <numbers>
 
 namespace granrheo::dem {
+
+namespace {
+
+// Mean over grains of |a - <a>|^2 (both components).
+double PooledVariance(const double* ax, const double* ay, int n) {
+  if (n <= 0) return 0;
+  double mx = 0, my = 0;
+  for (int i = 0; i < n; ++i) {
+    mx += ax[i];
+    my += ay[i];
+  }
+  mx /= n;
+  my /= n;
+  double var = 0;
+  for (int i = 0; i < n; ++i) var += (ax[i] - mx) * (ax[i] - mx) + (ay[i] - my) * (ay[i] - my);
+  return var / n;
+}
+
+}  // namespace
 
 Sample ObserveEngine(const Engine& engine, const ObserveOptions& opt) {
   Sample s;
@@ -90,24 +111,20 @@ Sample ObserveEngine(const Engine& engine, const ObserveOptions& opt) {
   s.max_overlap = max_delta / opt.diameter;
   s.kinetic_energy = n > 0 ? ekin / n : 0;
 
-  // Accelerations from the total forces of the last step.
-  double max_ = 0, may = 0;
-  for (int i = 0; i < n; ++i) {
-    max_ += p.fx[i] * p.inv_mass[i];
-    may += p.fy[i] * p.inv_mass[i];
-  }
-  max_ /= n;
-  may /= n;
-  double var = 0;
-  for (int i = 0; i < n; ++i) {
-    const double ax = p.fx[i] * p.inv_mass[i] - max_;
-    const double ay = p.fy[i] * p.inv_mass[i] - may;
-    var += ax * ax + ay * ay;
-  }
+  // Accelerations from the total forces of the last step, and their
+  // low-pass filtered counterpart when the engine keeps one.
   // t_i = d sqrt(rho/P) = I/gammadot; with d = rho = P = 1 the unit d/t_i^2 is 1.
   const double unit = opt.diameter / (opt.diameter * opt.diameter / opt.pressure);
-  s.A = std::sqrt(var / (2.0 * n)) / unit;
-  s.A_magnitude = std::sqrt(var / n) / unit;
+  std::vector<double> ax(n), ay(n);
+  for (int i = 0; i < n; ++i) {
+    ax[i] = p.fx[i] * p.inv_mass[i];
+    ay[i] = p.fy[i] * p.inv_mass[i];
+  }
+  const double var = PooledVariance(ax.data(), ay.data(), n);
+  s.A = std::sqrt(var / 2.0) / unit;
+  s.A_magnitude = std::sqrt(var) / unit;
+  s.A_filtered = p.afx.empty() ? std::numeric_limits<double>::quiet_NaN()
+                               : std::sqrt(PooledVariance(p.afx.data(), p.afy.data(), n) / 2.0) / unit;
 
   if (opt.profile_bins > 0) {
     std::vector<double> sum(opt.profile_bins, 0.0), count(opt.profile_bins, 0.0);

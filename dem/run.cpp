@@ -45,6 +45,16 @@ std::string Pm(const char* name, const Estimate& e) {
   return buf;
 }
 
+// A frame at every multiple of frame_every_strain the series has reached
+// (strain counted from the start of shear, as the samples').
+void KeepFrameIfDue(const Simulation& sim, const RunOptions& o, RunLoopState& st) {
+  if (!(o.frame_every_strain > 0)) return;
+  const double strain = st.samples.back().strain - st.base_strain;
+  if (strain < st.next_frame - 0.5 * o.sample_strain) return;
+  st.frames.push_back(io::CaptureFrame(sim.engine(), sim.strain(), sim.time()));
+  while (st.next_frame <= strain + 0.5 * o.sample_strain) st.next_frame += o.frame_every_strain;
+}
+
 }  // namespace
 
 std::string RunOptions::Validate() const {
@@ -66,6 +76,8 @@ std::string RunOptions::Validate() const {
     return FieldError("min_window_strain", min_window_strain, "must be > 0");
   if (!(check_strain > 0) || !std::isfinite(check_strain))
     return FieldError("check_strain", check_strain, "must be > 0");
+  if (!(frame_every_strain >= 0) || !std::isfinite(frame_every_strain))
+    return FieldError("frame_every_strain", frame_every_strain, "must be >= 0 (0 = no frames)");
   if (profile_bins < 0) return FieldError("profile_bins", profile_bins, "must be >= 0");
   if (!(steady.min_transient_strain >= 0))
     return FieldError("steady.min_transient_strain", steady.min_transient_strain, "must be >= 0");
@@ -167,6 +179,8 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
     st.next_check = st.base_strain + o.check_strain;
     st.planned = st.base_strain + std::max(o.steady.min_transient_strain, 0.0) + o.window_strain;
     st.steady_strain = o.steady.min_transient_strain;
+    st.next_frame = 0;
+    KeepFrameIfDue(*sim, o, st);
   }
   const auto t_shear = std::chrono::steady_clock::now();
   const double session_start_strain = st.samples.back().strain - st.base_strain;
@@ -206,6 +220,7 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
 
     sim->Advance(o.sample_strain);
     samples.push_back(sim->Observe());
+    KeepFrameIfDue(*sim, o, st);
     const double strain = samples.back().strain - st.base_strain;
 
     const bool at_cap = strain >= cap - 0.5 * o.sample_strain;
@@ -237,7 +252,11 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
     }
   }
 
+  if (!r.interrupted && o.frame_every_strain > 0 &&
+      (st.frames.empty() || st.frames.back().strain != sim->strain()))
+    st.frames.push_back(io::CaptureFrame(sim->engine(), sim->strain(), sim->time()));
   r.samples = std::move(st.samples);
+  r.frames = std::move(st.frames);
   if (!r.interrupted) AnalyzeRun(r);
   r.wall_seconds = earlier_seconds + Seconds(t0);
   r.steps = sim->steps();

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/io/snapshot.hpp"
 #include "dem/sample.hpp"
 #include "dem/scene.hpp"
 #include "dem/simulation.hpp"
@@ -56,6 +57,10 @@ struct RunOptions {
   SteadyStateOptions steady;     // MSER, minimum transient strain, safety factor
   BlockingOptions blocking;      // block averaging of every quantity
   BandingOptions banding;        // banded-flow criterion
+  // Keep a snapshot frame (grains and contact forces, dem/io/snapshot.hpp)
+  // at strain 0 and every this much strain, and the final one; 0 = none.
+  // A frame of 1,000 grains is ~100 KB in memory and in the run file.
+  double frame_every_strain = 0;
   // Called after every sample (throttle on the receiving side). May be empty.
   std::function<void(const RunProgress&)> progress;
 
@@ -69,6 +74,7 @@ struct RunResult {
   RunOptions options;                    // progress callback cleared
 
   std::vector<Sample> samples;   // the full series, from the start of shear
+  std::vector<io::SnapshotFrame> frames;  // RunOptions::frame_every_strain
   std::size_t steady_index = 0;  // first sample of the averaging window
   double steady_strain = 0;
   SteadyStart steady;            // detection details at the final check
@@ -114,6 +120,8 @@ struct RunLoopState {
   double steady_strain = 0;     // current estimate of the steady start
   double prepare_seconds = 0;   // wall time, for the record only
   double elapsed_seconds = 0;   // wall time of the run so far (all sessions)
+  std::vector<io::SnapshotFrame> frames;  // kept so far (RunOptions::frame_every_strain)
+  double next_frame = 0;        // strain of the next frame
 };
 
 // Checkpoints and interruption (all optional).

@@ -48,6 +48,7 @@ struct Simulation::Impl {
     c.threads = options.threads > 0 ? options.threads : AutoThreads(scene.grains);
     c.max_overlap = options.MaxOverlapFor(scene);
     c.sort_every = options.sort_every;
+    c.accel_filter_time = options.accel_filter_time;  // t_i = d sqrt(rho/P) = 1
     c.barostat = false;
     c.barostat_law = BarostatLaw{scene.barostat_gain, scene.barostat_max_rate, params.shear_rate, 1.0};
     return c;
@@ -66,6 +67,8 @@ std::string SimulationOptions::Validate(const Scene& scene) const {
   if (threads < 0) return FieldError("threads", threads, "must be >= 0");
   if (profile_bins < 0) return FieldError("profile_bins", profile_bins, "must be >= 0");
   if (!(skin > 0)) return FieldError("skin", skin, "must be > 0");
+  if (!(accel_filter_time >= 0) || !std::isfinite(accel_filter_time))
+    return FieldError("accel_filter_time", accel_filter_time, "must be >= 0 (0 = off)");
   if (!(max_overlap >= 0) || !std::isfinite(max_overlap))
     return FieldError("max_overlap", max_overlap, "must be >= 0 (0 = automatic)");
   // Adhesion alone holds a contact at k delta = f0, i.e. delta = C K d; an

@@ -38,12 +38,19 @@ int AutoThreads(int grains);
 // In the paper's range (K <= 1e-3) it is 0.1 d.
 double AutoMaxOverlap(double K);
 
+// The default filter time of the rigid-grain acceleration, t_i units (chosen
+// in dem/MEASUREMENTS.md, "Acceleration fluctuation").
+inline constexpr double kDefaultAccelFilterTime = 0.1;
+
 class Engine;  // dem/engine.hpp
 
 struct SimulationOptions {
   int threads = 0;           // OpenMP threads; 0 = AutoThreads(grains)
   int profile_bins = 0;      // velocity-profile slabs in Observe(); 0 = none
   double skin = 0.3;         // Verlet skin, in units of d (tuned by the bench)
+  // Time constant of the low-pass filter behind Sample::A_filtered, in units
+  // of t_i = d sqrt(rho/P); 0 = off (A_filtered is NaN). See dem/MEASUREMENTS.md.
+  double accel_filter_time = kDefaultAccelFilterTime;
   // Stop with SimulationError when a contact overlap exceeds this (units of
   // d); 0 = AutoMaxOverlap(K).
   double max_overlap = 0;

@@ -11,6 +11,8 @@ struct ParticleArrays {
   std::vector<double> x, y, vx, vy, omega, radius;
   std::vector<double> inv_mass, inv_inertia;  // disk: m = rho pi r^2, I = m r^2 / 2
   std::vector<double> fx, fy, torque;         // total force/torque of the last step
+  // Low-pass filtered acceleration (EngineConfig::accel_filter_time); empty when off.
+  std::vector<double> afx, afy;
   std::vector<std::int32_t> id;
 
   int size() const { return static_cast<int>(x.size()); }

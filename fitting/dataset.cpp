@@ -68,7 +68,8 @@ std::string DomainProblem(const std::string& column, double v) {
   if (column == "phi" && !(v > 0 && v < 1))
     return "solid fraction phi must be in (0,1) (got " + Fmt(v) + ")";
   if (column == "F" && !(v > 0)) return "force fluctuation F must be > 0 (got " + Fmt(v) + ")";
-  if (column == "A" && !(v >= 0)) return "acceleration fluctuation A must be >= 0 (got " + Fmt(v) + ")";
+  if ((column == "A" || column == "A_filtered") && !(v >= 0))
+    return "acceleration fluctuation " + column + " must be >= 0 (got " + Fmt(v) + ")";
   if (column == "Z" && !(v >= 0)) return "coordination Z must be >= 0 (got " + Fmt(v) + ")";
   if (column == "nc" && !(v > 0)) return "contact density nc must be > 0 (got " + Fmt(v) + ")";
   return "";

@@ -28,6 +28,7 @@ enum class Law {
   kQuasiStatic,  // mu(I_min, C) = a + s C                             [qs_a, qs_s]
   kAcceleration, // A = aA I                                           [aA]
   kKappa,        // F = F0 + kappa A at one C; aux = A, F0 fixed       [kappa]
+  kAccelerationFiltered,  // A_filtered = aA_f I (rigid-grain A)      [aA_f]
 };
 
 std::string LawName(Law law);             // "mu_d", "mu", "mu_joint", "phi", ...

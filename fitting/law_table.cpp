@@ -207,6 +207,10 @@ const std::vector<LawSpec>& LawTable() {
       {Law::kKappa, "kappa", {}, Make<laws::Kappa>, {"kappa"}, {"F0"}, "F0(C) = 1 + alphac C at this C",
        "F", "A", {"I", "C", "K", "F", "A"}, {{"aux", false}}, {}, StartKappa,
        RowSelection::kPerC, Upstream::kF0, DefaultUse::kWhereColumnsExist},
+      {Law::kAccelerationFiltered, "acceleration_filtered", {}, Make<laws::AccelerationFiltered>, {"aA_f"}, {}, "",
+       "A_filtered", "", {"I", "K", "A_filtered"}, {{"I", true}}, {}, StartAcceleration,
+       RowSelection::kAtFigureK, Upstream::kNone, DefaultUse::kWhereColumnsExist,
+       "A low-pass filtered over accel_filter_time: the rigid-grain limit (dem/MEASUREMENTS.md)"},
   };
   return table;
 }

@@ -80,6 +80,12 @@ struct Acceleration {
   }
 };
 
+// A_filtered = aA_f I: the same law on the rigid-grain (filtered) acceleration
+// fluctuation, so that both definitions are compared with the paper's 10.5.
+struct AccelerationFiltered : Acceleration {
+  static constexpr std::array<const char*, kP> kNames{"aA_f"};
+};
+
 // F = F0 + kappa A at one C (aux = A)               (eqn:df_A)
 struct Kappa {
   static constexpr int kP = 2;

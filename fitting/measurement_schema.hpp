@@ -47,7 +47,10 @@ namespace granrheo {
   X(seed, "1", "random seed", m.seed)                                                                    \
   X(banded, "1", "1 if the velocity profile was flagged inhomogeneous, else 0", m.banded ? 1 : 0)       \
   X(alpha_l_cc, "d", "std(b^x)/d, b the centre-to-centre branch vector (the paper's alpha_l, ~0.71)",    \
-    m.alpha_l_cc.mean)
+    m.alpha_l_cc.mean)                                                                                   \
+  X(A_filtered, "d/t_i^2", "A of the accelerations low-pass filtered over accel_filter_time (rigid-grain)", \
+    m.A_filtered.mean)                                                                                   \
+  X(A_filtered_se, "d/t_i^2", "standard error of A_filtered", m.A_filtered.se)
 
 struct MeasurementColumn {
   std::string_view name;

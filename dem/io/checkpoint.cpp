@@ -34,6 +34,9 @@ void WriteCheckpoint(const std::filesystem::path& path, const Scene& scene, cons
     h5::WriteScalar(lg, "elapsed_seconds", loop.elapsed_seconds);
     H5::Group ts = lg.createGroup("timeseries");
     WriteTimeSeriesGroup(ts, loop.samples);
+    h5::WriteScalar(lg, "next_frame", loop.next_frame);
+    H5::Group fg = lg.createGroup("frames");
+    WriteFrames(fg, loop.frames);
     H5::Group st = file.createGroup("/state");
     state.Save(st);
     file.close();
@@ -84,6 +87,11 @@ Checkpoint ReadCheckpoint(const std::filesystem::path& path, const Scene& scene,
     c.loop.elapsed_seconds = h5::ReadScalar<double>(lg, "elapsed_seconds");
     c.loop.samples = ReadTimeSeriesGroup(lg.openGroup("timeseries"));
     if (c.loop.samples.empty()) throw std::runtime_error("the time series is empty");
+    // Checkpoints written before frames existed have neither.
+    if (lg.nameExists("frames")) {
+      c.loop.next_frame = h5::ReadScalar<double>(lg, "next_frame");
+      c.loop.frames = ReadFrames(lg.openGroup("frames"), "/loop/frames");
+    }
     c.simulation = std::make_shared<Simulation>(scene, SimulationOptionsAsUsed(scene, simulation, run));
     c.simulation->Load(file.openGroup("/state"));
   } catch (const H5::Exception& e) {

@@ -51,7 +51,9 @@ constexpr EstimateField kEstimates[] = {
 
 // Time series and measurement columns added after the first run-file format:
 // absent from older files, where they read as NaN (an empty CSV cell).
-bool IsAddedLater(std::string_view name) { return name == "alpha_l_cc"; }
+bool IsAddedLater(std::string_view name) {
+  return name == "alpha_l_cc" || name == "A_filtered" || name == "A_filtered_se";
+}
 
 void Attr(H5::Group& g, const std::string& name, double v) {
   g.createAttribute(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR))
@@ -232,6 +234,7 @@ std::vector<RecordedParameter> RecordedParameters(const Scene& s, const Simulati
   run("min_window_strain", o.min_window_strain);
   run("check_strain", o.check_strain);
   run("profile_bins", LL{o.profile_bins});
+  run("frame_every_strain", o.frame_every_strain);
   run("steady.batch_size", static_cast<LL>(o.steady.batch_size));
   run("steady.max_truncation_fraction", o.steady.max_truncation_fraction);
   run("steady.min_transient_strain", o.steady.min_transient_strain);
@@ -255,6 +258,7 @@ std::vector<RecordedParameter> RecordedParameters(const Scene& s, const Simulati
   run("simulation.prepare_window", so.prepare_window);
   run("simulation.prepare_tolerance", so.prepare_tolerance);
   run("simulation.sort_every", LL{so.sort_every});
+  run("simulation.accel_filter_time", so.accel_filter_time);
   return v;
 }
 
@@ -365,6 +369,10 @@ void WriteRunFile(const std::filesystem::path& path, const RunResult& r, const R
       WriteTimeSeries(file.createGroup("/timeseries"), r.samples);
       WriteSteady(file.createGroup("/steady"), r.measurements);
       WriteMeasurements(file.createGroup("/measurements"), r.measurements);
+      if (!r.frames.empty()) {
+        H5::Group frames = file.createGroup("/frames");
+        io::WriteFrames(frames, r.frames);
+      }
       if (options.save_state) {
         H5::Group state = file.createGroup("/state");
         options.save_state(state);

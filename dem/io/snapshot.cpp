@@ -9,6 +9,9 @@
 #include <type_traits>
 #include <vector>
 
+#include <H5Cpp.h>
+
+#include "dem/h5util.hpp"
 #include "dem/io/atomic_file.hpp"
 #include "dem/io/measurements_csv.hpp"
 
@@ -41,57 +44,183 @@ void DataArray(std::ostringstream& o, const char* type, const char* name, int co
   o << "\n        </DataArray>\n";
 }
 
-void Require(const SnapshotFrame& f) {
-  if (!f.engine) throw std::invalid_argument("snapshot: no engine given");
-}
-
 }  // namespace
 
-void WriteVtp(const std::filesystem::path& path, const SnapshotFrame& frame) {
-  Require(frame);
-  const Engine& e = *frame.engine;
+SnapshotFrame CaptureFrame(const Engine& e, double strain, double time) {
+  SnapshotFrame f;
   const ParticleArrays& p = e.particles();
+  const LeesEdwardsBox& b = e.box();
   const int n = p.size();
+  f.strain = strain;
+  f.time = time;
+  f.L = b.L;
+  f.h = b.h;
+  f.offset = b.offset;
+  f.id.assign(p.id.begin(), p.id.end());
+  f.x = p.x;
+  f.y = p.y;
+  f.vx = p.vx;
+  f.vy = p.vy;
+  f.omega = p.omega;
+  f.radius = p.radius;
+  for (int i = 0; i < n; ++i) b.Wrap(f.x[i], f.y[i], f.vx[i]);
   const ContactSnapshot c = e.Contacts();
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    // The separation is wrap-invariant, so the partner's image is taken from
+    // i's wrapped position.
+    f.ci.push_back(c.i[k]);
+    f.cj.push_back(c.j[k]);
+    f.xj.push_back(f.x[c.i[k]] - c.dx[k]);
+    f.yj.push_back(f.y[c.i[k]] - c.dy[k]);
+    f.force_normal.push_back(c.fn[k]);
+    f.force_magnitude.push_back(std::hypot(c.fx[k], c.fy[k]));
+  }
+  return f;
+}
+
+void WriteFrame(H5::Group& g, const SnapshotFrame& f) {
+  using namespace h5;
+  for (auto [name, v] : {std::pair{"strain", f.strain}, {"time", f.time}, {"L", f.L}, {"h", f.h},
+                         {"offset", f.offset}}) {
+    g.createAttribute(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR))
+        .write(H5::PredType::NATIVE_DOUBLE, &v);
+  }
+  WriteVector(g, "id", f.id);
+  WriteVector(g, "x", f.x);
+  WriteVector(g, "y", f.y);
+  WriteVector(g, "vx", f.vx);
+  WriteVector(g, "vy", f.vy);
+  WriteVector(g, "omega", f.omega);
+  WriteVector(g, "radius", f.radius);
+  WriteVector(g, "contact_i", f.ci);
+  WriteVector(g, "contact_j", f.cj);
+  WriteVector(g, "contact_xj", f.xj);
+  WriteVector(g, "contact_yj", f.yj);
+  WriteVector(g, "force_normal", f.force_normal);
+  WriteVector(g, "force_magnitude", f.force_magnitude);
+}
+
+SnapshotFrame ReadFrame(const H5::Group& g, const std::string& where) {
+  using namespace h5;
+  SnapshotFrame f;
+  try {
+    auto attr = [&](const char* name) {
+      double v = 0;
+      g.openAttribute(name).read(H5::PredType::NATIVE_DOUBLE, &v);
+      return v;
+    };
+    f.strain = attr("strain");
+    f.time = attr("time");
+    f.L = attr("L");
+    f.h = attr("h");
+    f.offset = attr("offset");
+    f.id = ReadVector<std::int32_t>(g, "id");
+    f.x = ReadVector<double>(g, "x");
+    f.y = ReadVector<double>(g, "y");
+    f.vx = ReadVector<double>(g, "vx");
+    f.vy = ReadVector<double>(g, "vy");
+    f.omega = ReadVector<double>(g, "omega");
+    f.radius = ReadVector<double>(g, "radius");
+    f.ci = ReadVector<std::int32_t>(g, "contact_i");
+    f.cj = ReadVector<std::int32_t>(g, "contact_j");
+    f.xj = ReadVector<double>(g, "contact_xj");
+    f.yj = ReadVector<double>(g, "contact_yj");
+    f.force_normal = ReadVector<double>(g, "force_normal");
+    f.force_magnitude = ReadVector<double>(g, "force_magnitude");
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error(where + ": not a snapshot frame (" + e.getDetailMsg() + ")");
+  }
+  const std::size_t n = f.x.size(), m = f.ci.size();
+  for (const auto* v : {&f.y, &f.vx, &f.vy, &f.omega, &f.radius})
+    if (v->size() != n) throw std::runtime_error(where + ": grain arrays differ in length");
+  if (f.id.size() != n) throw std::runtime_error(where + ": id has the wrong length");
+  for (const auto* v : {&f.xj, &f.yj, &f.force_normal, &f.force_magnitude})
+    if (v->size() != m) throw std::runtime_error(where + ": contact arrays differ in length");
+  if (f.cj.size() != m) throw std::runtime_error(where + ": contact_j has the wrong length");
+  for (std::size_t k = 0; k < m; ++k)
+    if (f.ci[k] < 0 || f.cj[k] < 0 || static_cast<std::size_t>(f.ci[k]) >= n ||
+        static_cast<std::size_t>(f.cj[k]) >= n)
+      throw std::runtime_error(where + ": contact " + std::to_string(k) + " names a grain outside 0.." +
+                               std::to_string(n ? n - 1 : 0));
+  return f;
+}
+
+namespace {
+std::string FrameName(std::size_t k) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%06zu", k);
+  return buf;
+}
+}  // namespace
+
+void WriteFrames(H5::Group& g, const std::vector<SnapshotFrame>& frames) {
+  const long long count = static_cast<long long>(frames.size());
+  g.createAttribute("count", H5::PredType::NATIVE_LLONG, H5::DataSpace(H5S_SCALAR))
+      .write(H5::PredType::NATIVE_LLONG, &count);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    H5::Group f = g.createGroup(FrameName(k));
+    WriteFrame(f, frames[k]);
+  }
+}
+
+std::vector<SnapshotFrame> ReadFrames(const H5::Group& g, const std::string& where) {
+  long long count = 0;
+  try {
+    g.openAttribute("count").read(H5::PredType::NATIVE_LLONG, &count);
+  } catch (const H5::Exception&) {
+    throw std::runtime_error(where + ": no 'count' attribute (not a frame sequence)");
+  }
+  if (count < 0) throw std::runtime_error(where + ": negative frame count");
+  std::vector<SnapshotFrame> out;
+  for (long long k = 0; k < count; ++k) {
+    const std::string name = FrameName(static_cast<std::size_t>(k));
+    if (!g.nameExists(name)) throw std::runtime_error(where + ": frame " + name + " of " + std::to_string(count) + " is missing");
+    out.push_back(ReadFrame(g.openGroup(name), where + "/" + name));
+  }
+  return out;
+}
+
+void WriteVtp(const std::filesystem::path& path, const SnapshotFrame& f) {
+  const int n = static_cast<int>(f.grains());
   // Points: the grains, then one image point per contact that crosses a
   // periodic boundary (its partner's position seen from grain i).
   std::vector<double> xyz, radius, vel, omega;
   std::vector<int> id, image;
   for (int i = 0; i < n; ++i) {
-    xyz.insert(xyz.end(), {p.x[i], p.y[i], 0.0});
-    radius.push_back(p.radius[i]);
-    vel.insert(vel.end(), {p.vx[i], p.vy[i], 0.0});
-    omega.push_back(p.omega[i]);
-    id.push_back(static_cast<int>(p.id[i]));
+    xyz.insert(xyz.end(), {f.x[i], f.y[i], 0.0});
+    radius.push_back(f.radius[i]);
+    vel.insert(vel.end(), {f.vx[i], f.vy[i], 0.0});
+    omega.push_back(f.omega[i]);
+    id.push_back(static_cast<int>(f.id[i]));
     image.push_back(0);
   }
-  std::vector<int> line_end(c.size());
+  std::vector<int> line_end(f.contacts());
   std::vector<double> fnorm(n, 0.0), fmag(n, 0.0);  // cell data: verts first, then lines
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    const int i = c.i[k], j = c.j[k];
-    const double xj = p.x[i] - c.dx[k], yj = p.y[i] - c.dy[k];
-    if (std::abs(xj - p.x[j]) > 1e-9 * e.box().L || std::abs(yj - p.y[j]) > 1e-9 * e.box().h) {
+  for (std::size_t k = 0; k < f.contacts(); ++k) {
+    const int j = f.cj[k];
+    const double xj = f.xj[k], yj = f.yj[k];
+    if (std::abs(xj - f.x[j]) > 1e-9 * f.L || std::abs(yj - f.y[j]) > 1e-9 * f.h) {
       line_end[k] = static_cast<int>(radius.size());
       xyz.insert(xyz.end(), {xj, yj, 0.0});
-      radius.push_back(p.radius[j]);
-      vel.insert(vel.end(), {p.vx[j], p.vy[j], 0.0});
-      omega.push_back(p.omega[j]);
-      id.push_back(static_cast<int>(p.id[j]));
+      radius.push_back(f.radius[j]);
+      vel.insert(vel.end(), {f.vx[j], f.vy[j], 0.0});
+      omega.push_back(f.omega[j]);
+      id.push_back(static_cast<int>(f.id[j]));
       image.push_back(1);
     } else {
       line_end[k] = j;
     }
-    fnorm.push_back(c.fn[k]);
-    fmag.push_back(std::hypot(c.fx[k], c.fy[k]));
+    fnorm.push_back(f.force_normal[k]);
+    fmag.push_back(f.force_magnitude[k]);
   }
   const std::size_t points = radius.size();
   std::ostringstream o;
   o << "<?xml version=\"1.0\"?>\n"
-    << "<!-- granrheo snapshot: strain " << D(frame.strain) << ", time " << D(frame.time) << ", cell L = "
-    << D(e.box().L) << ", h = " << D(e.box().h) << ", Lees-Edwards offset " << D(e.box().offset)
+    << "<!-- granrheo snapshot: strain " << D(f.strain) << ", time " << D(f.time) << ", cell L = "
+    << D(f.L) << ", h = " << D(f.h) << ", Lees-Edwards offset " << D(f.offset)
     << ". Grains: vertices (Glyph by 'radius'); contacts: lines (colour by 'force_magnitude'). -->\n"
     << "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <PolyData>\n"
-    << "    <Piece NumberOfPoints=\"" << points << "\" NumberOfVerts=\"" << n << "\" NumberOfLines=\"" << c.size()
+    << "    <Piece NumberOfPoints=\"" << points << "\" NumberOfVerts=\"" << n << "\" NumberOfLines=\"" << f.contacts()
     << "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
   o << "      <Points>\n";
   DataArray(o, "Float64", "position", 3, xyz);
@@ -112,8 +241,8 @@ void WriteVtp(const std::filesystem::path& path, const SnapshotFrame& frame) {
   o << "      </Verts>\n      <Lines>\n";
   conn.clear();
   off.clear();
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    conn.push_back(c.i[k]);
+  for (std::size_t k = 0; k < f.contacts(); ++k) {
+    conn.push_back(f.ci[k]);
     conn.push_back(line_end[k]);
     off.push_back(static_cast<int>(2 * (k + 1)));
   }
@@ -123,33 +252,27 @@ void WriteVtp(const std::filesystem::path& path, const SnapshotFrame& frame) {
   Commit(path, o.str());
 }
 
-void WriteExtendedXyz(const std::filesystem::path& path, const SnapshotFrame& frame) {
-  Require(frame);
-  const Engine& e = *frame.engine;
-  const ParticleArrays& p = e.particles();
-  const auto& b = e.box();
+std::string ExtendedXyzText(const SnapshotFrame& f) {
   std::ostringstream o;
-  o << p.size() << "\n"
-    << "Lattice=\"" << D(b.L) << " 0 0 0 " << D(b.h) << " 0 0 0 1\" Origin=\"0 0 0\" pbc=\"T T F\" "
-    << "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:omega:R:1 Time=" << D(frame.time)
-    << " strain=" << D(frame.strain) << " lees_edwards_offset=" << D(b.offset) << "\n";
-  for (int i = 0; i < p.size(); ++i)
-    o << p.id[i] << " " << D(p.x[i]) << " " << D(p.y[i]) << " 0 " << D(p.vx[i]) << " " << D(p.vy[i]) << " 0 "
-      << D(p.radius[i]) << " " << D(p.omega[i]) << "\n";
-  Commit(path, o.str());
+  o << f.grains() << "\n"
+    << "Lattice=\"" << D(f.L) << " 0 0 0 " << D(f.h) << " 0 0 0 1\" Origin=\"0 0 0\" pbc=\"T T F\" "
+    << "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:omega:R:1 Time=" << D(f.time)
+    << " strain=" << D(f.strain) << " lees_edwards_offset=" << D(f.offset) << "\n";
+  for (std::size_t i = 0; i < f.grains(); ++i)
+    o << f.id[i] << " " << D(f.x[i]) << " " << D(f.y[i]) << " 0 " << D(f.vx[i]) << " " << D(f.vy[i]) << " 0 "
+      << D(f.radius[i]) << " " << D(f.omega[i]) << "\n";
+  return o.str();
 }
 
-void WriteContactsCsv(const std::filesystem::path& path, const SnapshotFrame& frame) {
-  Require(frame);
-  const Engine& e = *frame.engine;
-  const ParticleArrays& p = e.particles();
-  const ContactSnapshot c = e.Contacts();
+void WriteExtendedXyz(const std::filesystem::path& path, const SnapshotFrame& f) { Commit(path, ExtendedXyzText(f)); }
+
+void WriteContactsCsv(const std::filesystem::path& path, const SnapshotFrame& f) {
   std::ostringstream o;
   o << "i,j,x1,y1,x2,y2,force_normal,force_magnitude\n";
-  for (std::size_t k = 0; k < c.size(); ++k) {
-    const int i = c.i[k], j = c.j[k];
-    o << p.id[i] << "," << p.id[j] << "," << D(p.x[i]) << "," << D(p.y[i]) << "," << D(p.x[i] - c.dx[k]) << ","
-      << D(p.y[i] - c.dy[k]) << "," << D(c.fn[k]) << "," << D(std::hypot(c.fx[k], c.fy[k])) << "\n";
+  for (std::size_t k = 0; k < f.contacts(); ++k) {
+    const int i = f.ci[k], j = f.cj[k];
+    o << f.id[i] << "," << f.id[j] << "," << D(f.x[i]) << "," << D(f.y[i]) << "," << D(f.xj[k]) << ","
+      << D(f.yj[k]) << "," << D(f.force_normal[k]) << "," << D(f.force_magnitude[k]) << "\n";
   }
   Commit(path, o.str());
 }

@@ -116,11 +116,11 @@ TEST(MeasurementsCsv, HeaderIsTheSchema) {
   ASSERT_EQ(cols.size(), granrheo::kMeasurementColumns.size());
   for (std::size_t i = 0; i < cols.size(); ++i) EXPECT_EQ(cols[i], granrheo::kMeasurementColumns[i].name);
   // The literal list, independently of the schema header; alpha_l_cc
-  // (the paper's centre-to-centre alpha_l) came later and goes last, so that
-  // the first 24 columns keep their positions.
+  // (the paper's centre-to-centre alpha_l) and A_filtered came later and go
+  // last, so that the first 24 columns keep their positions.
   EXPECT_EQ(io::MeasurementsCsvHeader(),
             "I,C,K,W,mu,mu_se,phi,phi_se,Z,Z_se,nc,nc_se,F,F_se,corr,alpha_l,A,A_se,syy,syy_se,"
-            "grains,strain,seed,banded,alpha_l_cc");
+            "grains,strain,seed,banded,alpha_l_cc,A_filtered,A_filtered_se");
 }
 
 TEST(MeasurementsCsv, CreatesThenAppendsAndRoundTrips) {
@@ -407,17 +407,19 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
   for (const auto& c : granrheo::kMeasurementColumns)
     EXPECT_FALSE(attr("/measurements/" + std::string(c.name), "description").empty()) << c.name;
 
-  {  // An older file: no alpha_l_cc anywhere.
+  {  // An older file: no alpha_l_cc and no A_filtered anywhere.
     H5::H5File f(h5.string(), H5F_ACC_RDWR);
-    f.unlink("/measurements/alpha_l_cc");
-    f.unlink("/timeseries/alpha_l_cc");
+    for (const char* name : {"/measurements/alpha_l_cc", "/timeseries/alpha_l_cc", "/measurements/A_filtered",
+                             "/measurements/A_filtered_se", "/timeseries/A_filtered"})
+      f.unlink(name);
   }
   const auto samples = io::ReadSamples(h5);
   ASSERT_EQ(samples.size(), r.samples.size());
   EXPECT_TRUE(std::isnan(samples[0].alpha_l_cc));
+  EXPECT_TRUE(std::isnan(samples[0].A_filtered));
   EXPECT_EQ(samples[3].phi, r.samples[3].phi);
   const std::string row = io::MeasurementsCsvRowOfRunFile(h5);
-  EXPECT_EQ(row.back(), ',') << "alpha_l_cc is the last column, empty: " << row;
+  EXPECT_EQ(row.substr(row.size() - 3), ",,,") << "the last three columns are empty: " << row;
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), static_cast<long>(granrheo::kMeasurementColumns.size() - 1));
   {  // Another missing column is still an error naming it.
     H5::H5File f(h5.string(), H5F_ACC_RDWR);

@@ -38,7 +38,8 @@ bool SameParticles(const Engine& a, const Engine& b) {
   const auto& p = a.particles();
   const auto& q = b.particles();
   return p.x == q.x && p.y == q.y && p.vx == q.vx && p.vy == q.vy && p.omega == q.omega &&
-         p.fx == q.fx && a.pairs().history == b.pairs().history && a.box().h == b.box().h;
+         p.fx == q.fx && p.afx == q.afx && p.afy == q.afy && a.pairs().history == b.pairs().history &&
+         a.box().h == b.box().h;
 }
 
 }  // namespace
@@ -89,6 +90,9 @@ TEST(Reproducibility, SaveLoadResumesBitIdentically) {
   EXPECT_EQ(a.sxy, b.sxy);
   EXPECT_EQ(a.syy, b.syy);
   EXPECT_EQ(a.A, b.A);
+  // The acceleration filter's state is part of the checkpoint (on by default).
+  ASSERT_FALSE(sim.engine().particles().afx.empty());
+  EXPECT_EQ(a.A_filtered, b.A_filtered);
 }
 
 TEST(Reproducibility, LoadRefusesAMismatchedScene) {

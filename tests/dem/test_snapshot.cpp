@@ -15,7 +15,13 @@
 
 #include "tests/file_text.hpp"
 
+#include <H5Cpp.h>
+
+#include <csignal>
+
+#include "dem/io/checkpoint.hpp"
 #include "dem/io/snapshot.hpp"
+#include "dem/run.hpp"
 #include "dem/simulation.hpp"
 
 namespace fs = std::filesystem;
@@ -63,7 +69,7 @@ class Snapshot : public ::testing::Test {
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
-  gd::io::SnapshotFrame Frame() const { return {&sim_->engine(), sim_->strain(), sim_->time()}; }
+  gd::io::SnapshotFrame Frame() const { return gd::io::CaptureFrame(sim_->engine(), sim_->strain(), sim_->time()); }
 
   static gd::Simulation* sim_;
   fs::path dir_;
@@ -170,4 +176,71 @@ TEST_F(Snapshot, ContactsCsvJoinsTouchingGrainsWithTheirForce) {
   }
   EXPECT_EQ(rows, sim_->engine().Contacts().size());
   EXPECT_GT(total, 0);
+}
+
+TEST(Frames, RunKeepsThemThroughACheckpointAndTheyReadBackExactly) {
+  gd::Scene scene;
+  scene.grains = 150;
+  scene.I = 0.3;
+  scene.seed = 6;
+  gd::SimulationOptions so;
+  so.threads = 1;
+  gd::RunOptions ro;
+  ro.window_strain = 1;
+  ro.steady.min_transient_strain = 0.5;
+  ro.frame_every_strain = 0.3;
+  const gd::RunResult whole = gd::RunSteadyShear(scene, so, ro);
+  ASSERT_GE(whole.frames.size(), 6u);
+  EXPECT_EQ(whole.frames.front().strain, 0.0);
+  EXPECT_EQ(whole.frames.back().strain, whole.simulation->strain());
+
+  // Interrupted at strain ~0.7 (after frames 0, 0.3, 0.6), then resumed.
+  const fs::path ckpt = fs::temp_directory_path() / ("granrheo_frames_" + std::to_string(::getpid()) + ".h5");
+  volatile std::sig_atomic_t stop = 0;
+  gd::RunOptions ro_stop = ro;
+  ro_stop.progress = [&](const gd::RunProgress& p) { if (p.strain >= 0.7) stop = 1; };
+  gd::RunControl control;
+  control.stop = &stop;
+  control.checkpoint = [&](const gd::Simulation& sim, const gd::RunLoopState& st) {
+    gd::io::WriteCheckpoint(ckpt, scene, so, ro, sim, st, "test");
+  };
+  const gd::RunResult first = gd::RunSteadyShear(scene, so, ro_stop, control);
+  ASSERT_TRUE(first.interrupted);
+  gd::io::Checkpoint c = gd::io::ReadCheckpoint(ckpt, scene, so, ro);
+  ASSERT_EQ(c.loop.frames.size(), 3u);
+  gd::RunControl resume;
+  resume.resume_simulation = c.simulation;
+  resume.resume_state = c.loop;
+  const gd::RunResult rest = gd::RunSteadyShear(scene, so, ro, resume);
+  fs::remove(ckpt);
+  ASSERT_EQ(rest.frames.size(), whole.frames.size());
+  for (std::size_t k = 0; k < whole.frames.size(); ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(rest.frames[k].strain, whole.frames[k].strain);
+    EXPECT_EQ(rest.frames[k].x, whole.frames[k].x);
+    EXPECT_EQ(rest.frames[k].force_magnitude, whole.frames[k].force_magnitude);
+  }
+
+  // HDF5 round trip, and a frame's grains lie in the cell.
+  const fs::path h5 = fs::temp_directory_path() / ("granrheo_frames_rt_" + std::to_string(::getpid()) + ".h5");
+  {
+    H5::H5File file(h5.string(), H5F_ACC_TRUNC);
+    H5::Group g = file.createGroup("/frames");
+    gd::io::WriteFrames(g, whole.frames);
+  }
+  H5::H5File file(h5.string(), H5F_ACC_RDONLY);
+  const auto back = gd::io::ReadFrames(file.openGroup("/frames"), "test");
+  fs::remove(h5);
+  ASSERT_EQ(back.size(), whole.frames.size());
+  const auto& f = back.back();
+  EXPECT_EQ(f.id, whole.frames.back().id);
+  EXPECT_EQ(f.y, whole.frames.back().y);
+  EXPECT_EQ(f.ci, whole.frames.back().ci);
+  EXPECT_EQ(f.offset, whole.frames.back().offset);
+  for (std::size_t i = 0; i < f.grains(); ++i) {
+    ASSERT_GE(f.x[i], 0);
+    ASSERT_LT(f.x[i], f.L);
+    ASSERT_GE(f.y[i], 0);
+    ASSERT_LT(f.y[i], f.h);
+  }
 }
