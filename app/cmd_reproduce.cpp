@@ -12,6 +12,7 @@
 
 #include <boost/program_options.hpp>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -23,6 +24,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/reproduce_plan.hpp"
+#include "app/report_figures.hpp"
 #include "app/reproduce_report.hpp"
 #include "app/sweep_files.hpp"
 #include "dem/io/run_file.hpp"
@@ -31,6 +33,7 @@
 #include "fitting/paper.hpp"
 #include "fitting/pipeline.hpp"
 #include "fitting/reference_check.hpp"
+#include "fitting/statistics.hpp"
 #include "granrheo/version.hpp"
 
 namespace po = boost::program_options;
@@ -203,6 +206,87 @@ int CheckReference(const fs::path& ref_dir, const gf::Dataset& data, const fs::p
   }
 }
 
+// Stage check: mu = beta F in every run file. With beta = n_c alpha_l corr,
+// beta F P is exactly the contact stress sigma_yx^c (forces sum to zero over
+// contact ends), so sigma_xy^c - beta F P is the antisymmetric contact
+// stress, which vanishes on average in a steady flow (torque balance,
+// dem/MEASUREMENTS.md). Each run's steady mean residual is tested against
+// its own SE, z = mean / se, with a Bonferroni band over the runs at a
+// family-wise alpha of 0.01 (as the reference check): a correct code fails
+// with probability 1%, a wrong n_c, alpha_l, corr, F or stress by far more.
+// mu also carries the kinetic stress: mu_contact / mu is shown beside it.
+// Returns 0 when every run is in the band, else 1 (said on stderr).
+constexpr double kIdentityFamilyAlpha = 0.01;
+
+int CheckIdentity(const std::vector<fs::path>& files, ga::ReportInput& report) {
+  using granrheo::dem::io::ReadAttribute;
+  struct Row {
+    std::string name;
+    double I = 0, C = 0, K = 0, seed = 0, mean = 0, se = 0, rel = 0, mu = 0, mu_c = 0;
+    std::string error;
+  };
+  std::vector<Row> rows;
+  for (const auto& f : files) {
+    std::error_code ec;
+    if (!fs::is_regular_file(f, ec)) continue;
+    Row r;
+    r.name = f.filename().string();
+    try {
+      r.I = ReadAttribute(f, "/scene", "I");
+      r.C = ReadAttribute(f, "/scene", "C");
+      r.K = ReadAttribute(f, "/scene", "K");
+      r.seed = ReadAttribute(f, "/scene", "seed");
+      r.mean = ReadAttribute(f, "/steady/identity_residual", "mean");
+      r.se = ReadAttribute(f, "/steady/identity_residual", "se");
+      r.rel = ReadAttribute(f, "/steady", "identity_relative");
+      r.mu = ReadAttribute(f, "/steady/mu", "mean");
+      r.mu_c = ReadAttribute(f, "/steady/sxy_contact", "mean") / ReadAttribute(f, "/steady/syy", "mean");
+    } catch (const std::exception& e) {
+      r.error = e.what();
+    }
+    rows.push_back(r);
+  }
+  const std::size_t m = rows.size();
+  const double z_max = m > 0 ? gf::NormalQuantile(1 - kIdentityFamilyAlpha / (2.0 * m)) : 0;
+  std::ostringstream md;
+  md << "## Check: mu = beta F in every run\n\n"
+     << "beta F P (beta = n_c alpha_l corr, our n_c and alpha_l) is the contact stress sigma_yx^c, so the "
+        "residual sigma_xy^c - beta F P is the antisymmetric contact stress: zero on average in a steady flow. "
+        "Each run's mean residual is tested against its SE, |z| <= "
+     << ga::ReportNumber(z_max) << " (Bonferroni over the " << m << " runs at a family-wise alpha of "
+     << kIdentityFamilyAlpha << "). mu also carries the kinetic stress: mu_contact / mu is shown beside it.\n\n"
+     << "| I | C | K | seed | mean residual / P | SE | z | residual / sigma_xy^c | mu | mu_contact / mu | verdict |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  int failed = 0;
+  double worst = 0;
+  for (const Row& r : rows) {
+    if (!r.error.empty()) {
+      md << "| " << r.name << " | | | | | | | | | | **unreadable**: " << r.error << " |\n";
+      std::cerr << kName << ": mu = beta F: " << r.name << ": " << r.error << "\n";
+      ++failed;
+      continue;
+    }
+    const double z = r.se > 0 ? r.mean / r.se : (r.mean == 0 ? 0.0 : INFINITY);
+    const bool pass = std::abs(z) <= z_max;
+    worst = std::max(worst, std::abs(z));
+    md << "| " << ga::ReportNumber(r.I) << " | " << ga::ReportNumber(r.C) << " | " << ga::ReportNumber(r.K) << " | "
+       << ga::ReportNumber(r.seed) << " | " << ga::ReportNumber(r.mean) << " | " << ga::ReportNumber(r.se) << " | "
+       << ga::ReportNumber(z) << " | " << ga::ReportNumber(r.rel) << " | " << ga::ReportNumber(r.mu) << " | "
+       << ga::ReportNumber(r.mu_c / r.mu) << " | " << (pass ? "holds" : "**violated**") << " |\n";
+    if (!pass) {
+      ++failed;
+      std::cerr << kName << ": mu = beta F violated in " << r.name << ": mean residual " << r.mean << " +- " << r.se
+                << " (z = " << z << ", band " << z_max << ")\n";
+    }
+  }
+  md << "\n" << m << " runs checked, largest |z| " << ga::ReportNumber(worst) << ": "
+     << (failed == 0 ? "**holds**" : "**failed**") << ".\n";
+  report.identity_check = md.str();
+  std::cout << kName << ": mu = beta F " << (failed == 0 ? "holds" : "FAILED") << " in " << m
+            << " runs (largest |z| " << worst << ", band " << z_max << ")\n";
+  return failed == 0 ? 0 : 1;
+}
+
 // Stage report: DIR/report.{md,html} and DIR/figures/. Returns 0, or 1 when
 // a file could not be written.
 int ReportStage(const char* name, const fs::path& dir, const ga::ReportInput& report,
@@ -295,6 +379,9 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
     report.fit_error = e.what();
   }
   if (FitStage(kName, data, o.keep_banded, command, plan.path, dir, report) != 0) code = 1;
+
+  // ---- mu = beta F in every run
+  if (CheckIdentity(PlanRunFiles(plan, dir / "runs"), report) != 0) code = 1;
 
   // ---- check against the reference (optional)
   if (!o.check_reference.empty() && CheckReference(o.check_reference, data, dir, report) != 0) code = 1;

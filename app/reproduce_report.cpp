@@ -200,6 +200,7 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
   if (in.table) o << in.table->Markdown() << "\n";
   else o << "## Fitted constants vs Macaulay & Rognon\n\nThe fit did not run: " << in.fit_error << "\n\n";
   if (!in.reference_check.empty()) o << in.reference_check << "\n";
+  if (!in.identity_check.empty()) o << in.identity_check << "\n";
   o << "## Not identified\n\n";
   const auto missing = NotIdentified(in);
   if (missing.empty()) o << "Every constant of the table was identified.\n";

@@ -32,6 +32,7 @@ struct ReportInput {
   std::optional<double> figure_K;                 // K of the figures (default: most rows)
   std::filesystem::path snapshot_dir;             // the runs' snapshots (Fig. 4d), e.g. DIR/runs/snapshots
   std::string reference_check;                    // Markdown of --check-reference ("" when not asked)
+  std::string identity_check;                     // Markdown of the mu = beta F check ("" when not run)
 };
 
 // Writes figures/*.dat and *.gp, renders them with gnuplot (GRANRHEO_GNUPLOT

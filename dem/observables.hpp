@@ -34,7 +34,7 @@
   X(alpha_l, "d", "std(l^x) over contact ends, l the centre-to-contact branch vector")             \
   X(alpha_l_cc, "d", "std(b^x) over contacts, b the centre-to-centre branch vector")              \
   X(beta, "1", "nc alpha_l corr: mu = beta F for the contact stress (paper Eq. mu = beta F)")      \
-  X(identity_residual, "P", "sxy_contact - beta F P (zero up to round-off)")                       \
+  X(identity_residual, "P", "sxy_contact - beta F P: the antisymmetric contact stress, zero on average")  \
   X(A, "d/t_i^2", "acceleration fluctuation: std of one Cartesian component (x, y pooled)")        \
   X(A_magnitude, "d/t_i^2", "rms of |a - <a>|, sqrt(2) A for isotropic noise")                     \
   X(A_filtered, "d/t_i^2", "A of the accelerations low-pass filtered over accel_filter_time (rigid-grain limit)") \

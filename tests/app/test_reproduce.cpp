@@ -107,8 +107,10 @@ TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
                           "| phi | phi0 |", "| phi | bphi |", "| phi | cphi |", "| F0 | alphac |"})
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
   for (const char* item : {"| grains | 100 |", "| strain window | 1 |", "code version", "machine", "wall time",
-                           "## Not identified"})
+                           "## Not identified", "## Check: mu = beta F in every run", "9 runs checked"})
     EXPECT_NE(md.find(item), std::string::npos) << item;
+  EXPECT_EQ(md.find("**violated**"), std::string::npos) << md;
+  EXPECT_NE(Out().find("mu = beta F holds in 9 runs"), std::string::npos) << Out();
   const std::string html = Slurp(rep / "report.html");
   // Every figure of the table is drawn and embedded: the file stands alone.
   EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), granrheo::app::ReportFigures().size())
