@@ -51,7 +51,7 @@ const std::vector<DerivedColumn>& DerivedColumns() {
        [](const G& c, const G& k) { return c("mu") / MuD(c, k); }},
       {"g_se", "mu_se / mu_d(I): the SE of mu only (mu_d's fitted constants are held fixed)", {"mu_se", "I"},
        {"mu0", "mu2", "I0"}, [](const G& c, const G& k) { return c("mu_se") / MuD(c, k); }},
-      {"beta", "beta = n_c alpha_l corr (paper Eq. mu = beta F, our convention: dem/MEASUREMENTS.md)",
+      {"beta_ends", "nc alpha_l corr from the steady means (our convention: contact ends, centre to contact)",
        {"nc", "alpha_l", "corr"}, {}, [](const G& c, const G&) { return Beta(c); }},
       {"nc_contacts", "contacts (not contact ends) per unit area, nc / 2", {"nc"}, {},
        [](const G& c, const G&) { return c("nc") / 2; }},
@@ -65,6 +65,13 @@ const std::vector<DerivedColumn>& DerivedColumns() {
        {"nc", "alpha_l", "corr", "C"}, {"alphac"}, MuS},
       {"mu_i", "inertial component mu^i = kappa(C) beta A, kappa fitted per C (paper Eq. musmui)",
        {"nc", "alpha_l", "corr", "A", "C"}, {"kappa_C"}, MuI},
+      {"mu_s_se", "SE of mu^s from SE(beta) alone (alphac held fixed): F0(C) beta_se",
+       {"beta_se", "C"}, {"alphac"}, [](const G& c, const G& k) { return c("beta_se") * (1 + k("alphac") * c("C")); }},
+      {"mu_i_se", "SE of mu^i from SE(beta) and SE(A), taken independent (kappa held fixed)",
+       {"beta_se", "A", "A_se", "nc", "alpha_l", "corr", "C"}, {"kappa_C"},
+       [](const G& c, const G& k) {
+         return k("kappa_C") * std::hypot(c("A") * c("beta_se"), Beta(c) * c("A_se"));
+       }},
       {"mu_si", "mu^s + mu^i", {"nc", "alpha_l", "corr", "A", "C"}, {"alphac", "kappa_C"},
        [](const G& c, const G& k) { return MuS(c, k) + MuI(c, k); }},
   };
@@ -141,7 +148,7 @@ const std::vector<FigureSpec>& ReportFigures() {
        R::kAtFigureK, V::kPerC, true, false, "1 + alphac*c", {"alphac"}, "F0(C)"},
       {"4b", "Fig. 4b: force fluctuation F against contact density n_c per C (paper: F n_c constant)", "nc", "F",
        "n_c", "F"},
-      {"4c", "Fig. 4c: correlation of contact force and branch vector against I per C (no SE column)", "I", "corr",
+      {"4c", "Fig. 4c: correlation of contact force and branch vector against I per C", "I", "corr",
        "I", "corr"},
       {"5a", "Fig. 5a: micro-acceleration A against I per C, A = aA I", "I", "A", "I", "A", R::kAtFigureK, V::kPerC,
        true, false, "aA*x", {"aA"}, "aA I"},
@@ -153,9 +160,9 @@ const std::vector<FigureSpec>& ReportFigures() {
       {"6a", "Fig. 6a: measured mu against mu^s + mu^i = beta (F0(C) + kappa A), per C", "mu_si", "mu",
        "mu^s + mu^i", "mu", R::kAtFigureK, V::kPerC, false, false, "", {}, "", FigureStyle::kErrorBars, "", "",
        "x with lines lc 'black' title 'mu = mu^s + mu^i'"},
-      {"6b", "Fig. 6b: static component mu^s = beta F0(C) against I per C (derived, no SE column)", "I", "mu_s", "I",
+      {"6b", "Fig. 6b: static component mu^s = beta F0(C) against I per C (SE from beta's)", "I", "mu_s", "I",
        "mu^s"},
-      {"6c", "Fig. 6c: inertial component mu^i = kappa beta A against I per C (derived, no SE column)", "I", "mu_i",
+      {"6c", "Fig. 6c: inertial component mu^i = kappa beta A against I per C (SE from beta's and A's)", "I", "mu_i",
        "I", "mu^i"},
   };
   return kFigures;

@@ -149,11 +149,11 @@ std::string ConventionsMarkdown(const ReportInput& in, std::optional<double> K) 
        "volume (with n_c = phi Z), and quotes alpha_l = std(l^x)/d = "
     << Num(paper_alpha)
     << " (data/paper/constants.csv). We measure over contact ends (each contact twice) with the centre-to-contact "
-       "l, for which mu = beta F holds exactly for the contact stress; both conventions are shown, over the runs at K = "
+       "l, for which beta F P equals the contact stress sigma_yx^c per sample (and sigma_xy^c on average); both conventions are shown, over the runs at K = "
     << Num(*K) << " (mean +- sd over runs):\n\n"
     << "| convention | alpha_l | beta F / mu |\n|---|---|---|\n"
     << "| ours: contact ends, centre to contact (nc alpha_l corr) | " << stats(col("alpha_l")) << " | "
-    << stats(ratio("beta")) << " |\n"
+    << stats(ratio("beta_ends")) << " |\n"
     << "| each contact once, centre to centre ((nc/2) alpha_l_cc corr) | " << stats(col("alpha_l_cc")) << " | "
     << stats(ratio("beta_cc")) << " |\n"
     << "| the paper's n_c = phi Z, centre to centre (phi Z alpha_l_cc corr) | " << stats(col("alpha_l_cc")) << " | "

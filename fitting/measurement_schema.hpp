@@ -50,7 +50,10 @@ namespace granrheo {
     m.alpha_l_cc.mean)                                                                                   \
   X(A_filtered, "d/t_i^2", "A of the accelerations low-pass filtered over accel_filter_time (rigid-grain)", \
     m.A_filtered.mean)                                                                                   \
-  X(A_filtered_se, "d/t_i^2", "standard error of A_filtered", m.A_filtered.se)
+  X(A_filtered_se, "d/t_i^2", "standard error of A_filtered", m.A_filtered.se)                          \
+  X(beta, "1", "mean of the per-sample beta = nc alpha_l corr (mu = beta F for the contact stress)", m.beta.mean) \
+  X(beta_se, "1", "standard error of beta", m.beta.se)                                                   \
+  X(corr_se, "1", "standard error of corr", m.corr.se)
 
 struct MeasurementColumn {
   std::string_view name;

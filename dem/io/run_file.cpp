@@ -52,7 +52,9 @@ constexpr EstimateField kEstimates[] = {
 // Time series and measurement columns added after the first run-file format:
 // absent from older files, where they read as NaN (an empty CSV cell).
 bool IsAddedLater(std::string_view name) {
-  return name == "alpha_l_cc" || name == "A_filtered" || name == "A_filtered_se";
+  for (const char* later : {"alpha_l_cc", "A_filtered", "A_filtered_se", "beta", "beta_se", "corr_se"})
+    if (name == later) return true;
+  return false;
 }
 
 void Attr(H5::Group& g, const std::string& name, double v) {

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -75,6 +76,18 @@ std::vector<std::pair<double, double>> DataPoints(const fs::path& file) {
   return pts;
 }
 bool Near(double a, double b) { return std::abs(a - b) <= 1e-5 * std::max(std::abs(a), std::abs(b)); }
+// (x, y, y_se) rows of a figure's data file.
+std::vector<std::array<double, 3>> DataRows(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::array<double, 3>> pts;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    double x, y, se;
+    if (s >> x >> y >> se) pts.push_back({x, y, se});
+  }
+  return pts;
+}
 
 // C = 0 at four I (mu_d: 3 constants), two C > 0 (b, I1; phi's cphi), one
 // extra K: 9 cases of 100 grains.
@@ -144,6 +157,13 @@ TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
       if (v("K") != 1e-3) continue;
       const double mu_s = v("nc") * v("alpha_l") * v("corr") * (1 + alphac * v("C"));
       for (const auto& [x, y] : b6) matched_6b += Near(x, v("I")) && Near(y, mu_s);
+      // Its error bar: SE(beta) F0(C), with beta_se the runs' own column.
+      const double se = v("beta_se") * (1 + alphac * v("C"));
+      ASSERT_GT(se, 0);
+      bool found = false;
+      for (const auto& p : DataRows(rep / "figures" / "fig6b.dat"))
+        found |= Near(p[0], v("I")) && Near(p[1], mu_s) && Near(p[2], se);
+      EXPECT_TRUE(found) << "fig6b has no point (I, mu^s, SE) = (" << v("I") << ", " << mu_s << ", " << se << ")";
     }
     EXPECT_EQ(matched_2c, 2u) << "fig2c points are not the runs' (sqrt K, g)";
     EXPECT_EQ(matched_6b, b6.size()) << "fig6b points are not the runs' (I, mu^s)";

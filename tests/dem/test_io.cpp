@@ -120,7 +120,7 @@ TEST(MeasurementsCsv, HeaderIsTheSchema) {
   // last, so that the first 24 columns keep their positions.
   EXPECT_EQ(io::MeasurementsCsvHeader(),
             "I,C,K,W,mu,mu_se,phi,phi_se,Z,Z_se,nc,nc_se,F,F_se,corr,alpha_l,A,A_se,syy,syy_se,"
-            "grains,strain,seed,banded,alpha_l_cc,A_filtered,A_filtered_se");
+            "grains,strain,seed,banded,alpha_l_cc,A_filtered,A_filtered_se,beta,beta_se,corr_se");
 }
 
 TEST(MeasurementsCsv, CreatesThenAppendsAndRoundTrips) {
@@ -410,7 +410,8 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
   {  // An older file: no alpha_l_cc and no A_filtered anywhere.
     H5::H5File f(h5.string(), H5F_ACC_RDWR);
     for (const char* name : {"/measurements/alpha_l_cc", "/timeseries/alpha_l_cc", "/measurements/A_filtered",
-                             "/measurements/A_filtered_se", "/timeseries/A_filtered"})
+                             "/measurements/A_filtered_se", "/timeseries/A_filtered", "/measurements/beta",
+                             "/measurements/beta_se", "/measurements/corr_se"})
       f.unlink(name);
   }
   const auto samples = io::ReadSamples(h5);
@@ -419,7 +420,7 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
   EXPECT_TRUE(std::isnan(samples[0].A_filtered));
   EXPECT_EQ(samples[3].phi, r.samples[3].phi);
   const std::string row = io::MeasurementsCsvRowOfRunFile(h5);
-  EXPECT_EQ(row.substr(row.size() - 3), ",,,") << "the last three columns are empty: " << row;
+  EXPECT_EQ(row.substr(row.size() - 6), ",,,,,,") << "the last six columns are empty: " << row;
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), static_cast<long>(granrheo::kMeasurementColumns.size() - 1));
   {  // Another missing column is still an error naming it.
     H5::H5File f(h5.string(), H5F_ACC_RDWR);
