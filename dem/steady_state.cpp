@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -412,8 +413,18 @@ Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& 
   m.start_strain = samples[start].strain;
   m.window_strain = samples[end - 1].strain - samples[start].strain;
 
+  // A series that is NaN throughout was not measured (A_filtered with the
+  // filter off, a field older run files lack): its estimate is NaN. A NaN
+  // among finite values is still an error (EstimateMean names it).
   auto est = [&](double Sample::*field) {
-    return EstimateMean(Extract(samples, start, end, field), blocking);
+    const auto x = Extract(samples, start, end, field);
+    if (!x.empty() && std::all_of(x.begin(), x.end(), [](double v) { return std::isnan(v); })) {
+      constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+      Estimate e;
+      e.mean = e.se = e.se_error = e.effective_samples = e.se_blocking = e.se_spectral = e.correlation_time = nan;
+      return e;
+    }
+    return EstimateMean(x, blocking);
   };
   m.mu = RatioOfMeans(Extract(samples, start, end, &Sample::sxy),
                       Extract(samples, start, end, &Sample::syy), blocking);

@@ -18,6 +18,7 @@
 namespace granrheo::dem::io {
 
 std::string FormatCsvNumber(double v, bool integer) {
+  if (std::isnan(v)) return "";  // not measured: an empty cell (pandas and the fitter read NaN)
   if (integer) {
     char buf[32];
     const auto r = std::to_chars(buf, buf + sizeof buf, static_cast<long long>(std::llround(v)));

@@ -6,9 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "dem/engine.hpp"
+#include "dem/io/measurements_csv.hpp"
+#include "dem/run.hpp"
 #include "dem/observers.hpp"
 #include "dem/simulation.hpp"
 
@@ -128,4 +131,36 @@ TEST(AccelFilter, FilteredAIsSmallerThanTheInstantaneousAndNeverChangesTheFlow) 
   // A low-pass filter can only remove variance (exponential kernel, |H| <= 1).
   EXPECT_GT(s.A_filtered, 0);
   EXPECT_LT(s.A_filtered, s.A);
+}
+
+TEST(AccelFilter, OffRunsToTheEndWithANaNEstimateAndEmptyCsvCells) {
+  Scene scene;
+  scene.grains = 150;
+  scene.I = 0.3;
+  RunOptions ro;
+  ro.window_strain = 0.5;
+  ro.steady.min_transient_strain = 0.5;
+  const RunResult r = RunSteadyShear(scene, Quick(0.0), ro);
+  EXPECT_TRUE(std::isnan(r.measurements.A_filtered.mean));
+  EXPECT_TRUE(std::isnan(r.measurements.A_filtered.se));
+  EXPECT_GT(r.measurements.A.mean, 0);
+  const std::string header = io::MeasurementsCsvHeader(), row = io::MeasurementsCsvRow(r.measurements);
+  // The cells under A_filtered and A_filtered_se are empty.
+  auto cell = [](const std::string& line, std::size_t k) {
+    std::size_t from = 0;
+    for (std::size_t i = 0; i < k; ++i) from = line.find(',', from) + 1;
+    return line.substr(from, line.find(',', from) - from);
+  };
+  std::size_t k = 0, found = 0;
+  for (std::size_t from = 0;; ++k) {
+    const std::string name = cell(header, k);
+    if (name == "A_filtered" || name == "A_filtered_se") {
+      EXPECT_EQ(cell(row, k), "") << name;
+      ++found;
+    }
+    from = header.find(',', from);
+    if (from == std::string::npos) break;
+    ++from;
+  }
+  EXPECT_EQ(found, 2u);
 }
