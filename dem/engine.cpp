@@ -59,21 +59,6 @@ void Engine::ResetAccelFilter() {
   }
 }
 
-// Exact for a force constant over the step: the filter of a step input after
-// k steps is 1 - e^(-k dt / tau).
-void Engine::FilterAccelerations() {
-  const int n = p_.size();
-  const double c = -std::expm1(-config_.dt / config_.accel_filter_time);
-  double* __restrict ax = p_.afx.data();
-  double* __restrict ay = p_.afy.data();
-  const double* __restrict fx = p_.fx.data();
-  const double* __restrict fy = p_.fy.data();
-  const double* __restrict im = p_.inv_mass.data();
-  for (int i = 0; i < n; ++i) {
-    ax[i] += c * (fx[i] * im[i] - ax[i]);
-    ay[i] += c * (fy[i] * im[i] - ay[i]);
-  }
-}
 
 void Engine::InitMasses() {
   const int n = p_.size();
@@ -485,22 +470,40 @@ void Engine::Step() {
   }
 
   std::vector<double>& kin = kin_;
+  // The acceleration filter (EngineConfig::accel_filter_time) rides on the
+  // second half kick, which already holds F/m; without it the loop is unchanged.
+  const bool filter = !p_.afx.empty();
+  const double cf = filter ? -std::expm1(-dt / config_.accel_filter_time) : 0.0;
+  double* __restrict afx = p_.afx.data();
+  double* __restrict afy = p_.afy.data();
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int c = 0; c < T; ++c) {
     const auto [i0, i1] = Split(n, c, T);
     double k = 0;
-    for (std::size_t i = i0; i < i1; ++i) {
-      vx[i] += hdt * fx[i] * im[i];
-      vy[i] += hdt * fy[i] * im[i];
-      w[i] += hdt * tq[i] * iI[i];
-      k += vy[i] * vy[i] / im[i];
+    if (filter) {
+      for (std::size_t i = i0; i < i1; ++i) {
+        // The kick keeps the unfiltered loop's rounding: trajectories are
+        // bit-identical with the filter on or off.
+        vx[i] += hdt * fx[i] * im[i];
+        vy[i] += hdt * fy[i] * im[i];
+        w[i] += hdt * tq[i] * iI[i];
+        k += vy[i] * vy[i] / im[i];
+        afx[i] += cf * (fx[i] * im[i] - afx[i]);
+        afy[i] += cf * (fy[i] * im[i] - afy[i]);
+      }
+    } else {
+      for (std::size_t i = i0; i < i1; ++i) {
+        vx[i] += hdt * fx[i] * im[i];
+        vy[i] += hdt * fy[i] * im[i];
+        w[i] += hdt * tq[i] * iI[i];
+        k += vy[i] * vy[i] / im[i];
+      }
     }
     kin[c] = k;
   }
   double k = 0;
   for (int c = 0; c < T; ++c) k += kin[c];
   syy_kinetic_ = k / (box_.L * box_.h);
-  if (!p_.afx.empty()) FilterAccelerations();
 }
 
 template <class Law>

@@ -45,7 +45,8 @@ struct EngineConfig {
   double fixed_height_rate = 0;
   // Time constant of the exponential low-pass filter on each grain's
   // acceleration F/m (particles().afx, afy): a_f += (1 - e^(-dt/tau)) (F/m - a_f)
-  // every step. A fixed tau >> t_c gives the rigid-grain limit of the
+  // every step (exact for a force constant over the step: a step input is
+  // filtered to 1 - e^(-k dt/tau) after k steps). A fixed tau >> t_c gives the rigid-grain limit of the
   // acceleration fluctuation (dem/MEASUREMENTS.md). 0 = off: no arrays, no cost.
   double accel_filter_time = 0;
   // Tests: run the adhesive kernel even when f0 == 0 (must match the plain one).
@@ -122,7 +123,6 @@ class Engine {
   bool TouchingAnyImage(int a, int b) const;  // overlapping under some image row (wrapped positions)
   void InitMasses();
   void ResetAccelFilter();  // a_f = F/m (or no arrays when the filter is off)
-  void FilterAccelerations();
 
   EngineConfig config_{};
   ParticleArrays p_;
