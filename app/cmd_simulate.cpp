@@ -47,6 +47,13 @@ using granrheo::app::Text;
 
 int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
+// What the run file records as /run warm_start (NaN: the donor's I unknown,
+// after a resume that did not reload the donor).
+std::string WarmStartNote(const std::string& path, double donor_I) {
+  return "warm start from " + fs::absolute(path).string() +
+         (std::isnan(donor_I) ? std::string() : " (I = " + Text(donor_I) + ")");
+}
+
 // Validate() messages start with the field name ("I = -1: must be > 0"):
 // prefix the flag that sets it.
 std::string FlagFor(const std::string& message) {
@@ -315,6 +322,10 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
        "write the final configuration to PREFIX.vtp (ParaView: grains as points with radius, contacts as "
        "lines coloured by force), PREFIX.xyz (extended XYZ for Ovito) and PREFIX.contacts.csv (the contact "
        "network as a table: segments and forces)")
+      ("warm-start", po::value(&request.warm_start_path),
+       "start from the final state of a finished run file (another I; same grains, C, K, sizes and contact "
+       "parameters) instead of preparing a packing: velocities are rescaled to this I. Skips the preparation "
+       "and shortens the transient; recorded in --out (/run warm_start)")
       ("snapshots", po::value(&run.frame_every_strain)->default_value(run.frame_every_strain, Text(run.frame_every_strain)),
        "keep a frame (grains and contact forces) at strain 0, every this much strain and at the end, in --out's "
        "/frames group (h5py: one group per frame); 'granrheo export' writes them for Ovito and ParaView (0 = none)")
@@ -438,6 +449,24 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
         return BadInput(bad);
   if (!out_path.empty() && !csv_path.empty() && fs::absolute(out_path) == fs::absolute(csv_path))
     return BadInput("--out and --csv name the same file");
+  if (!request.warm_start_path.empty()) {
+    std::error_code ec;
+    if (!fs::is_regular_file(request.warm_start_path, ec))
+      return BadInput("--warm-start " + request.warm_start_path + ": no such file");
+    if (!out_path.empty() && fs::absolute(out_path) == fs::absolute(request.warm_start_path))
+      return BadInput("--warm-start and --out name the same file");
+    // The donor must be this scene but for I (and the seed): same grains,
+    // sizes, C, K and contact parameters.
+    try {
+      const std::string diff = gd::io::FirstParameterDifference(
+          request.warm_start_path, scene, sim, run, [](const gd::io::RecordedParameter& p) {
+            return p.group == "scene" && p.name != "I" && p.name != "W" && p.name != "seed" && p.name != "shear_rate";
+          });
+      if (!diff.empty()) return BadInput("--warm-start " + request.warm_start_path + ": " + diff);
+    } catch (const std::exception& e) {
+      return BadInput("--warm-start " + request.warm_start_path + ": " + e.what());
+    }
+  }
 
   if (request.checkpoint_path.empty()) request.checkpoint_path = DefaultCheckpointPath(request);
   request.log_path = DefaultLogPath(request);
@@ -552,11 +581,30 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
     }
     control.resume_simulation = loaded.simulation;
     control.resume_state = std::move(loaded.loop);
+    if (!request.warm_start_path.empty()) control.warm_start_note = WarmStartNote(request.warm_start_path, NAN);
     const auto& st = control.resume_state;
     const std::string msg = "resuming from " + ckpt_path + " at strain " +
                             Text(st.samples.back().strain - st.base_strain);
     std::cout << msg << "\n";
     log.Line(msg);
+  }
+  if (!request.resume && !request.warm_start_path.empty()) {
+    try {
+      auto start = std::make_shared<gd::Simulation>(scene, gd::SimulationOptionsAsUsed(scene, sim, run));
+      H5::Exception::dontPrint();
+      H5::H5File donor(request.warm_start_path, H5F_ACC_RDONLY);
+      if (!donor.nameExists("/state"))
+        return BadInput("--warm-start " + request.warm_start_path + ": the run file holds no final state (/state)");
+      const double donor_I = start->WarmStart(donor.openGroup("/state"));
+      control.start_simulation = start;
+      control.warm_start_note = WarmStartNote(request.warm_start_path, donor_I);
+      std::cout << "warm start from " << request.warm_start_path << " (I = " << Text(donor_I) << ")\n";
+      log.Line(control.warm_start_note);
+    } catch (const H5::Exception& e) {
+      return BadInput("--warm-start " + request.warm_start_path + ": " + e.getDetailMsg());
+    } catch (const std::exception& e) {
+      return BadInput("--warm-start " + request.warm_start_path + ": " + e.what());
+    }
   }
   if (!ckpt_path.empty()) {
     control.checkpoint_every_seconds = request.checkpoint_every_seconds;

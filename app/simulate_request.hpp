@@ -19,6 +19,9 @@ struct SimulateRequest {
   // --snapshot PREFIX: the final configuration as PREFIX.vtp (ParaView: grains
   // and contact forces) and PREFIX.xyz (Ovito).
   std::string snapshot_prefix;
+  // --warm-start RUN.h5: start from that finished run's final state (another
+  // I, same grains, C, K and grain sizes) instead of preparing a packing.
+  std::string warm_start_path;
   bool quiet = false, dry_run = false;
   // Checkpoints (default path beside the outputs, see CheckpointPathOf),
   // the log beside the outputs, and progress lines when stdout is no terminal.

@@ -80,6 +80,7 @@ class Engine {
   void SetBarostat(bool enabled) { config_.barostat = enabled; }
   void SetFixedHeightRate(double rate) { config_.fixed_height_rate = rate; }
   void ResetClock() { strain_ = 0; time_ = 0; }
+  void ResetCounters() { steps_ = 0; rebuilds_ = 0; }  // a warm start counts its own steps
   // Constant external force per grain, indexed by grain id (tests: pulling
   // and pressing pairs). Empty vectors switch it off.
   void SetExternalForces(std::vector<double> fx, std::vector<double> fy);

@@ -162,12 +162,19 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
     r.prepare_seconds = st.prepare_seconds;
     r.resumed = true;
     r.resumed_strain = st.samples.back().strain - st.base_strain;
+    r.warm_start = control.warm_start_note;  // a warm-started run resumed
   } else {
-    sim = std::make_shared<Simulation>(scene, r.simulation_options);
-    if (!sim->Prepare(control.stop)) {
-      r.interrupted = r.interrupted_in_preparation = true;
-      r.wall_seconds = r.prepare_seconds = Seconds(t0);
-      return r;
+    if (control.start_simulation) {
+      sim = control.start_simulation;
+      if (!sim->prepared()) throw std::invalid_argument("RunSteadyShear: start_simulation is not prepared");
+      r.warm_start = control.warm_start_note.empty() ? "warm start" : control.warm_start_note;
+    } else {
+      sim = std::make_shared<Simulation>(scene, r.simulation_options);
+      if (!sim->Prepare(control.stop)) {
+        r.interrupted = r.interrupted_in_preparation = true;
+        r.wall_seconds = r.prepare_seconds = Seconds(t0);
+        return r;
+      }
     }
     r.prepare_seconds = Seconds(t0);
     st.prepare_seconds = r.prepare_seconds;
@@ -273,6 +280,7 @@ std::string RunResult::Summary() const {
                 scene.I, scene.C, scene.K, m.W, scene.grains,
                 static_cast<unsigned long long>(scene.seed));
   out << buf;
+  if (!warm_start.empty()) out << "  " << warm_start << "\n";
   std::snprintf(buf, sizeof buf,
                 "steady from strain %.3g (MSER x %.3g, min %.3g); averaged %zu samples over strain %.3g%s%s\n",
                 steady_strain, options.steady.transient_safety_factor, options.steady.min_transient_strain,

@@ -103,6 +103,7 @@ struct RunResult {
   double interrupted_strain = 0;
   // ... during Prepare(): nothing was sheared and no checkpoint was written.
   bool interrupted_in_preparation = false;
+  std::string warm_start;        // RunControl::warm_start_note when warm-started, else ""
   bool resumed = false;          // started from RunControl::resume_simulation
   double resumed_strain = 0;     // ... at this strain
 
@@ -144,6 +145,10 @@ struct RunControl {
   // Simulation (Simulation::Load) and the loop state saved with it.
   std::shared_ptr<Simulation> resume_simulation;
   RunLoopState resume_state;
+  // Start from this prepared Simulation (Simulation::WarmStart) instead of
+  // Prepare(); warm_start_note says from what (recorded in the run file).
+  std::shared_ptr<Simulation> start_simulation;
+  std::string warm_start_note;
 };
 
 // The simulation options RunSteadyShear runs with (and records): profile_bins

@@ -270,4 +270,49 @@ void Simulation::Load(const H5::Group& group) {
   s.prepared = true;
 }
 
+double Simulation::WarmStart(const H5::Group& group) {
+  Impl& s = *impl_;
+  using namespace h5;
+  const auto grains = ReadScalar<std::int64_t>(group, "grains");
+  if (grains != s.scene.grains) {
+    std::ostringstream out;
+    out << "warm start: the donor has " << grains << " grains, this scene " << s.scene.grains;
+    throw std::invalid_argument(out.str());
+  }
+  for (const char* name : {"C", "K"}) {
+    const double v = ReadScalar<double>(group, name);
+    const double want = name[0] == 'C' ? s.scene.C : s.scene.K;
+    if (v != want) {
+      std::ostringstream out;
+      out << "warm start: the donor has " << name << " = " << v << ", this scene " << want;
+      throw std::invalid_argument(out.str());
+    }
+  }
+  const double donor_I = ReadScalar<double>(group, "I");
+  if (!(donor_I > 0)) throw std::invalid_argument("warm start: the donor's I is not positive");
+  EngineConfig cfg = s.MakeConfig();
+  s.engine = Engine();
+  s.engine.Load(cfg, group.openGroup("engine"));
+  s.engine.SetShearRate(s.params.shear_rate);
+  // gammadot = I in units d = rho = P = 1; the peculiar velocity about the
+  // mid-height flow, u = v - gammadot (y - h/2), is image-invariant.
+  const double ratio = s.scene.I / donor_I, g_old = donor_I, g_new = s.params.shear_rate;
+  ParticleArrays& p = s.engine.mutable_particles();
+  const double half_h = 0.5 * s.engine.box().h;
+  for (int i = 0; i < p.size(); ++i) {
+    const double u = p.vx[i] - g_old * (p.y[i] - half_h);
+    p.vx[i] = ratio * u + g_new * (p.y[i] - half_h);
+    p.vy[i] *= ratio;
+    p.omega[i] *= ratio;
+  }
+  s.engine.SetBarostat(true);
+  s.engine.Refresh();
+  s.engine.ResetClock();
+  s.engine.ResetCounters();
+  s.requested_strain = 0;
+  s.shear_steps = 0;
+  s.prepared = true;
+  return donor_I;
+}
+
 }  // namespace granrheo::dem

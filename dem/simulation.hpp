@@ -121,6 +121,13 @@ class Simulation {
   // a run can be checkpointed and resumed exactly.
   void Save(H5::Group& group) const;
   void Load(const H5::Group& group);
+  // Warm start: the saved state of a finished run of another I (same grains,
+  // C and K; a run file's /state group) as this run's prepared start, instead
+  // of Prepare(). Velocities relative to the mean flow and spins are scaled by
+  // I / I_donor, so the start already has this run's shear rate; strain and
+  // time restart at 0. Returns I_donor. Throws std::invalid_argument when the
+  // grains, C or K differ.
+  double WarmStart(const H5::Group& group);
 
   // Read-only access to the particle arrays for tests and output.
   struct ParticleView {

@@ -117,6 +117,7 @@ void WriteRunOutcome(H5::Group g, const RunResult& r) {
   std::string warnings;
   for (const auto& w : r.warnings) warnings += (warnings.empty() ? "" : "\n") + w;
   AttrStr(g, "warnings", warnings);
+  AttrStr(g, "warm_start", r.warm_start);  // "" for a run prepared from scratch
 }
 
 void WriteTimeSeries(H5::Group g, const std::vector<Sample>& samples) {
@@ -276,9 +277,16 @@ std::string RecordedParameter::Text() const {
 
 std::string FirstParameterDifference(const std::filesystem::path& path, const Scene& scene,
                                      const SimulationOptions& simulation, const RunOptions& run) {
+  return FirstParameterDifference(path, scene, simulation, run, [](const RecordedParameter&) { return true; });
+}
+
+std::string FirstParameterDifference(const std::filesystem::path& path, const Scene& scene,
+                                     const SimulationOptions& simulation, const RunOptions& run,
+                                     const std::function<bool(const RecordedParameter&)>& compared) {
   const auto want = RecordedParameters(scene, SimulationOptionsAsUsed(scene, simulation, run), run);
   return WithFile(path, "its parameters", [&](H5::H5File& file) -> std::string {
     for (const auto& p : want) {
+      if (!compared(p)) continue;
       const std::string where = p.group + "." + p.name;
       H5::Group g = file.openGroup("/" + p.group);
       if (!g.attrExists(p.name)) return where + ": not recorded in the run file (requested " + p.Text() + ")";

@@ -79,6 +79,10 @@ std::vector<RecordedParameter> RecordedParameters(const Scene& scene, const Simu
 // Throws std::runtime_error when the file cannot be read.
 std::string FirstParameterDifference(const std::filesystem::path& path, const Scene& scene,
                                      const SimulationOptions& simulation, const RunOptions& run);
+// ... over the parameters `compared` selects only (e.g. the scene but I).
+std::string FirstParameterDifference(const std::filesystem::path& path, const Scene& scene,
+                                     const SimulationOptions& simulation, const RunOptions& run,
+                                     const std::function<bool(const RecordedParameter&)>& compared);
 
 // Pieces shared with the checkpoint file (dem/io/checkpoint.hpp): the
 // parameter attributes of /scene and /run, and a lossless time series.
