@@ -88,6 +88,9 @@ struct Case {
   std::vector<std::string> words;  // simulate's arguments
   granrheo::app::SimulateRequest request;
   double cost = 0;  // expected, relative
+  // --warm-start: the case of the same C, K and seed at the next higher I,
+  // whose final state this one starts from (none for the highest I).
+  std::optional<std::size_t> donor;
 
   std::string Label() const {
     return "I = " + Text(I) + ", C = " + Text(C) + ", K = " + Text(K) + ", seed = " + Text(seed);
@@ -119,6 +122,15 @@ int SimulateInProcess(std::vector<std::string> words) {
   words.insert(words.begin(), "simulate");
   auto argv = Argv(words);
   return granrheo::app::RunSimulate(static_cast<int>(words.size()), argv.data());
+}
+
+// --warm-start: start from the donor's run file when it is there (the donor
+// ended well; one that failed wrote none, and the case starts cold).
+void AddWarmStartIfDonorDone(const Case& c, const std::vector<Case>& cases, std::vector<std::string>& words) {
+  std::error_code ec;
+  if (!c.donor || !fs::exists(cases[*c.donor].file, ec)) return;
+  words.push_back("--warm-start");
+  words.push_back(cases[*c.donor].file.string());
 }
 
 // A case interrupted in an earlier sweep left its checkpoint: continue it.
@@ -195,6 +207,7 @@ class ProcessRunner : public Runner {
     words.insert(words.end(), cases_[k].words.begin(), cases_[k].words.end());
     if (!HasFlag(words, "--quiet")) words.push_back("--quiet");
     AddResumeIfInterrupted(cases_[k], words);
+    AddWarmStartIfDonorDone(cases_[k], cases_, words);
     auto argv = Argv(words);  // built before fork: the child only calls async-signal-safe functions
     const std::string log = LogOf(k).string();
     std::cout << std::flush;
@@ -304,6 +317,7 @@ void MpiWorker(const std::vector<Case>& cases, const fs::path& log_dir) {
     auto words = c.words;
     if (!HasFlag(words, "--quiet")) words.push_back("--quiet");
     AddResumeIfInterrupted(c, words);
+    AddWarmStartIfDonorDone(c, cases, words);
     const std::string log = (log_dir / (fs::path(c.name).stem().string() + ".log")).string();
     std::cout << std::flush;
     std::cerr << std::flush;
@@ -428,27 +442,44 @@ class SweepProgress {
 };
 
 // Runs `todo` (already in the order to start them) on the runner's slots;
-// returns the number of failed cases.
+// returns the number of failed cases. A case with a donor (--warm-start)
+// starts only after its donor has ended: from the donor's run file when the
+// donor succeeded (or was kept), cold otherwise, said on stderr.
 int RunCases(Runner& runner, const std::vector<Case>& cases, const std::vector<std::size_t>& todo,
              SweepProgress& progress) {
   std::vector<std::size_t> running(runner.Slots());  // case index per busy slot
   std::vector<std::size_t> free_slots(runner.Slots());
   std::iota(free_slots.rbegin(), free_slots.rend(), std::size_t{0});
-  std::size_t next = 0, busy = 0;
+  std::vector<char> pending(cases.size(), 0), failed_case(cases.size(), 0);
+  for (const std::size_t k : todo) pending[k] = 1;
+  std::vector<std::size_t> waiting = todo;
+  std::size_t busy = 0;
   int failed = 0;
-  while (next < todo.size() || busy > 0) {
-    while (next < todo.size() && !free_slots.empty()) {
+  while (!waiting.empty() || busy > 0) {
+    while (!free_slots.empty()) {
+      // The first waiting case (longest expected) whose donor has ended.
+      auto it = std::find_if(waiting.begin(), waiting.end(),
+                             [&](std::size_t k) { return !cases[k].donor || !pending[*cases[k].donor]; });
+      if (it == waiting.end()) break;
+      const std::size_t k = *it;
+      waiting.erase(it);
+      if (cases[k].donor && failed_case[*cases[k].donor])
+        std::cerr << kName << ": case " << cases[k].name << " starts cold: its donor "
+                  << cases[*cases[k].donor].name << " failed\n";
       const std::size_t slot = free_slots.back();
       free_slots.pop_back();
-      running[slot] = todo[next++];
-      runner.Start(slot, running[slot]);
-      progress.Started(running[slot]);
+      running[slot] = k;
+      runner.Start(slot, k);
+      progress.Started(k);
       ++busy;
     }
+    if (busy == 0) break;  // cannot happen: the highest I of every chain has no donor
     const Runner::Done d = runner.WaitOne();
     --busy;
     free_slots.push_back(d.slot);
     const std::size_t k = running[d.slot];
+    pending[k] = 0;
+    failed_case[k] = d.code != 0;
     progress.Finished(k, d.code == 0);
     if (d.code != 0) {
       ++failed;
@@ -502,7 +533,7 @@ int PlanRuns(const std::vector<Case>& cases, const std::vector<std::size_t>& min
 int granrheo::app::RunSweep(int argc, char** argv) {
   const MpiSession mpi;
   std::string I_list, C_list = "0", K_list = "1e-3", seed_list = "1", dir, shard_text = "1/1";
-  bool rerun = false, rerun_changed = false, snapshots = false;
+  bool rerun = false, rerun_changed = false, snapshots = false, warm_start = false;
   int jobs = 0;
   po::options_description opts("Sweep");
   opts.add_options()
@@ -517,6 +548,10 @@ int granrheo::app::RunSweep(int argc, char** argv) {
       ("shard", po::value(&shard_text)->default_value(shard_text),
        "run only shard i of n (1 <= i <= n) of the grid: a deterministic, cost-balanced subset, for "
        "job arrays; join the shards' directories with 'granrheo merge'")
+      ("warm-start", po::bool_switch(&warm_start),
+       "start each case from the final state of the case of the same C, K and seed at the next higher I "
+       "(simulate --warm-start): chains run from high to low I, skipping the preparation; a case whose "
+       "donor failed, or runs in another shard, starts cold")
       ("snapshots", po::bool_switch(&snapshots),
        "also write each case's final configuration to DIR/snapshots/<case>.{vtp,xyz,contacts.csv} "
        "(simulate --snapshot: ParaView, Ovito, and the contact table of the reproduce report's Fig. 4d)")
@@ -560,7 +595,7 @@ int granrheo::app::RunSweep(int argc, char** argv) {
     return BadInput(e.what());
   }
   for (const auto& w : passthrough) {
-    for (const std::string_view own : {"--out", "--csv", "--seed", "--dry-run", "--snapshot"}) {
+    for (const std::string_view own : {"--out", "--csv", "--seed", "--dry-run", "--snapshot", "--warm-start"}) {
       if (HasFlag({w}, own)) return BadInput(w + ": set by the sweep itself (use --dir, --seeds, --snapshots)");
     }
   }
@@ -620,6 +655,16 @@ int granrheo::app::RunSweep(int argc, char** argv) {
           plan.grid.push_back(c.name);
           cases.push_back(std::move(c));
         }
+
+  if (warm_start)
+    for (Case& c : cases) {
+      // The same C, K and seed at the smallest I above this one.
+      for (std::size_t j = 0; j < cases.size(); ++j) {
+        const Case& d = cases[j];
+        if (d.C != c.C || d.K != c.K || d.seed != c.seed || !(d.I > c.I)) continue;
+        if (!c.donor || d.I < cases[*c.donor].I) c.donor = j;
+      }
+    }
 
   // Longest first; shard s of n takes every n-th case of that order, so each
   // shard gets a similar share of long and short cases.

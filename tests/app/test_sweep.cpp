@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <H5Cpp.h>
+
 #include "binary_fixture.hpp"
 #include "fitting/dataset.hpp"
 
@@ -60,6 +62,29 @@ TEST_F(Sweep, SnapshotsWriteOneSetPerCase) {
       EXPECT_TRUE(fs::exists(dir_ / "out" / "snapshots" / (std::string(c) + ext))) << c << ext;
   EXPECT_EQ(Run(std::string("--I 0.3 --dir other --snapshot s") + kTiny), 2);
   EXPECT_NE(Err().find("--snapshot: set by the sweep itself"), std::string::npos) << Err();
+}
+
+// --warm-start: each (C, seed) runs as a chain from high to low I, each case
+// starting from its neighbour's final state, which its run file records.
+TEST_F(Sweep, WarmStartChainsRunFromHighToLowI) {
+  ASSERT_EQ(Run(std::string("--I 0.1,0.2,0.3 --C 1 --seeds 1,2 --dir out --jobs 2 --warm-start") + kTiny), 0)
+      << Err();
+  auto warm = [&](const std::string& file) {
+    H5::H5File f((dir_ / "out" / file).string(), H5F_ACC_RDONLY);
+    H5::Attribute a = f.openGroup("/run").openAttribute("warm_start");
+    std::string v;
+    a.read(a.getStrType(), v);
+    return v;
+  };
+  for (const char* seed : {"1", "2"}) {
+    const std::string s(seed);
+    EXPECT_EQ(warm("I0.3_C1_K0.001_s" + s + ".h5"), "");
+    EXPECT_NE(warm("I0.2_C1_K0.001_s" + s + ".h5").find("I0.3_C1_K0.001_s" + s + ".h5 (I = 0.3)"), std::string::npos)
+        << warm("I0.2_C1_K0.001_s" + s + ".h5");
+    EXPECT_NE(warm("I0.1_C1_K0.001_s" + s + ".h5").find("I0.2_C1_K0.001_s" + s + ".h5 (I = 0.2)"), std::string::npos)
+        << warm("I0.1_C1_K0.001_s" + s + ".h5");
+  }
+  EXPECT_EQ(Run(std::string("--I 0.3 --dir other --warm-start x.h5") + kTiny), 2);
 }
 
 // No guessing, neither of sweep's flags (--see is not --seeds) nor of those it
