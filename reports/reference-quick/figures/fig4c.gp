@@ -1,8 +1,8 @@
-# Fig. 4c: correlation of contact force and branch vector against I per C (no SE column)
+# Fig. 4c: correlation of contact force and branch vector against I per C
 # re-render: cd figures && gnuplot fig4c.gp
 set terminal pngcairo size 800,560 font ',11'
 set output 'fig4c.png'
-set title "Fig. 4c:\ncorrelation of contact force and branch vector against I per C (no SE column) (K = 0.001)" noenhanced
+set title "Fig. 4c:\ncorrelation of contact force and branch vector against I per C (K = 0.001)" noenhanced
 set xlabel 'I' noenhanced
 set ylabel 'corr' noenhanced
 set key outside right noenhanced

@@ -1,8 +1,8 @@
-# Fig. 6b: static component mu^s = beta F0(C) against I per C (derived, no SE column)
+# Fig. 6b: static component mu^s = beta F0(C) against I per C (SE from beta's)
 # re-render: cd figures && gnuplot fig6b.gp
 set terminal pngcairo size 800,560 font ',11'
 set output 'fig6b.png'
-set title "Fig. 6b:\nstatic component mu^s = beta F0(C) against I per C (derived, no SE column) (K = 0.001)" noenhanced
+set title "Fig. 6b:\nstatic component mu^s = beta F0(C) against I per C (SE from beta's) (K = 0.001)" noenhanced
 set xlabel 'I' noenhanced
 set ylabel 'mu^s' noenhanced
 set key outside right noenhanced

@@ -1,8 +1,8 @@
-# Fig. 6c: inertial component mu^i = kappa beta A against I per C (derived, no SE column)
+# Fig. 6c: inertial component mu^i = kappa beta A against I per C (SE from beta's and A's)
 # re-render: cd figures && gnuplot fig6c.gp
 set terminal pngcairo size 800,560 font ',11'
 set output 'fig6c.png'
-set title "Fig. 6c:\ninertial component mu^i = kappa beta A against I per C (derived, no SE column) (K = 0.001)" noenhanced
+set title "Fig. 6c:\ninertial component mu^i = kappa beta A against I per C (SE from beta's and A's) (K = 0.001)" noenhanced
 set xlabel 'I' noenhanced
 set ylabel 'mu^i' noenhanced
 set key outside right noenhanced

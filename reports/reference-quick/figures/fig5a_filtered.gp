@@ -1,0 +1,27 @@
+# Fig. 5a with the rigid-grain A: accelerations low-pass filtered over accel_filter_time (dem/MEASUREMENTS.md) against I per C, A_filtered = aA_f I
+# re-render: cd figures && gnuplot fig5a_filtered.gp
+set terminal pngcairo size 800,560 font ',11'
+set output 'fig5a_filtered.png'
+set title "Fig. 5a with the rigid-grain A:\naccelerations low-pass filtered over accel_filter_time (dem/MEASUREMENTS.md) against I per C, A_filtered = aA_f I (K = 0.001)" noenhanced
+set xlabel 'I' noenhanced
+set ylabel 'A (filtered)' noenhanced
+set logscale x
+set key outside right noenhanced
+set grid
+set datafile commentschars '#'
+K = 0.001
+set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
+aA_f = 5.03344
+model(x, c, i) = aA_f*x
+plot 'fig5a_filtered.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'C = 0', \
+     model(x, 0, 0) with lines lc 1 notitle, \
+     'fig5a_filtered.dat' index 1 using 1:2:3 with yerrorbars pt 7 lc 2 title 'C = 0.5', \
+     model(x, 0.5, 0) with lines lc 2 notitle, \
+     'fig5a_filtered.dat' index 2 using 1:2:3 with yerrorbars pt 7 lc 3 title 'C = 1', \
+     model(x, 1, 0) with lines lc 3 notitle, \
+     'fig5a_filtered.dat' index 3 using 1:2:3 with yerrorbars pt 7 lc 4 title 'C = 2', \
+     model(x, 2, 0) with lines lc 4 notitle, \
+     'fig5a_filtered.dat' index 4 using 1:2:3 with yerrorbars pt 7 lc 5 title 'C = 5', \
+     model(x, 5, 0) with lines lc 5 notitle, \
+     'fig5a_filtered.dat' index 5 using 1:2:3 with yerrorbars pt 7 lc 6 title 'C = 10', \
+     model(x, 10, 0) with lines lc 6 notitle
