@@ -152,8 +152,7 @@ const std::vector<FigureSpec>& ReportFigures() {
        "I", "corr"},
       {"5a", "Fig. 5a: micro-acceleration A against I per C, A = aA I", "I", "A", "I", "A", R::kAtFigureK, V::kPerC,
        true, false, "aA*x", {"aA"}, "aA I"},
-      {"5a_filtered", "Fig. 5a with the rigid-grain A: accelerations low-pass filtered over accel_filter_time "
-                      "(dem/MEASUREMENTS.md) against I per C, A_filtered = aA_f I",
+      {"5a_filtered", "Fig. 5a, rigid-grain A (filtered over accel_filter_time) against I per C, A_f = aA_f I",
        "I", "A_filtered", "I", "A (filtered)", R::kAtFigureK, V::kPerC, true, false, "aA_f*x", {"aA_f"}, "aA_f I"},
       {"5b", "Fig. 5b: force fluctuation F against acceleration fluctuation A per C (paper: F = F0(C) + kappa A)",
        "A", "F", "A", "F"},

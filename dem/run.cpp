@@ -306,6 +306,7 @@ std::string RunResult::Summary() const {
   out << "  " << Pm("corr", m.corr) << "\n";
   out << "  " << Pm("alpha_l", m.alpha_l) << "\n";
   out << "  " << Pm("A", m.A) << "\n";
+  if (std::isfinite(m.A_filtered.mean)) out << "  " << Pm("A_filt", m.A_filtered) << "  (rigid-grain A)\n";
   std::snprintf(buf, sizeof buf, "  mu = beta F: residual %.3g +- %.2g (relative %.2g)\n",
                 m.identity_residual.mean, m.identity_residual.se, m.identity_relative);
   out << buf;

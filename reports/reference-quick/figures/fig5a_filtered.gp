@@ -1,8 +1,8 @@
-# Fig. 5a with the rigid-grain A: accelerations low-pass filtered over accel_filter_time (dem/MEASUREMENTS.md) against I per C, A_filtered = aA_f I
+# Fig. 5a, rigid-grain A (filtered over accel_filter_time) against I per C, A_f = aA_f I
 # re-render: cd figures && gnuplot fig5a_filtered.gp
 set terminal pngcairo size 800,560 font ',11'
 set output 'fig5a_filtered.png'
-set title "Fig. 5a with the rigid-grain A:\naccelerations low-pass filtered over accel_filter_time (dem/MEASUREMENTS.md) against I per C, A_filtered = aA_f I (K = 0.001)" noenhanced
+set title "Fig. 5a, rigid-grain A (filtered over accel_filter_time) against I per C, A_f = aA_f I (K = 0.001)" noenhanced
 set xlabel 'I' noenhanced
 set ylabel 'A (filtered)' noenhanced
 set logscale x
