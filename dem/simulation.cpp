@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <cstdio>
 #include <numbers>
 #include <random>
@@ -19,6 +20,32 @@
 #include "dem/packing.hpp"
 
 namespace granrheo::dem {
+
+namespace {
+
+// A saved state (Simulation::Save) must hold the scene's grain count and the
+// listed numbers among I, C, K; throws std::invalid_argument naming the first
+// that differs, as "<theirs>N grains<ours>M" or "<theirs>C = v<ours>w".
+void CheckSavedScene(const H5::Group& group, const Scene& scene, std::initializer_list<const char*> numbers,
+                     const char* theirs, const char* ours) {
+  const auto grains = h5::ReadScalar<std::int64_t>(group, "grains");
+  if (grains != scene.grains) {
+    std::ostringstream out;
+    out << theirs << grains << " grains" << ours << scene.grains;
+    throw std::invalid_argument(out.str());
+  }
+  for (const char* name : numbers) {
+    const double v = h5::ReadScalar<double>(group, name);
+    const double want = name[0] == 'I' ? scene.I : name[0] == 'C' ? scene.C : scene.K;
+    if (v != want) {
+      std::ostringstream out;
+      out << theirs << name << " = " << v << ours << want;
+      throw std::invalid_argument(out.str());
+    }
+  }
+}
+
+}  // namespace
 
 int AutoThreads(int grains) { return grains >= kThreadsPayFromGrains ? omp_get_num_procs() : 1; }
 
@@ -244,21 +271,7 @@ void Simulation::Save(H5::Group& group) const {
 void Simulation::Load(const H5::Group& group) {
   Impl& s = *impl_;
   using namespace h5;
-  const auto grains = ReadScalar<std::int64_t>(group, "grains");
-  if (grains != s.scene.grains) {
-    std::ostringstream out;
-    out << "Simulation::Load: checkpoint has " << grains << " grains, scene has " << s.scene.grains;
-    throw std::invalid_argument(out.str());
-  }
-  for (const char* name : {"I", "C", "K"}) {
-    const double v = ReadScalar<double>(group, name);
-    const double want = name[0] == 'I' ? s.scene.I : name[0] == 'C' ? s.scene.C : s.scene.K;
-    if (v != want) {
-      std::ostringstream out;
-      out << "Simulation::Load: checkpoint has " << name << " = " << v << ", scene has " << want;
-      throw std::invalid_argument(out.str());
-    }
-  }
+  CheckSavedScene(group, s.scene, {"I", "C", "K"}, "Simulation::Load: checkpoint has ", ", scene has ");
   s.requested_strain = ReadScalar<double>(group, "requested_strain");
   s.shear_steps = ReadScalar<std::int64_t>(group, "shear_steps");
   std::istringstream rng(ReadString(group, "rng"));
@@ -273,21 +286,7 @@ void Simulation::Load(const H5::Group& group) {
 double Simulation::WarmStart(const H5::Group& group) {
   Impl& s = *impl_;
   using namespace h5;
-  const auto grains = ReadScalar<std::int64_t>(group, "grains");
-  if (grains != s.scene.grains) {
-    std::ostringstream out;
-    out << "warm start: the donor has " << grains << " grains, this scene " << s.scene.grains;
-    throw std::invalid_argument(out.str());
-  }
-  for (const char* name : {"C", "K"}) {
-    const double v = ReadScalar<double>(group, name);
-    const double want = name[0] == 'C' ? s.scene.C : s.scene.K;
-    if (v != want) {
-      std::ostringstream out;
-      out << "warm start: the donor has " << name << " = " << v << ", this scene " << want;
-      throw std::invalid_argument(out.str());
-    }
-  }
+  CheckSavedScene(group, s.scene, {"C", "K"}, "warm start: the donor has ", ", this scene ");
   const double donor_I = ReadScalar<double>(group, "I");
   if (!(donor_I > 0)) throw std::invalid_argument("warm start: the donor's I is not positive");
   EngineConfig cfg = s.MakeConfig();
