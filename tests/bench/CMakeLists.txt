@@ -8,3 +8,8 @@ if(GRANRHEO_BENCH_SOURCES)
 else()
   add_custom_target(granrheo_bench)
 endif()
+
+# granrheo_pareto scores a study's run files: error of mu and phi against CPU
+# time, per setting (tests/bench/README.md, "Run time against error").
+add_executable(granrheo_pareto ${CMAKE_CURRENT_SOURCE_DIR}/pareto/pareto_main.cpp)
+target_link_libraries(granrheo_pareto PRIVATE granrheo_app_lib granrheo_dem)
