@@ -350,6 +350,20 @@ bool DatasetSupportsLaw(const Dataset& ds, const std::string& law) {
   return true;
 }
 
+std::string EmptyRequiredValues(const Dataset& ds, const std::string& law) {
+  for (const auto& c : RequiredColumns(law)) {
+    if (!ds.HasColumn(c)) continue;
+    const auto& v = ds.Column(c);
+    std::size_t empty = 0, first = 0;
+    for (std::size_t r = 0; r < v.size(); ++r)
+      if (std::isnan(v[r]) && empty++ == 0) first = r;
+    if (empty > 0)
+      return "column '" + c + "' is empty in " + std::to_string(empty) + " of " + std::to_string(v.size()) +
+             " rows (first: " + ds.Where(first) + ")";
+  }
+  return "";
+}
+
 void ValidateForLaws(const Dataset& ds, const std::vector<std::string>& laws) {
   std::vector<std::string> used;  // required columns, then SE columns
   std::vector<std::string> need_by;

@@ -82,6 +82,10 @@ std::vector<std::string> RequiredColumns(const std::string& law);
 std::vector<std::string> SigmaColumns(const std::string& law);
 // True when every file has the law's required columns.
 bool DatasetSupportsLaw(const Dataset& ds, const std::string& law);
+// "" when every row has a value in each of the law's required columns, else
+// which column is empty in how many rows and where first (e.g. a merge of
+// files written before that column existed).
+std::string EmptyRequiredValues(const Dataset& ds, const std::string& law);
 
 // Checks, for every row and every column the laws use: present in every file,
 // finite, and in the law's domain (I > 0, C >= 0, K > 0, W >= 0, mu > 0,

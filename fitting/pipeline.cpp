@@ -169,7 +169,8 @@ std::vector<std::string> ResolveLaws(const Dataset& ds, const PipelineOptions& o
   if (in.empty()) {
     for (const auto& spec : LawTable())
       if (spec.default_use == DefaultUse::kAlways ||
-          (spec.default_use == DefaultUse::kWhereColumnsExist && DatasetSupportsLaw(ds, spec.name)))
+          (spec.default_use == DefaultUse::kWhereColumnsExist && DatasetSupportsLaw(ds, spec.name) &&
+           EmptyRequiredValues(ds, spec.name).empty()))
         in.emplace_back(spec.name);
   }
   std::vector<std::string> out;
@@ -458,6 +459,12 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
 PipelineResult RunPipeline(const Dataset& ds, const PipelineOptions& o) {
   PipelineResult res;
   res.laws = ResolveLaws(ds, o);
+  // A default extra left out for empty cells is said, not dropped silently.
+  if (o.laws.empty())
+    for (const auto& spec : LawTable())
+      if (spec.default_use == DefaultUse::kWhereColumnsExist && DatasetSupportsLaw(ds, spec.name))
+        if (const std::string why = EmptyRequiredValues(ds, spec.name); !why.empty())
+          res.notes.push_back("law '" + std::string(spec.name) + "' not fitted: " + why);
   res.provenance = ds.Provenance();
   ValidateForLaws(ds, res.laws);  // throws DatasetError: nothing is fitted
 

@@ -199,6 +199,27 @@ TEST(Pipeline, LawResolution) {
             (std::vector<std::string>{"mu_d", "mu", "phi", "F0", "quasi_static"}));
 }
 
+// A merge of files written before a column existed: the default extra that
+// needs it is left out and the result says why; asked for, it is refused.
+TEST(Pipeline, DefaultExtraWithEmptyCellsIsLeftOutAndSaid) {
+  Dataset ds = MakeSyntheticDataset(PaperSynthetic(1));
+  ASSERT_TRUE(ds.HasColumn("A"));
+  ds.columns["A"][3] = NAN;
+  ds.columns["A"][7] = NAN;
+  const PipelineResult r = RunPipeline(ds, {});
+  auto has = [&](const char* law) { return std::find(r.laws.begin(), r.laws.end(), law) != r.laws.end(); };
+  EXPECT_FALSE(has("acceleration"));
+  EXPECT_TRUE(has("phi"));
+  bool said = false;
+  for (const auto& n : r.notes)
+    said = said || (n.find("'acceleration' not fitted") != std::string::npos &&
+                    n.find("'A' is empty in 2 of") != std::string::npos && n.find(ds.Where(3)) != std::string::npos);
+  EXPECT_TRUE(said);
+  PipelineOptions po;
+  po.laws = {"acceleration"};
+  EXPECT_THROW(RunPipeline(ds, po), DatasetError);
+}
+
 TEST(Pipeline, BadDatasetStopsBeforeAnyFit) {
   Dataset ds = MakeSyntheticDataset(PaperSynthetic(1));
   ds.columns["phi"][5] = 1.5;
