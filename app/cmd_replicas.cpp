@@ -4,7 +4,8 @@
 // judged by today's estimators too), groups the runs that differ only in
 // their seed, and compares the spread of the means with the rms SE
 // (dem/replica_check.hpp). Writes DIR/replicas.csv (long format: one row per
-// case, quantity and method) and DIR/replicas.md. Exit: 0, 1 I/O, 2 bad input.
+// case, quantity and method) and DIR/replicas.md. Exit: 0, 1 I/O, 2 bad input,
+// 3 with --fail-on-low when a pooled row says the spectral SE is low.
 #include <boost/program_options.hpp>
 #include <cmath>
 #include <cstdio>
@@ -108,11 +109,18 @@ std::string Fixed(double v, int digits) {
 }  // namespace
 
 int granrheo::app::RunReplicas(int argc, char** argv) {
-  std::string dir;
+  std::vector<std::string> dirs;
+  std::string out_dir;
+  bool fail_on_low = false;
   gd::ReplicaCheckOptions o;
   po::options_description opts("Replicas");
   opts.add_options()
-      ("dir", po::value(&dir), "directory of run files (a sweep with --seeds 1,2,...)")
+      ("dir", po::value(&dirs)->multitoken(),
+       "directories of run files (sweeps with --seeds 1,2,...); runs of one case in several directories are "
+       "pooled")
+      ("out", po::value(&out_dir), "where replicas.csv and replicas.md go (default: the first --dir)")
+      ("fail-on-low", po::bool_switch(&fail_on_low),
+       "exit 3 when the pooled row of any quantity says the reported (spectral) SE is low")
       ("confidence", po::value(&o.confidence)->default_value(o.confidence, Text(o.confidence)),
        "confidence of the interval on sd / rms(SE)")
       ("tolerance", po::value(&o.tolerance)->default_value(o.tolerance, Text(o.tolerance)),
@@ -123,7 +131,7 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
     if (const std::string unused = ParseStrictly(argc, argv, opts, vm); !unused.empty())
       return BadInput("unexpected argument '" + unused + "'");
     if (vm.count("help")) {
-      std::cout << "usage: granrheo replicas --dir DIR\n\n"
+      std::cout << "usage: granrheo replicas --dir DIR... [--out DIR] [--fail-on-low]\n\n"
                    "The replica check of the reported standard errors. Every run file in DIR is\n"
                    "re-analysed over its own steady window by each SE method (spectral, blocking);\n"
                    "runs that differ only in their seed are replicas of one case. Per case and\n"
@@ -136,15 +144,20 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   } catch (const po::error& e) {
     return BadInput(e.what());
   }
-  if (dir.empty()) return BadInput("--dir is required");
+  if (dirs.empty()) return BadInput("--dir is required");
   for (const auto& m : kMethods) o.methods.emplace_back(m.name);
   if (const std::string bad = o.IsValid(); !bad.empty()) return BadInput("--" + bad);
-  if (!fs::is_directory(dir)) return BadInput("--dir '" + dir + "' is not a directory");
+  for (const auto& d : dirs)
+    if (!fs::is_directory(d)) return BadInput("--dir '" + d + "' is not a directory");
+  if (out_dir.empty()) out_dir = dirs.front();
+  std::string dir;  // as printed in the report
+  for (const auto& d : dirs) dir += (dir.empty() ? "" : "`, `") + d;
 
   std::ostringstream notes;
   std::vector<Run> runs;
   try {
-    for (const auto& f : RunFilesIn(dir, {}, notes)) runs.push_back(Analyse(f));
+    for (const auto& d : dirs)
+      for (const auto& f : RunFilesIn(d, {}, notes)) runs.push_back(Analyse(f));
   } catch (const std::exception& e) {
     std::cerr << kName << ": " << e.what() << "\n";
     return 1;
@@ -162,6 +175,7 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
      << "% chi-square on n - 1 dof. 'SE low' / 'SE high': the whole interval says the SE is off by more than "
      << Fixed(100 * o.tolerance, 0) << "%.\n";
   int low_rows = 0;
+  std::vector<std::string> low_pooled;  // quantities whose pooled spectral SE is low
   for (const auto& q : kQuantities) {
     std::vector<gd::ReplicaValue> values;
     for (const auto& r : runs) {
@@ -185,7 +199,10 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
         const auto& r = row.by_method[k];
         md << " " << (pooled ? "" : Short(r.rms_se)) << " | " << Fixed(r.ratio, 2) << " [" << Fixed(r.low, 2) << ", "
            << Fixed(r.high, 2) << "] | " << r.verdict << " |";
-        if (k == 0 && r.verdict == "SE low") ++low_rows;
+        if (k == 0 && r.verdict == "SE low") {
+          ++low_rows;
+          if (pooled) low_pooled.emplace_back(q.name);
+        }
         const CaseInfo ci = pooled ? CaseInfo{NAN, NAN, NAN, NAN, 0} : info.at(row.case_key);
         csv << (pooled ? "pooled" : "\"" + row.case_key + "\"") << "," << (pooled ? "" : G(ci.I)) << ","
             << (pooled ? "" : G(ci.C)) << "," << (pooled ? "" : G(ci.K)) << ","
@@ -209,14 +226,21 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
      << " run files equals one of the recomputed ones exactly.\n";
   if (!notes.str().empty()) md << "\n" << notes.str();
   try {
+    fs::create_directories(out_dir);
     for (const auto& [name, text] : {std::pair{"replicas.csv", csv.str()}, std::pair{"replicas.md", md.str()}})
-      gd::io::WriteTextAtomically(fs::path(dir) / name, text);
+      gd::io::WriteTextAtomically(fs::path(out_dir) / name, text);
   } catch (const std::exception& e) {
     std::cerr << kName << ": " << e.what() << "\n";
     return 1;
   }
-  std::cout << md.str() << "\nwrote " << (fs::path(dir) / "replicas.csv").string() << " and "
-            << (fs::path(dir) / "replicas.md").string() << "\n";
+  std::cout << md.str() << "\nwrote " << (fs::path(out_dir) / "replicas.csv").string() << " and "
+            << (fs::path(out_dir) / "replicas.md").string() << "\n";
   if (low_rows > 0) std::cerr << kName << ": " << low_rows << " row(s) where the spectral SE is low\n";
+  if (fail_on_low && !low_pooled.empty()) {
+    std::string q;
+    for (const auto& n : low_pooled) q += (q.empty() ? "" : ", ") + n;
+    std::cerr << kName << ": the pooled spectral SE is low for " << q << " (--fail-on-low)\n";
+    return 3;
+  }
   return 0;
 }

@@ -73,6 +73,18 @@ TEST_F(Replicas, SpreadAndRmsSeAreThoseOfTheRuns) {
   }
   EXPECT_TRUE(found) << Slurp(dir_ / "runs" / "replicas.csv");
   EXPECT_NE(Slurp(dir_ / "runs" / "replicas.md").find("3 of 3 run files"), std::string::npos);
+
+  // The same runs split over two directories pool into the same rows.
+  namespace fs = std::filesystem;
+  fs::create_directories(dir_ / "a");
+  fs::create_directories(dir_ / "b");
+  for (const auto& e : fs::directory_iterator(dir_ / "runs"))
+    if (e.path().extension() == ".h5")
+      fs::copy_file(e.path(), dir_ / (e.path().filename().string().find("_s3") != std::string::npos ? "b" : "a") /
+                                  e.path().filename());
+  ASSERT_EQ(RunCommand("replicas --dir a b --out pooled --fail-on-low"), 0) << Err();
+  EXPECT_EQ(Slurp(dir_ / "pooled" / "replicas.csv"), Slurp(dir_ / "runs" / "replicas.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "a" / "replicas.csv"));
 }
 
 TEST_F(Replicas, BadInputIsNamed) {
