@@ -186,7 +186,8 @@ void MarkFront(std::vector<Row*> rows, double Row::*err, bool Row::*flag) {
 }
 
 void Usage() {
-  std::cout << "usage: granrheo_pareto --study DIR --out DIR [--reference-grains N] [--ns-per-particle-step X]\n\n"
+  std::cout << "usage: granrheo_pareto --study DIR --out DIR [--reference-grains N] [--ns-per-particle-step X]\n"
+               "       granrheo_pareto --study DIR --totals   (particle-steps and wall time of the runs)\n\n"
                "Scores every (grains, dt, transient rule, window or SE target) setting in the\n"
                "study's run files against the reference (the largest cells of each case, or\n"
                "--reference-grains) and writes pareto.csv, pareto.md and pareto_{mu,phi}.png.\n"
@@ -200,6 +201,7 @@ int main(int argc, char** argv) {
   fs::path study, out;
   int reference_grains = 0;
   double ns_override = 0;  // > 0: convert particle-steps to CPU seconds at this rate
+  bool totals = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -211,6 +213,7 @@ int main(int argc, char** argv) {
       else if (a == "--out") out = value();
       else if (a == "--reference-grains") reference_grains = std::stoi(value());
       else if (a == "--ns-per-particle-step") ns_override = std::stod(value());
+      else if (a == "--totals") totals = true;
       else if (a == "-h" || a == "--help") {
         Usage();
         return 0;
@@ -220,7 +223,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (study.empty() || out.empty() || !fs::is_directory(study)) {
+  if (study.empty() || (out.empty() && !totals) || !fs::is_directory(study)) {
     std::cerr << "granrheo_pareto: --study DIR (an existing directory) and --out DIR are required\n";
     return 2;
   }
@@ -240,6 +243,24 @@ int main(int argc, char** argv) {
   if (runs.empty()) {
     std::cerr << "granrheo_pareto: no run file under " << study << "\n";
     return 2;
+  }
+  if (totals) {
+    // What a plan cost: the headline's input (tests/bench/README.md).
+    double ps = 0, wall = 0;
+    std::map<int, std::pair<int, double>> by_grains;  // grains -> runs, particle-steps
+    for (const auto& r : runs) {
+      const double p = double(r.grains) * double(r.steps);
+      ps += p;
+      wall += r.wall;
+      by_grains[r.grains].first++;
+      by_grains[r.grains].second += p;
+    }
+    std::printf("%zu run files under %s: %.6g particle-steps (preparation included), %.6g s of run wall time "
+                "(%.4g ns per particle-step)\n",
+                runs.size(), study.string().c_str(), ps, wall, 1e9 * wall / ps);
+    for (const auto& [g, v] : by_grains)
+      std::printf("  %d grains: %d runs, %.6g particle-steps\n", g, v.first, v.second);
+    return 0;
   }
 
   // ns per particle-step: median over the runs of wall / (grains x steps).
