@@ -1,7 +1,9 @@
 # granrheo_add_test_dir(<dir> <label> <libs...>)
 # Every test_*.cpp in <dir> becomes one GoogleTest executable, registered with ctest
 # under <label>. Files named test_*_slow.cpp get <label>_slow instead, and
-# test_*_stability.cpp <label>_stability (ctest -L stability; CI runs all).
+# test_*_stability.cpp <label>_stability (ctest -L stability; CI runs all), and
+# test_*_heavy.cpp <label>_heavy: campaigns of half an hour or more, which
+# scripts/run-tests.sh leaves out unless GRANRHEO_HEAVY=1.
 function(granrheo_add_test_dir dir label)
   file(GLOB sources CONFIGURE_DEPENDS ${dir}/test_*.cpp)
   foreach(src ${sources})
@@ -16,8 +18,12 @@ function(granrheo_add_test_dir dir label)
     # a list "fitting;slow" would lose "slow". ctest -L takes a regex:
     # -L fitting matches fitting_slow, -L slow and -LE slow work too.
     set(labels ${label})
+    set(extra)
     if(name MATCHES "_slow$")
       set(labels ${label}_slow)
+    elseif(name MATCHES "_heavy$")
+      set(labels ${label}_heavy)
+      set(extra TIMEOUT 10800)
     elseif(name MATCHES "_stability$")
       set(labels ${label}_stability)
     endif()
@@ -25,7 +31,7 @@ function(granrheo_add_test_dir dir label)
       TEST_PREFIX "${label}."
       # ctest -j runs tests side by side: with libgomp's default spin-wait an
       # oversubscribed 2-thread test can stall for a time slice per barrier.
-      PROPERTIES LABELS "${labels}" ENVIRONMENT "OMP_WAIT_POLICY=passive"
+      PROPERTIES LABELS "${labels}" ENVIRONMENT "OMP_WAIT_POLICY=passive" ${extra}
       DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()
