@@ -68,7 +68,7 @@ struct Run {
   double stored_mu_se = NAN;  // /steady/mu se as the run wrote it
 };
 
-Run Analyse(const fs::path& f) {
+Run Analyse(const fs::path& f, const gd::BlockingOptions& blocking) {
   Run r;
   auto a = [&](const char* obj, const char* name) { return gd::io::ReadAttribute(f, obj, name); };
   gd::Scene scene;
@@ -82,7 +82,7 @@ Run Analyse(const fs::path& f) {
   if (start >= samples.size())
     throw std::runtime_error("run file '" + f.string() + "': steady_index " + std::to_string(start) +
                              " is beyond its " + std::to_string(samples.size()) + " samples");
-  r.m = gd::ComputeMeasurements(scene, samples, start, samples.size());
+  r.m = gd::ComputeMeasurements(scene, samples, start, samples.size(), blocking);
   r.info = {scene.I, scene.C, scene.K, strain, scene.grains};
   r.key = "I=" + G(scene.I) + " C=" + G(scene.C) + " K=" + G(scene.K) + " grains=" + std::to_string(scene.grains) +
           " strain=" + G(strain);
@@ -112,6 +112,7 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   std::vector<std::string> dirs;
   std::string out_dir;
   bool fail_on_low = false;
+  gd::BlockingOptions blocking;
   gd::ReplicaCheckOptions o;
   po::options_description opts("Replicas");
   opts.add_options()
@@ -119,6 +120,9 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
        "directories of run files (sweeps with --seeds 1,2,...); runs of one case in several directories are "
        "pooled")
       ("out", po::value(&out_dir), "where replicas.csv and replicas.md go (default: the first --dir)")
+      ("spectral-min-blocks", po::value(&blocking.spectral_min_blocks)->default_value(blocking.spectral_min_blocks),
+       "re-analyse with the spectral SE's block levels down to this many blocks (the runs' default: 32; fewer "
+       "reaches slower components, at a higher SE on white noise)")
       ("fail-on-low", po::bool_switch(&fail_on_low),
        "exit 3 when the pooled row of any quantity says the reported (spectral) SE is low")
       ("confidence", po::value(&o.confidence)->default_value(o.confidence, Text(o.confidence)),
@@ -150,6 +154,8 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   for (const auto& d : dirs)
     if (!fs::is_directory(d)) return BadInput("--dir '" + d + "' is not a directory");
   if (out_dir.empty()) out_dir = dirs.front();
+  if (blocking.spectral_min_blocks < 16)  // an AR fit needs 16 samples
+    return BadInput("--spectral-min-blocks must be >= 16, got " + std::to_string(blocking.spectral_min_blocks));
   std::string dir;  // as printed in the report
   for (const auto& d : dirs) dir += (dir.empty() ? "" : "`, `") + d;
 
@@ -157,7 +163,7 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   std::vector<Run> runs;
   try {
     for (const auto& d : dirs)
-      for (const auto& f : RunFilesIn(d, {}, notes)) runs.push_back(Analyse(f));
+      for (const auto& f : RunFilesIn(d, {}, notes)) runs.push_back(Analyse(f, blocking));
   } catch (const std::exception& e) {
     std::cerr << kName << ": " << e.what() << "\n";
     return 1;
@@ -170,7 +176,8 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   csv << "case,I,C,K,grains,strain,quantity,replicas,mean,sd,method,rms_se,ratio,ratio_low,ratio_high,verdict\n";
   md << "# Replica check of the reported SEs\n\n"
      << "granrheo " << granrheo::kVersion << " (" << granrheo::kGitDescribe << "), " << runs.size()
-     << " run files in `" << dir << "`. Per case, sd is the spread of the replicas' means (n - 1);\n"
+     << " run files in `" << dir << "`; spectral SE with block levels down to " << blocking.spectral_min_blocks
+     << " blocks. Per case, sd is the spread of the replicas' means (n - 1);\n"
      << "ratio = sd / rms(SE) should be 1. Interval: " << Fixed(100 * o.confidence, 0)
      << "% chi-square on n - 1 dof. 'SE low' / 'SE high': the whole interval says the SE is off by more than "
      << Fixed(100 * o.tolerance, 0) << "%.\n";

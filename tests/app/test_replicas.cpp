@@ -85,6 +85,27 @@ TEST_F(Replicas, SpreadAndRmsSeAreThoseOfTheRuns) {
   ASSERT_EQ(RunCommand("replicas --dir a b --out pooled --fail-on-low"), 0) << Err();
   EXPECT_EQ(Slurp(dir_ / "pooled" / "replicas.csv"), Slurp(dir_ / "runs" / "replicas.csv"));
   EXPECT_FALSE(fs::exists(dir_ / "a" / "replicas.csv"));
+
+  // Block levels down to 16 blocks: one more level in the max, so no
+  // spectral SE can fall, and the blocking ones are unchanged.
+  ASSERT_EQ(RunCommand("replicas --dir runs --out levels16 --spectral-min-blocks 16"), 0) << Err();
+  const auto l16 = Lines(Slurp(dir_ / "levels16" / "replicas.csv"));
+  ASSERT_EQ(l16.size(), r.size());
+  int raised = 0;
+  for (std::size_t k = 1; k < r.size(); ++k) {
+    const auto a = Fields(r[k]), b = Fields(l16[k]);
+    if (a[0] == "pooled") continue;
+    const double se32 = std::stod(a[rh.at("rms_se")]), se16 = std::stod(b[rh.at("rms_se")]);
+    if (a[rh.at("method")] == "spectral") {
+      EXPECT_GE(se16, se32 * (1 - 1e-12)) << r[k];
+      raised += se16 > se32 * (1 + 1e-9);
+    } else {
+      EXPECT_EQ(se16, se32) << r[k];
+    }
+  }
+  EXPECT_GT(raised, 0) << "the option changed nothing";
+  EXPECT_EQ(RunCommand("replicas --dir runs --spectral-min-blocks 8"), 2);
+  EXPECT_NE(Err().find("--spectral-min-blocks must be >= 16"), std::string::npos) << Err();
 }
 
 TEST_F(Replicas, BadInputIsNamed) {
