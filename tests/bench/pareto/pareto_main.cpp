@@ -101,8 +101,10 @@ std::vector<Cut> Cuts(const Run& r) {
   };
   for (const Start st : {Start{"as run", r.steady_index}, Start{"0.5 fixed", FirstAtStrain(s, 0.5)}}) {
     const double s0 = s[st.index].strain;
+    // A window of W strain ends within a sample or so of s0 + W.
+    const double slack = 1.5 * (s.back().strain - s.front().strain) / static_cast<double>(s.size() - 1);
     for (double w : kWindows) {
-      if (s0 + w > end_strain + 1e-6) continue;
+      if (s0 + w > end_strain + slack) continue;
       const std::size_t e = std::max(FirstAtStrain(s, s0 + w), st.index + 1);
       if (e - st.index < kMinSamples) continue;
       cuts.push_back({st.name, w, st.index, std::min(e, s.size()), true});
@@ -377,6 +379,22 @@ int main(int argc, char** argv) {
     md << "| " << key << " | " << ref.grains << " grains, t_c/" << ref.spc << " | " << ref.runs << " | " << F(ref.window, 3)
        << " | " << F(ref.mu, 5) << " | " << F(ref.mu_se, 2) << " | " << F(ref.phi, 5) << " | " << F(ref.phi_se, 2)
        << " |\n";
+  // Do the error bars predict the error? Over a case's settings with the
+  // run's own transient rule: rms error against the rms of (SE, reference SE).
+  md << "\nError bars against errors, per case, over its settings with the run's own transient rule: "
+        "sqrt(mean error^2 / mean(SE^2 + reference SE^2)); 1 when the SEs predict the errors (no bias), above 1 "
+        "when a bias (cell size, dt, transient) or low SEs add to them.\n\n| case | mu | phi |\n|---|---|---|\n";
+  for (const auto& [key, ref] : refs) {
+    double e_mu = 0, s_mu = 0, e_phi = 0, s_phi = 0;
+    for (const auto& r : rows) {
+      if (r.case_key != key || r.rule != "as run") continue;
+      e_mu += r.mu_rms * r.mu_rms;
+      s_mu += r.mu_se * r.mu_se + ref.mu_se * ref.mu_se;
+      e_phi += r.phi_rms * r.phi_rms;
+      s_phi += r.phi_se * r.phi_se + ref.phi_se * ref.phi_se;
+    }
+    if (s_mu > 0) md << "| " << key << " | " << F(std::sqrt(e_mu / s_mu), 3) << " | " << F(std::sqrt(e_phi / s_phi), 3) << " |\n";
+  }
   for (const char* q : {"mu", "phi"}) {
     const bool is_mu = std::string(q) == "mu";
     md << "\n## Front for " << q << "\n\nSettings no cheaper setting of the same case beats (rule: where the steady "
