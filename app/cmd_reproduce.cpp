@@ -447,6 +447,7 @@ int granrheo::app::RunReport(int argc, char** argv) {
   if (in_dir.empty()) return bad("no DIR given (granrheo report DIR)");
   const fs::path dir(in_dir);
   if (!fs::is_directory(dir)) return bad("DIR: '" + in_dir + "' is not a directory");
+  const bool data_from_dir = data_files.empty();
   if (data_files.empty()) {
     for (const fs::path& f : {dir / "runs" / "measurements.csv", dir / "measurements.csv"})
       if (fs::exists(f)) {
@@ -498,7 +499,23 @@ int granrheo::app::RunReport(int argc, char** argv) {
   for (const auto& f : data_files) files += (files.empty() ? "" : ", ") + f;
   report.run_notes.push_back("measurements read from " + files + " (no simulation in this command)");
   report.se_methods = "as recorded when the data were made (not in the CSV)";
-  const int code = FitStage("granrheo report", data, keep_banded, command, report.plan_path, out_dir, report);
+  int code = FitStage("granrheo report", data, keep_banded, command, report.plan_path, out_dir, report);
+  // Run files beside the data (a reproduce directory): mu = beta F is checked
+  // as reproduce checks it; a bare CSV cannot be, and the report says so.
+  std::vector<fs::path> run_files;
+  if (data_from_dir && fs::is_directory(dir / "runs")) {
+    std::ostringstream skipped;
+    try {
+      run_files = RunFilesIn(dir / "runs", {}, skipped);
+    } catch (const std::exception& e) {
+      report.run_notes.push_back(std::string("run files not listed: ") + e.what());
+    }
+  }
+  if (!run_files.empty()) {
+    if (CheckIdentity(run_files, report) != 0 && code == 0) code = 1;
+  } else {
+    report.run_notes.push_back("mu = beta F not checked: no run files beside the measurements (DIR/runs/*.h5)");
+  }
   report.command_line = command;
   report.data = &data;
   report.snapshot_dir = fs::exists(dir / "runs" / "snapshots") ? dir / "runs" / "snapshots" : dir / "snapshots";

@@ -308,9 +308,13 @@ TEST_F(Reproduce, ReportFromMeasurementsGivesTheSameTableWithoutSimulating) {
   EXPECT_NE(md.find("no simulation in this command"), std::string::npos) << md;
   EXPECT_TRUE(fs::exists(dir_ / "again" / "figures" / "fig4d.png")) << "snapshots read from rep/runs/snapshots";
   EXPECT_FALSE(fs::exists(dir_ / "again" / "runs")) << "report must not simulate";
+  // The run files beside the data are checked for mu = beta F, as reproduce does.
+  EXPECT_NE(md.find("## Check: mu = beta F in every run"), std::string::npos) << md;
+  EXPECT_NE(Out().find("mu = beta F holds in"), std::string::npos) << Out();
   // A user's own file, no plan: said so.
   ASSERT_EQ(RunCommand("report rep --data rep/runs/measurements.csv --out mine"), 0) << Err();
   EXPECT_TRUE(fs::exists(dir_ / "mine" / "report.html"));
+  EXPECT_NE(Slurp(dir_ / "mine" / "report.md").find("mu = beta F not checked"), std::string::npos);
   EXPECT_EQ(RunCommand("report nosuchdir"), 2);
   EXPECT_NE(Err().find("'nosuchdir' is not a directory"), std::string::npos) << Err();
 }
