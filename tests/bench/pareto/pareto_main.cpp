@@ -165,6 +165,11 @@ struct Row {
   double mu_rms = 0, mu_bias = 0, mu_se = 0;     // rms error, mean error, rms reported SE
   double phi_rms = 0, phi_bias = 0, phi_se = 0;
   bool mu_front = false, phi_front = false;
+  // bias / sqrt(rms SE^2 / seeds + reference SE^2): is the mean error noise?
+  double mu_bias_z = 0, phi_bias_z = 0;
+  // Front by the reported SE among settings whose |bias z| <= kBiasZ: with 3
+  // seeds the measured rms error ranks settings by luck; the SE does not.
+  bool mu_se_front = false, phi_se_front = false;
 };
 
 std::string F(double v, int digits = 4) {
@@ -175,6 +180,8 @@ std::string F(double v, int digits = 4) {
 
 // Settings on the front: no setting of the same case is both cheaper (or as
 // cheap) and more accurate.
+constexpr double kBiasZ = 3.0;
+
 void MarkFront(std::vector<Row*> rows, double Row::*err, bool Row::*flag) {
   std::sort(rows.begin(), rows.end(), [&](const Row* a, const Row* b) {
     return a->cost != b->cost ? a->cost < b->cost : a->*err < b->*err;
@@ -343,6 +350,8 @@ int main(int argc, char** argv) {
     row.mu_se = std::sqrt(row.mu_se);
     row.phi_rms = std::sqrt(row.phi_rms);
     row.phi_se = std::sqrt(row.phi_se);
+    row.mu_bias_z = row.mu_bias / std::sqrt(row.mu_se * row.mu_se / n + ref.mu_se * ref.mu_se);
+    row.phi_bias_z = row.phi_bias / std::sqrt(row.phi_se * row.phi_se / n + ref.phi_se * ref.phi_se);
     rows.push_back(row);
   }
   std::map<std::string, std::vector<Row*>> by_case;
@@ -350,6 +359,13 @@ int main(int argc, char** argv) {
   for (auto& [key, list] : by_case) {
     MarkFront(list, &Row::mu_rms, &Row::mu_front);
     MarkFront(list, &Row::phi_rms, &Row::phi_front);
+    std::vector<Row*> mu_ok, phi_ok;
+    for (Row* r : list) {
+      if (std::abs(r->mu_bias_z) <= kBiasZ) mu_ok.push_back(r);
+      if (std::abs(r->phi_bias_z) <= kBiasZ) phi_ok.push_back(r);
+    }
+    MarkFront(mu_ok, &Row::mu_se, &Row::mu_se_front);
+    MarkFront(phi_ok, &Row::phi_se, &Row::phi_se_front);
   }
   std::sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
     return a.case_key != b.case_key ? a.case_key < b.case_key : a.cost < b.cost;
@@ -357,12 +373,13 @@ int main(int argc, char** argv) {
 
   std::ostringstream csv, md;
   csv << "case,grains,steps_per_collision,rule,window_strain,seeds,targets_met,particle_steps,cpu_seconds,mu_rms_error,mu_bias,"
-         "mu_rms_se,mu_front,phi_rms_error,phi_bias,phi_rms_se,phi_front\n";
+         "mu_rms_se,mu_bias_z,mu_front,mu_se_front,phi_rms_error,phi_bias,phi_rms_se,phi_bias_z,phi_front,phi_se_front\n";
   for (const auto& r : rows)
     csv << "\"" << r.case_key << "\"," << r.grains << "," << r.spc << ",\"" << r.rule << "\"," << F(r.window, 6) << ","
         << r.seeds << "," << r.met << "," << F(r.cost, 6) << "," << F(r.cost * to_cpu, 6) << "," << F(r.mu_rms, 6) << "," << F(r.mu_bias, 6) << ","
-        << F(r.mu_se, 6) << "," << r.mu_front << "," << F(r.phi_rms, 6) << "," << F(r.phi_bias, 6) << ","
-        << F(r.phi_se, 6) << "," << r.phi_front << "\n";
+        << F(r.mu_se, 6) << "," << F(r.mu_bias_z, 3) << "," << r.mu_front << "," << r.mu_se_front << ","
+        << F(r.phi_rms, 6) << "," << F(r.phi_bias, 6) << "," << F(r.phi_se, 6) << "," << F(r.phi_bias_z, 3) << ","
+        << r.phi_front << "," << r.phi_se_front << "\n";
 
   md << "# Run time against error\n\n"
      << runs.size() << " run files under `" << study.string()
@@ -395,21 +412,27 @@ int main(int argc, char** argv) {
     }
     if (s_mu > 0) md << "| " << key << " | " << F(std::sqrt(e_mu / s_mu), 3) << " | " << F(std::sqrt(e_phi / s_phi), 3) << " |\n";
   }
-  for (const char* q : {"mu", "phi"}) {
+  for (const char* q : {"mu", "phi"})
+    for (int by_se = 0; by_se < 2; ++by_se) {
     const bool is_mu = std::string(q) == "mu";
-    md << "\n## Front for " << q << "\n\nSettings no cheaper setting of the same case beats (rule: where the steady "
-          "window starts and how long it is).\n\n"
-       << "| case | grains | dt | rule | window | seeds | 10^6 particle-steps | CPU s | rms error | bias | rms SE |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    md << "\n## Front for " << q << (by_se ? ", by the reported SE" : ", by the measured error") << "\n\n"
+       << (by_se ? "Settings whose mean error is within 3 of its SE (bias z), ranked by their rms reported SE: no "
+                   "cheaper such setting has a smaller SE. With 3 seeds this ranking is the robust one."
+                 : "Settings no cheaper setting of the same case beats in rms error against the reference. With 3 "
+                   "seeds an rms error is uncertain by about 40%: lucky settings appear here.")
+       << " Rule: where the steady window starts and how long it is.\n\n"
+       << "| case | grains | dt | rule | window | seeds | 10^6 particle-steps | CPU s | rms error | bias | bias z | rms SE |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : rows) {
-      if (!(is_mu ? r.mu_front : r.phi_front)) continue;
+      const bool on = by_se ? (is_mu ? r.mu_se_front : r.phi_se_front) : (is_mu ? r.mu_front : r.phi_front);
+      if (!on) continue;
       md << "| " << r.case_key << " | " << r.grains << " | t_c/" << r.spc << " | " << r.rule
          << (r.rule.rfind("target", 0) == 0 ? " (" + std::to_string(r.met) + "/" + std::to_string(r.seeds) + " met)" : "")
          << " | " << F(r.window, 3) << " | " << r.seeds << " | " << F(1e-6 * r.cost, 3) << " | " << F(r.cost * to_cpu, 3) << " | "
          << F(is_mu ? r.mu_rms : r.phi_rms, 2) << " | " << F(is_mu ? r.mu_bias : r.phi_bias, 2) << " | "
-         << F(is_mu ? r.mu_se : r.phi_se, 2) << " |\n";
+         << F(is_mu ? r.mu_bias_z : r.phi_bias_z, 2) << " | " << F(is_mu ? r.mu_se : r.phi_se, 2) << " |\n";
     }
-  }
+    }
 
   // Figures: error against cost per case, every setting and the front.
   std::string looked;
@@ -423,24 +446,31 @@ int main(int argc, char** argv) {
       const bool is_mu = std::string(q) == "mu";
       std::ostringstream dat, gp;
       for (const auto& key : cases) {
-        for (int front = 0; front < 2; ++front) {
-          dat << "# " << key << (front ? " front" : " all") << "\n";
-          for (const auto& r : rows)
-            if (r.case_key == key && (!front || (is_mu ? r.mu_front : r.phi_front)))
-              dat << F(r.cost * to_cpu, 6) << " " << F(is_mu ? r.mu_rms : r.phi_rms, 6) << " " << r.grains << "\n";
+        for (int block = 0; block < 3; ++block) {  // every setting, measured front, SE front
+          dat << "# " << key << (block == 0 ? " all" : block == 1 ? " front by error" : " front by SE") << "\n";
+          for (const auto& r : rows) {
+            const bool on = block == 0   ? true
+                            : block == 1 ? (is_mu ? r.mu_front : r.phi_front)
+                                         : (is_mu ? r.mu_se_front : r.phi_se_front);
+            if (r.case_key == key && on)
+              dat << F(r.cost * to_cpu, 6) << " " << F(block == 2 ? (is_mu ? r.mu_se : r.phi_se) : (is_mu ? r.mu_rms : r.phi_rms), 6)
+                  << " " << r.grains << "\n";
+          }
           dat << "\n\n";
         }
       }
       const std::string name = std::string("pareto_") + q;
       gp << "set terminal pngcairo size 1100,850 font ',10'\nset output '" << name << ".png'\n"
          << "set multiplot layout 2,2 title 'rms error of " << q
-         << " against CPU seconds per run (grey: every setting; line: the front)'\n"
+         << " against CPU seconds per run (grey: every setting; red: front by measured error; blue: front by "
+            "reported SE)'\n"
          << "set logscale xy\nset xlabel 'CPU seconds per run'\nset ylabel 'rms error of " << q << "'\nset key off\n";
       for (std::size_t k = 0; k < cases.size(); ++k)
-        gp << "set title '" << cases[k] << "'\nplot '" << name << ".dat' index " << 2 * k
-           << " using 1:2 with points pt 7 ps 0.5 lc rgb '#aaaaaa', '' index " << 2 * k + 1
-           << " using 1:2:3 with linespoints pt 7 ps 0.9 lc rgb '#c0392b', '' index " << 2 * k + 1
-           << " using 1:2:3 with labels offset 1.2,0.6 font ',8'\n";
+        gp << "set title '" << cases[k] << "'\nplot '" << name << ".dat' index " << 3 * k
+           << " using 1:2 with points pt 7 ps 0.5 lc rgb '#aaaaaa', '' index " << 3 * k + 1
+           << " using 1:2 with linespoints pt 7 ps 0.9 lc rgb '#c0392b', '' index " << 3 * k + 2
+           << " using 1:2 with linespoints pt 5 ps 0.7 lc rgb '#2e6da4', '' index " << 3 * k + 2
+           << " using 1:2:3 with labels offset 1.2,-0.6 font ',8' tc rgb '#2e6da4'\n";
       gp << "unset multiplot\n";
       gd::io::WriteTextAtomically(out / (name + ".dat"), dat.str());
       gd::io::WriteTextAtomically(out / (name + ".gp"), gp.str());
