@@ -181,6 +181,7 @@ std::string F(double v, int digits = 4) {
 // Settings on the front: no setting of the same case is both cheaper (or as
 // cheap) and more accurate.
 constexpr double kBiasZ = 3.0;
+constexpr double kErrorOverSe = 2.0;
 
 void MarkFront(std::vector<Row*> rows, double Row::*err, bool Row::*flag) {
   std::sort(rows.begin(), rows.end(), [&](const Row* a, const Row* b) {
@@ -359,10 +360,17 @@ int main(int argc, char** argv) {
   for (auto& [key, list] : by_case) {
     MarkFront(list, &Row::mu_rms, &Row::mu_front);
     MarkFront(list, &Row::phi_rms, &Row::phi_front);
+    // Admitted to the SE front: no significant bias, and error bars that are
+    // not far below the errors (short windows report SEs from few effective
+    // samples; with 3 seeds a ratio above 2 has a chance below 1%).
+    const Reference& ref = refs.at(key);
+    auto honest = [](double rms, double se, double ref_se, double z) {
+      return std::abs(z) <= kBiasZ && rms <= kErrorOverSe * std::sqrt(se * se + ref_se * ref_se);
+    };
     std::vector<Row*> mu_ok, phi_ok;
     for (Row* r : list) {
-      if (std::abs(r->mu_bias_z) <= kBiasZ) mu_ok.push_back(r);
-      if (std::abs(r->phi_bias_z) <= kBiasZ) phi_ok.push_back(r);
+      if (honest(r->mu_rms, r->mu_se, ref.mu_se, r->mu_bias_z)) mu_ok.push_back(r);
+      if (honest(r->phi_rms, r->phi_se, ref.phi_se, r->phi_bias_z)) phi_ok.push_back(r);
     }
     MarkFront(mu_ok, &Row::mu_se, &Row::mu_se_front);
     MarkFront(phi_ok, &Row::phi_se, &Row::phi_se_front);
@@ -416,8 +424,9 @@ int main(int argc, char** argv) {
     for (int by_se = 0; by_se < 2; ++by_se) {
     const bool is_mu = std::string(q) == "mu";
     md << "\n## Front for " << q << (by_se ? ", by the reported SE" : ", by the measured error") << "\n\n"
-       << (by_se ? "Settings whose mean error is within 3 of its SE (bias z), ranked by their rms reported SE: no "
-                   "cheaper such setting has a smaller SE. With 3 seeds this ranking is the robust one."
+       << (by_se ? "Settings whose mean error is within 3 of its SE (bias z) and whose rms error is at most twice "
+                   "their error bar (rms SE with the reference's), ranked by their rms reported SE: no cheaper such "
+                   "setting has a smaller SE. With 3 seeds this ranking is the robust one."
                  : "Settings no cheaper setting of the same case beats in rms error against the reference. With 3 "
                    "seeds an rms error is uncertain by about 40%: lucky settings appear here.")
        << " Rule: where the steady window starts and how long it is.\n\n"
