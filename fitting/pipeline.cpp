@@ -164,14 +164,20 @@ LawData Collect(const Columns& cols, const std::vector<std::size_t>& rows, const
 
 }  // namespace
 
-std::vector<std::string> ResolveLaws(const Dataset& ds, const PipelineOptions& o) {
+std::vector<std::string> ResolveLaws(const Dataset& ds, const PipelineOptions& o, std::vector<std::string>* notes) {
   std::vector<std::string> in = o.laws;
   if (in.empty()) {
-    for (const auto& spec : LawTable())
-      if (spec.default_use == DefaultUse::kAlways ||
-          (spec.default_use == DefaultUse::kWhereColumnsExist && DatasetSupportsLaw(ds, spec.name) &&
-           EmptyRequiredValues(ds, spec.name).empty()))
+    for (const auto& spec : LawTable()) {
+      if (spec.default_use == DefaultUse::kAlways) {
         in.emplace_back(spec.name);
+      } else if (spec.default_use == DefaultUse::kWhereColumnsExist && DatasetSupportsLaw(ds, spec.name)) {
+        // Left out for empty cells is said, not dropped silently.
+        if (const std::string why = EmptyRequiredValues(ds, spec.name); why.empty())
+          in.emplace_back(spec.name);
+        else if (notes)
+          notes->push_back("law '" + std::string(spec.name) + "' not fitted: " + why);
+      }
+    }
   }
   std::vector<std::string> out;
   for (const std::string& word : in) {
@@ -458,13 +464,7 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
 
 PipelineResult RunPipeline(const Dataset& ds, const PipelineOptions& o) {
   PipelineResult res;
-  res.laws = ResolveLaws(ds, o);
-  // A default extra left out for empty cells is said, not dropped silently.
-  if (o.laws.empty())
-    for (const auto& spec : LawTable())
-      if (spec.default_use == DefaultUse::kWhereColumnsExist && DatasetSupportsLaw(ds, spec.name))
-        if (const std::string why = EmptyRequiredValues(ds, spec.name); !why.empty())
-          res.notes.push_back("law '" + std::string(spec.name) + "' not fitted: " + why);
+  res.laws = ResolveLaws(ds, o, &res.notes);
   res.provenance = ds.Provenance();
   ValidateForLaws(ds, res.laws);  // throws DatasetError: nothing is fitted
 

@@ -74,9 +74,11 @@ struct PipelineResult {
 };
 
 // The law list the pipeline will run (default set resolved, aliases mapped,
-// duplicates removed, staged mu pulls in mu_d). Throws std::invalid_argument
-// naming an unknown law.
-std::vector<std::string> ResolveLaws(const Dataset& ds, const PipelineOptions& options);
+// duplicates removed, staged mu pulls in mu_d). A default extra whose column
+// is empty in some rows is left out, and `notes` (when given) says why.
+// Throws std::invalid_argument naming an unknown law.
+std::vector<std::string> ResolveLaws(const Dataset& ds, const PipelineOptions& options,
+                                     std::vector<std::string>* notes = nullptr);
 
 // Validates the dataset for the resolved laws (throws DatasetError naming
 // file, line and column; nothing is fitted then), then fits.
