@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -53,5 +54,27 @@ class BinaryTest : public ::testing::Test {
  private:
   std::string prefix_;
 };
+
+// Splits a CSV line whose only quoted field is the first (granrheo's case
+// keys, e.g. replicas.csv); and a header line into column indices.
+inline std::vector<std::string> CsvFields(const std::string& line) {
+  std::vector<std::string> f;
+  std::size_t i = 0;
+  if (!line.empty() && line[0] == '"') {
+    const std::size_t q = line.find('"', 1);
+    f.push_back(line.substr(1, q - 1));
+    i = q + 2;
+  }
+  for (std::size_t j; (j = line.find(',', i)) != std::string::npos; i = j + 1) f.push_back(line.substr(i, j - i));
+  f.push_back(line.substr(i));
+  return f;
+}
+
+inline std::map<std::string, std::size_t> CsvHeader(const std::string& line) {
+  std::map<std::string, std::size_t> h;
+  const auto f = CsvFields(line);
+  for (std::size_t k = 0; k < f.size(); ++k) h[f[k]] = k;
+  return h;
+}
 
 }  // namespace granrheo::testing

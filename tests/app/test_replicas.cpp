@@ -15,26 +15,8 @@ class Replicas : public granrheo::testing::BinaryTest {
   Replicas() : BinaryTest("granrheo_test_replicas") {}
 };
 
-// Splits a CSV line whose only quoted field is the first.
-std::vector<std::string> Fields(const std::string& line) {
-  std::vector<std::string> f;
-  std::size_t i = 0;
-  if (!line.empty() && line[0] == '"') {
-    const std::size_t q = line.find('"', 1);
-    f.push_back(line.substr(1, q - 1));
-    i = q + 2;
-  }
-  for (std::size_t j; (j = line.find(',', i)) != std::string::npos; i = j + 1) f.push_back(line.substr(i, j - i));
-  f.push_back(line.substr(i));
-  return f;
-}
-
-std::map<std::string, std::size_t> Header(const std::string& line) {
-  std::map<std::string, std::size_t> h;
-  const auto f = Fields(line);
-  for (std::size_t k = 0; k < f.size(); ++k) h[f[k]] = k;
-  return h;
-}
+using granrheo::testing::CsvFields;
+using granrheo::testing::CsvHeader;
 
 }  // namespace
 
@@ -44,10 +26,10 @@ TEST_F(Replicas, SpreadAndRmsSeAreThoseOfTheRuns) {
   // The runs' own means and (spectral, the default) SEs of mu.
   const auto m = Lines(Slurp(dir_ / "runs" / "measurements.csv"));
   ASSERT_EQ(m.size(), 4u);
-  const auto mh = Header(m[0]);
+  const auto mh = CsvHeader(m[0]);
   std::vector<double> mu, se;
   for (std::size_t k = 1; k < m.size(); ++k) {
-    const auto f = Fields(m[k]);
+    const auto f = CsvFields(m[k]);
     mu.push_back(std::stod(f[mh.at("mu")]));
     se.push_back(std::stod(f[mh.at("mu_se")]));
   }
@@ -58,10 +40,10 @@ TEST_F(Replicas, SpreadAndRmsSeAreThoseOfTheRuns) {
 
   const auto r = Lines(Slurp(dir_ / "runs" / "replicas.csv"));
   ASSERT_GT(r.size(), 2u);
-  const auto rh = Header(r[0]);
+  const auto rh = CsvHeader(r[0]);
   bool found = false;
   for (std::size_t k = 1; k < r.size(); ++k) {
-    const auto f = Fields(r[k]);
+    const auto f = CsvFields(r[k]);
     if (f[rh.at("quantity")] != "mu" || f[rh.at("method")] != "spectral" || f[0] == "pooled") continue;
     found = true;
     EXPECT_EQ(f[rh.at("replicas")], "3");
@@ -93,7 +75,7 @@ TEST_F(Replicas, SpreadAndRmsSeAreThoseOfTheRuns) {
   ASSERT_EQ(l16.size(), r.size());
   int raised = 0;
   for (std::size_t k = 1; k < r.size(); ++k) {
-    const auto a = Fields(r[k]), b = Fields(l16[k]);
+    const auto a = CsvFields(r[k]), b = CsvFields(l16[k]);
     if (a[0] == "pooled") continue;
     const double se32 = std::stod(a[rh.at("rms_se")]), se16 = std::stod(b[rh.at("rms_se")]);
     if (a[rh.at("method")] == "spectral") {

@@ -65,20 +65,12 @@ TEST_F(ReplicasCorners, PooledSpreadMatchesTheReportedSEAtEveryCorner) {
   // Pooled rows of replicas.csv: ratio per (quantity, method).
   const auto lines = Lines(Slurp(campaign / "runs" / "replicas.csv"));
   ASSERT_GT(lines.size(), 1u);
-  std::map<std::string, std::size_t> h;
-  {
-    std::size_t k = 0, i = 0;
-    for (std::size_t j; (j = lines[0].find(',', i)) != std::string::npos; i = j + 1) h[lines[0].substr(i, j - i)] = k++;
-    h[lines[0].substr(i)] = k;
-  }
+  const auto h = granrheo::testing::CsvHeader(lines[0]);
   std::map<std::string, double> pooled;
   std::map<std::string, std::string> verdict;
   for (std::size_t r = 1; r < lines.size(); ++r) {
     if (lines[r].rfind("pooled,", 0) != 0) continue;
-    std::vector<std::string> f;
-    std::size_t i = 0;
-    for (std::size_t j; (j = lines[r].find(',', i)) != std::string::npos; i = j + 1) f.push_back(lines[r].substr(i, j - i));
-    f.push_back(lines[r].substr(i));
+    const auto f = granrheo::testing::CsvFields(lines[r]);
     const std::string key = f[h.at("quantity")] + "/" + f[h.at("method")];
     pooled[key] = std::stod(f[h.at("ratio")]);
     verdict[key] = f[h.at("verdict")];
