@@ -3,7 +3,7 @@
 # tests/validation/test_replicas_corners_heavy.cpp, in seed batches so that a
 # stop leaves a balanced set. Binary: ./granrheo (see VERSION).
 set -u
-cd /work/replicas4
+cd "$(dirname "$0")"  # the campaign directory, holding ./granrheo (VERSION: fc79f77)
 for batch in 1,2,3,4 5,6,7,8 9,10,11,12; do
   for corner in "0.005 0 1e-3" "0.005 10 1e-3" "0.01 0 1e-3" "0.01 10 1e-3" "0.3 10 1e-3" "0.052 2 1e-5"; do
     set -- $corner
