@@ -297,12 +297,14 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
       ("max-transient-strain", po::value(&run.max_transient_strain)->default_value(run.max_transient_strain, Text(run.max_transient_strain)),
        "give up waiting for steady state after this strain (result flagged)")
       ("target-se", po::value(&run.target_mu_rel_se)->default_value(run.target_mu_rel_se, Text(run.target_mu_rel_se)),
-       "stop early once SE(mu)/mu <= this (0 = off: full window); with --target-se-phi, once both are met. "
-       "A target counts only on an SE from >= 10 effective samples; the summary says whether each was met")
+       "stop early once SE(mu)/mu <= this (0 = off: full window), two-stage: after a pilot of --min-window strain "
+       "the run commits to the window that brings every target's SE to it (SE ~ W^-1/2) with >= 20 effective "
+       "samples, and runs to it (stopping where the SE first looks small picks lucky windows). "
+       "The summary says whether each target was met")
       ("target-se-phi", po::value(&run.target_phi_se)->default_value(run.target_phi_se, Text(run.target_phi_se)),
        "stop early once SE(phi) <= this, absolute (0 = off)")
       ("min-window", po::value(&run.min_window_strain)->default_value(run.min_window_strain, Text(run.min_window_strain)),
-       "with --target-se: shortest averaging window, strain")
+       "with --target-se: the pilot window, strain")
       ("check-strain", po::value(&run.check_strain)->default_value(run.check_strain, Text(run.check_strain)), "re-detect steady state every this strain")
       ("se-method", po::value(&se_method)->default_value(se_method, Text(se_method)),
        "SE of every mean: 'spectral' (AR spectral density at zero over the series and its block means) or "

@@ -26,12 +26,18 @@ bool PhiTargetMet(const Estimate& phi, const RunOptions& o) {
 }
 bool AnyTarget(const RunOptions& o) { return o.target_mu_rel_se > 0 || o.target_phi_se > 0; }
 
-// Every set target met on samples[start, end): the early-stop test.
-bool TargetsMet(const std::vector<Sample>& s, std::size_t start, const RunOptions& o) {
-  if (o.target_mu_rel_se > 0 && !MuTargetMet(MuEstimate(s, start, s.size(), o.blocking), o)) return false;
-  if (o.target_phi_se > 0 && !PhiTargetMet(FieldEstimate(s, start, s.size(), &Sample::phi, o.blocking), o))
-    return false;
-  return true;
+// The window every set target asks for, from the pilot samples[start, end).
+double CommittedTargetWindow(const std::vector<Sample>& s, std::size_t start, double pilot_window,
+                             const RunOptions& o) {
+  double factor = 1;
+  if (o.target_mu_rel_se > 0) {
+    const Estimate mu = MuEstimate(s, start, s.size(), o.blocking);
+    factor = std::max(factor, TargetWindowFactor(mu, o.target_mu_rel_se * std::abs(mu.mean)));
+  }
+  if (o.target_phi_se > 0)
+    factor = std::max(factor, TargetWindowFactor(FieldEstimate(s, start, s.size(), &Sample::phi, o.blocking),
+                                                 o.target_phi_se));
+  return pilot_window * factor;
 }
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -56,6 +62,14 @@ void KeepFrameIfDue(const Simulation& sim, const RunOptions& o, RunLoopState& st
 }
 
 }  // namespace
+
+double TargetWindowFactor(const Estimate& e, double target_se, double min_effective) {
+  if (!(target_se > 0)) return 1.0;
+  double f = 1.0;
+  if (e.se > 0) f = std::max(f, (e.se / target_se) * (e.se / target_se));
+  if (e.effective_samples > 0) f = std::max(f, min_effective / e.effective_samples);
+  return std::isfinite(f) ? f : 1.0;
+}
 
 std::string RunOptions::Validate() const {
   if (!(sample_strain > 0) || !std::isfinite(sample_strain))
@@ -240,10 +254,13 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
       const double window = strain - st.steady_strain;
       if (ss.index < samples.size() && window >= o.window_strain - 0.5 * o.sample_strain) break;
       if (AnyTarget(o) && window >= o.min_window_strain &&
-          samples.size() - ss.index >= 2 * static_cast<std::size_t>(o.blocking.min_blocks) &&
-          TargetsMet(samples, ss.index, o)) {
-        r.stopped_on_target = true;
-        break;
+          samples.size() - ss.index >= 2 * static_cast<std::size_t>(o.blocking.min_blocks)) {
+        if (st.target_window <= 0) st.target_window = CommittedTargetWindow(samples, ss.index, window, o);
+        st.planned = std::min(st.planned, st.steady_strain + st.target_window);
+        if (window >= st.target_window - 0.5 * o.sample_strain) {
+          r.stopped_on_target = true;
+          break;
+        }
       }
       if (at_cap) break;
     }
@@ -262,6 +279,7 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
   if (!r.interrupted && o.frame_every_strain > 0 &&
       (st.frames.empty() || st.frames.back().strain != sim->strain()))
     st.frames.push_back(io::CaptureFrame(sim->engine(), sim->strain(), sim->time()));
+  r.target_window_strain = st.target_window;
   r.samples = std::move(st.samples);
   r.frames = std::move(st.frames);
   if (!r.interrupted) AnalyzeRun(r);
@@ -284,9 +302,16 @@ std::string RunResult::Summary() const {
   std::snprintf(buf, sizeof buf,
                 "steady from strain %.3g (MSER x %.3g, min %.3g); averaged %zu samples over strain %.3g%s%s\n",
                 steady_strain, options.steady.transient_safety_factor, options.steady.min_transient_strain,
-                m.samples, m.window_strain, stopped_on_target ? " (stopped: SE targets met)" : "",
+                m.samples, m.window_strain, stopped_on_target ? " (the window the SE targets asked for)" : "",
                 steady_state_reached ? "" : " (NOT STEADY)");
   out << buf;
+  if (options.target_mu_rel_se > 0 || options.target_phi_se > 0) {
+    std::snprintf(buf, sizeof buf,
+                  "SE targets: window %.3g strain committed after a pilot of %g (each SE scaled to its target, "
+                  ">= %.0f effective samples)\n",
+                  target_window_strain, options.min_window_strain, kTargetEffectiveSamples);
+    out << buf;
+  }
   if (options.target_mu_rel_se > 0) {
     std::snprintf(buf, sizeof buf, "target SE(mu)/mu <= %g: %.3g, %s\n", options.target_mu_rel_se,
                   m.mu.mean != 0 ? std::abs(m.mu.se / m.mu.mean) : INFINITY, target_mu_met ? "met" : "NOT MET");

@@ -8,11 +8,19 @@
 //
 // Stopping rule: the run ends at the first check where
 //   strain >= steady start + window_strain                   (window complete), or
-//   target_mu_rel_se > 0, window >= min_window_strain and
-//   SE(mu)/mu <= target_mu_rel_se                              (error target met), or
+//   SE targets set and window >= the window they committed to  (targets), or
 //   strain >= max_transient_strain + window_strain           (cap: steady state not
 //                                                              reached in time).
 // The steady start is re-detected at every check (dem/steady_state.hpp).
+//
+// SE targets are two-stage (after Stein 1945): at the first check with a
+// window >= min_window_strain (the pilot) the run commits to the window that
+// brings each targeted SE to its target (SE ~ W^-1/2) with at least
+// kTargetEffectiveSamples effective samples, and then runs to it whatever the
+// SE does on the way. Stopping at the first check where the SE looks small
+// enough picks the windows whose SE happens to be low: on AR(1) series with
+// tau ~ 50 samples the spread of such means was 1.3-1.7x their reported SE,
+// against 0.98 for the committed window (tests/dem/test_run_target.cpp).
 
 #include <csignal>
 #include <cstdint>
@@ -43,10 +51,10 @@ struct RunOptions {
   // Give up waiting for steady state after this much strain (the run then
   // ends at max_transient_strain + window_strain, flagged not steady).
   double max_transient_strain = 20.0;
-  // Stop early once every target set here is met and the window is >=
-  // min_window_strain; 0 (default) = no target: average over window_strain.
-  // A target counts as met only on an SE from at least 10 effective samples
-  // (var / SE^2), below which the SE itself is uncertain by > 30%.
+  // Stop early at the window these targets ask for, from the pilot window
+  // (see the stopping rule above; never beyond window_strain); 0 (default) =
+  // no target: average over window_strain. The result says whether each was
+  // met, which needs >= 10 effective samples (var / SE^2) besides the SE.
   double target_mu_rel_se = 0.0;  // SE(mu) / mu
   double target_phi_se = 0.0;     // SE(phi), absolute
   double min_window_strain = 3.0;
@@ -81,7 +89,8 @@ struct RunResult {
   // false when the cap max_transient_strain + window_strain was hit before the
   // window completed after a detected steady start.
   bool steady_state_reached = false;
-  bool stopped_on_target = false;  // ended early: every target met
+  bool stopped_on_target = false;  // ended at the window the SE targets asked for
+  double target_window_strain = 0; // that window (0: no target, or no pilot yet)
   // Each target as judged on the final measurements (true when not set).
   bool target_mu_met = true;
   bool target_phi_met = true;
@@ -123,7 +132,16 @@ struct RunLoopState {
   double elapsed_seconds = 0;   // wall time of the run so far (all sessions)
   std::vector<io::SnapshotFrame> frames;  // kept so far (RunOptions::frame_every_strain)
   double next_frame = 0;        // strain of the next frame
+  double target_window = 0;     // committed window of the SE targets (0: none yet)
 };
+
+// SE targets: fewest effective samples the committed window must hold.
+inline constexpr double kTargetEffectiveSamples = 20;
+
+// The factor (>= 1) by which an averaging window must grow for `e` to reach
+// SE <= target_se with >= min_effective effective samples, both taken to
+// scale with the window (SE ~ W^-1/2, n_eff ~ W). target_se <= 0: 1.
+double TargetWindowFactor(const Estimate& e, double target_se, double min_effective = kTargetEffectiveSamples);
 
 // Checkpoints and interruption (all optional).
 struct RunControl {

@@ -30,6 +30,7 @@ void WriteCheckpoint(const std::filesystem::path& path, const Scene& scene, cons
     h5::WriteScalar(lg, "next_check", loop.next_check);
     h5::WriteScalar(lg, "planned", loop.planned);
     h5::WriteScalar(lg, "steady_strain", loop.steady_strain);
+    h5::WriteScalar(lg, "target_window", loop.target_window);
     h5::WriteScalar(lg, "prepare_seconds", loop.prepare_seconds);
     h5::WriteScalar(lg, "elapsed_seconds", loop.elapsed_seconds);
     H5::Group ts = lg.createGroup("timeseries");
@@ -83,6 +84,8 @@ Checkpoint ReadCheckpoint(const std::filesystem::path& path, const Scene& scene,
     c.loop.next_check = h5::ReadScalar<double>(lg, "next_check");
     c.loop.planned = h5::ReadScalar<double>(lg, "planned");
     c.loop.steady_strain = h5::ReadScalar<double>(lg, "steady_strain");
+    // Checkpoints from before the two-stage SE targets: no window committed yet.
+    if (lg.nameExists("target_window")) c.loop.target_window = h5::ReadScalar<double>(lg, "target_window");
     c.loop.prepare_seconds = h5::ReadScalar<double>(lg, "prepare_seconds");
     c.loop.elapsed_seconds = h5::ReadScalar<double>(lg, "elapsed_seconds");
     c.loop.samples = ReadTimeSeriesGroup(lg.openGroup("timeseries"));

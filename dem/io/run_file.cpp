@@ -108,6 +108,7 @@ void WriteRunOutcome(H5::Group g, const RunResult& r) {
   Attr(g, "steady_strain", r.steady_strain);
   AttrInt(g, "steady_state_reached", r.steady_state_reached);
   AttrInt(g, "stopped_on_target", r.stopped_on_target);
+  Attr(g, "target_window_strain", r.target_window_strain);
   AttrInt(g, "target_mu_met", r.target_mu_met);
   AttrInt(g, "target_phi_met", r.target_phi_met);
   Attr(g, "wall_seconds", r.wall_seconds);

@@ -157,7 +157,7 @@ TEST_F(Resume, SigtermWritesACheckpointAndResumeIsBitIdentical) {
 TEST_F(Resume, StopOnTargetHappensAtTheSameCheckAfterResume) {
   const std::vector<std::string> target = {"--target-se", "0.5", "--min-window", "0.5", "--check-strain", "0.37"};
   ASSERT_EQ(Run(With(With(kCase, target), {"--out", "a.h5"}), "a"), 0) << Err("a");
-  ASSERT_NE(Out("a").find("(stopped: SE targets met)"), std::string::npos) << Out("a");
+  ASSERT_NE(Out("a").find("(the window the SE targets asked for)"), std::string::npos) << Out("a");
   const auto args = With(With(kCase, target), {"--out", "t.h5", "--checkpoint-every", "0", "--progress-every", "0"});
   const pid_t pid = Spawn(args, "t");
   ASSERT_TRUE(WaitFor([&] { return Out("t").find("progress: strain 0.2") != std::string::npos; })) << Err("t");

@@ -5,8 +5,8 @@
 //   averaging window W       the first W strain of each run's steady window;
 //   transient rule           the run's own start (MSER x 2, >= 1 strain), or
 //                            a fixed start at 0.5 strain;
-//   --target-se rule         the window stops at the first check (every 0.5
-//                            strain, >= 1 strain) where SE(mu)/mu <= target
+//   --target-se rule         the run loop's two-stage rule: a pilot of 3 strain,
+//                            then the window TargetWindowFactor commits to
 //                            on >= 10 effective samples.
 // A setting's cost is the particle-steps of one run cut at its window's end
 // (preparation included), which machine load does not change; it is shown in
@@ -28,6 +28,7 @@
 #include "dem/io/atomic_file.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
+#include "dem/run.hpp"
 #include "dem/steady_state.hpp"
 
 namespace fs = std::filesystem;
@@ -110,18 +111,21 @@ std::vector<Cut> Cuts(const Run& r) {
       cuts.push_back({st.name, w, st.index, std::min(e, s.size()), true});
     }
   }
+  // SE targets as the run loop applies them (dem/run.hpp): a pilot of
+  // RunOptions::min_window_strain, then the committed window; a window the
+  // stored series does not reach is cut at its end and counts as not met.
+  const double pilot = gd::RunOptions{}.min_window_strain;
   for (double t : kTargets) {
     const std::size_t st = r.steady_index;
     const double s0 = s[st].strain;
     Cut c{"target " + gd::io::FormatCsvNumber(t, false), 0, st, s.size(), false};
-    for (double w = 1.0; s0 + w <= end_strain + 1e-6; w += 0.5) {
-      const std::size_t e = std::min(FirstAtStrain(s, s0 + w), s.size());
-      const gd::Estimate mu = gd::MuEstimate(s, st, e);
-      if (mu.effective_samples >= 10 && std::abs(mu.se / mu.mean) <= t) {
-        c.end = e;
-        c.met = true;
-        break;
-      }
+    if (s0 + pilot <= end_strain + 1e-6) {
+      const std::size_t pe = std::min(FirstAtStrain(s, s0 + pilot), s.size());
+      const gd::Estimate mu = gd::MuEstimate(s, st, pe);
+      const double w = pilot * gd::TargetWindowFactor(mu, t * std::abs(mu.mean));
+      if (s0 + w <= end_strain + 1e-6) c.end = std::min(FirstAtStrain(s, s0 + w), s.size());
+      const gd::Estimate fin = gd::MuEstimate(s, st, c.end);
+      c.met = s0 + w <= end_strain + 1e-6 && fin.effective_samples >= 10 && std::abs(fin.se / fin.mean) <= t;
     }
     cuts.push_back(c);
   }
