@@ -285,12 +285,24 @@ std::string FirstParameterDifference(const std::filesystem::path& path, const Sc
                                      const SimulationOptions& simulation, const RunOptions& run,
                                      const std::function<bool(const RecordedParameter&)>& compared) {
   const auto want = RecordedParameters(scene, SimulationOptionsAsUsed(scene, simulation, run), run);
+  // A parameter added after the file was written: its default is the
+  // behaviour from before it existed, so a request at the default matches.
+  const auto defaults = RecordedParameters(Scene{}, SimulationOptionsAsUsed(scene, SimulationOptions{}, RunOptions{}),
+                                           RunOptions{});
+  auto is_default = [&](const RecordedParameter& p) {
+    for (const auto& d : defaults)
+      if (d.group == p.group && d.name == p.name) return d.value == p.value;
+    return false;
+  };
   return WithFile(path, "its parameters", [&](H5::H5File& file) -> std::string {
     for (const auto& p : want) {
       if (!compared(p)) continue;
       const std::string where = p.group + "." + p.name;
       H5::Group g = file.openGroup("/" + p.group);
-      if (!g.attrExists(p.name)) return where + ": not recorded in the run file (requested " + p.Text() + ")";
+      if (!g.attrExists(p.name)) {
+        if (is_default(p)) continue;
+        return where + ": not recorded in the run file (requested " + p.Text() + ", not its default)";
+      }
       H5::Attribute a = g.openAttribute(p.name);
       h5::CheckOneValue(a, where);
       RecordedParameter have = p;

@@ -314,17 +314,40 @@ TEST(RunFile, FirstParameterDifferenceNamesTheParameter) {
   sim.skin = 0.25;
   EXPECT_EQ(io::FirstParameterDifference(h5, r.scene, sim, r.options),
             "run.simulation.skin: run file has 0.3, requested 0.25");
-  // Every recorded parameter is compared: each one, when the file lacks it, is named.
+  // Every recorded parameter is compared: each one, when the file lacks it, is
+  // named, unless the request holds its default (a file from before the
+  // parameter existed ran with the default's behaviour).
+  const auto defaults = io::RecordedParameters(gd::Scene{}, gd::SimulationOptionsAsUsed(r.scene, {}, {}), {});
+  int named = 0, accepted = 0;
   for (const auto& p : io::RecordedParameters(r.scene, r.simulation_options, r.options)) {
+    bool at_default = false;
+    for (const auto& d : defaults) at_default |= d.group == p.group && d.name == p.name && d.value == p.value;
     H5::H5File f(h5.string(), H5F_ACC_RDWR);
     f.openGroup("/" + p.group).removeAttr(p.name);
     f.close();
-    EXPECT_NE(io::FirstParameterDifference(h5, r.scene, r.simulation_options, r.options)
-                  .find(p.group + "." + p.name + ": not recorded"),
-              std::string::npos)
-        << p.name;
+    const std::string diff = io::FirstParameterDifference(h5, r.scene, r.simulation_options, r.options);
+    if (at_default) {
+      EXPECT_EQ(diff, "") << p.name;
+      ++accepted;
+    } else {
+      EXPECT_NE(diff.find(p.group + "." + p.name + ": not recorded"), std::string::npos) << p.name;
+      ++named;
+    }
     io::WriteRunFile(h5, r);
   }
+  EXPECT_GT(named, 3);     // seed, I, grains, ... differ from the defaults
+  EXPECT_GT(accepted, 10);  // most options are at their defaults
+  // The two branches by name: seed 42 is not Scene's default, frame_every_strain 0 is RunOptions'.
+  for (const char* name : {"seed", "frame_every_strain"}) {
+    for (const auto& p : io::RecordedParameters(r.scene, r.simulation_options, r.options)) {
+      if (p.name != name) continue;
+      H5::H5File f(h5.string(), H5F_ACC_RDWR);
+      f.openGroup("/" + p.group).removeAttr(p.name);
+      f.close();
+    }
+  }
+  EXPECT_EQ(io::FirstParameterDifference(h5, r.scene, r.simulation_options, r.options),
+            "scene.seed: not recorded in the run file (requested 42, not its default)");
 }
 
 TEST(RunFile, LayoutAndRoundTrip) {
