@@ -59,6 +59,7 @@ struct Simulation::Impl {
   bool prepared = false;
   double requested_strain = 0;   // sum of Advance() arguments since Prepare()
   std::int64_t shear_steps = 0;  // steps taken since Prepare()
+  std::int64_t tile_steps = 0;   // the tile's, when Prepare() tiled
   mutable std::vector<double> wx, wy, wvx;  // wrapped copies for particles()
 
   EngineConfig MakeConfig() const {
@@ -112,6 +113,8 @@ std::string SimulationOptions::Validate(const Scene& scene) const {
                   scene.C, scene.K, scene.C * scene.K, limit);
     return buf;
   }
+  if (prepare_tile_above < 0) return FieldError("prepare_tile_above", prepare_tile_above, "must be >= 0 (0 = never tile)");
+  if (prepare_tile_grains < 100) return FieldError("prepare_tile_grains", prepare_tile_grains, "must be >= 100");
   if (!(prepare_loose_fraction > 0 && prepare_loose_fraction < 0.5))
     return FieldError("prepare_loose_fraction", prepare_loose_fraction, "must be in (0, 0.5)");
   if (!(prepare_final_fraction > prepare_loose_fraction && prepare_final_fraction < 0.9))
@@ -133,6 +136,73 @@ Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
 bool Simulation::Prepare(const volatile std::sig_atomic_t* stop) {
+  const SimulationOptions& o = impl_->options;
+  if (o.prepare_tile_above > 0 && impl_->scene.grains > o.prepare_tile_above) return PrepareByTiling(stop);
+  return PrepareFromPacking(stop);
+}
+
+std::int64_t Simulation::tile_steps() const { return impl_->tile_steps; }
+
+bool Simulation::PrepareByTiling(const volatile std::sig_atomic_t* stop) {
+  Impl& s = *impl_;
+  const SimulationOptions& o = s.options;
+  const int N = s.scene.grains;
+  const int k = std::max(2, static_cast<int>(std::floor(std::sqrt(double(N) / o.prepare_tile_grains))));
+  const int nt = (N + k * k - 1) / (k * k);
+  Scene tile_scene = s.scene;
+  tile_scene.grains = nt;
+  SimulationOptions tile_options = o;
+  tile_options.prepare_tile_above = 0;
+  tile_options.threads = s.MakeConfig().threads;  // the run's (measured: 2 threads pay on a 2,800-grain tile)
+  Simulation tile(tile_scene, tile_options);
+  if (!tile.Prepare(stop)) return false;
+  s.tile_steps = tile.steps();
+  const Engine& te = tile.impl_->engine;
+  const LeesEdwardsBox tb = te.box();
+  const ParticleArrays& tp = te.particles();
+
+  // Which of the k*k*nt copies go: `surplus` distinct ones, drawn from the run's stream.
+  std::vector<char> drop(static_cast<std::size_t>(k) * k * nt, 0);
+  for (int removed = 0, total = k * k * nt; removed < total - N;) {
+    const auto c = std::uniform_int_distribution<int>(0, total - 1)(s.rng);
+    if (!drop[c]) drop[c] = 1, ++removed;
+  }
+  LeesEdwardsBox box;
+  box.L = k * tb.L;
+  box.h = k * tb.h;
+  box.offset = std::fmod(k * tb.offset, tb.L);  // the rows repeat with period tb.L
+  ParticleArrays p;
+  for (auto* v : {&p.x, &p.y, &p.vx, &p.vy, &p.omega, &p.radius}) v->reserve(N);
+  const double gd = s.params.shear_rate;
+  std::size_t c = 0;
+  for (int row = 0; row < k; ++row) {
+    for (int col = 0; col < k; ++col) {
+      for (int g = 0; g < nt; ++g, ++c) {
+        if (drop[c]) continue;
+        double x = tp.x[g], y = tp.y[g], vx = tp.vx[g];
+        tb.Wrap(x, y, vx);
+        p.x.push_back(x + col * tb.L + row * tb.offset);
+        p.y.push_back(y + row * tb.h);
+        // The tile's streaming profile is centred on its mid-height; the cell's on its own.
+        p.vx.push_back(vx + gd * ((row + 0.5) * tb.h - 0.5 * box.h));
+        p.vy.push_back(tp.vy[g]);
+        p.omega.push_back(tp.omega[g]);
+        p.radius.push_back(tp.radius[g]);
+      }
+    }
+  }
+  for (int i = 0; i < N; ++i) p.x[i] -= box.L * std::floor(p.x[i] / box.L);
+  s.engine = Engine(s.MakeConfig(), std::move(p), box);
+  s.engine.SetBarostat(true);
+  s.engine.Refresh();
+  s.engine.ResetClock();
+  s.requested_strain = 0;
+  s.shear_steps = 0;
+  s.prepared = true;
+  return true;
+}
+
+bool Simulation::PrepareFromPacking(const volatile std::sig_atomic_t* stop) {
   // Checked every kStopEvery steps: a few ms even at 100,000 grains.
   constexpr std::int64_t kStopEvery = 256;
   auto stopped = [stop] { return stop != nullptr && *stop != 0; };

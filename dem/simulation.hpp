@@ -69,6 +69,16 @@ struct SimulationOptions {
   double prepare_max_strain = 20;
   double prepare_window = 0.1;
   double prepare_tolerance = 0.05;
+  // Scenes of more than prepare_tile_above grains (0 = never) are prepared
+  // by tiling: one tile of about prepare_tile_grains grains is prepared as
+  // above and repeated k x k times, each row shifted by the tile's
+  // Lees-Edwards offset, so that the copy is the tile's own periodic image;
+  // surplus grains are removed at random. The tangential springs restart
+  // at zero, as on a fresh packing. The repetition and the springs relax
+  // within the run's transient (min_transient_strain). Below the threshold every
+  // trajectory is as before.
+  int prepare_tile_above = 50000;
+  int prepare_tile_grains = 2500;
   // Spatial re-sort of the grains every this many neighbour-list rebuilds (0 = never).
   int sort_every = 8;
   // Scenes with fewer steps per collision are refused. Only the stability
@@ -103,6 +113,8 @@ class Simulation {
   // few thousand steps, unprepared: preparing 100,000 grains takes ~20 s, and
   // Ctrl-C or a cluster's SIGTERM must not wait for it.
   bool Prepare(const volatile std::sig_atomic_t* stop = nullptr);
+  // The tile's steps (prepare_tile_above), which steps() does not count.
+  std::int64_t tile_steps() const;
 
   // Shear by `strain` (gammadot * elapsed time), whole time steps.
   void Advance(double strain);
@@ -144,6 +156,9 @@ class Simulation {
   bool prepared() const;
 
  private:
+  // Prepare()'s two routes: from a random loose packing, or by tiling.
+  bool PrepareFromPacking(const volatile std::sig_atomic_t* stop);
+  bool PrepareByTiling(const volatile std::sig_atomic_t* stop);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

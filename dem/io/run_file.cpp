@@ -262,6 +262,8 @@ std::vector<RecordedParameter> RecordedParameters(const Scene& s, const Simulati
   run("simulation.prepare_window", so.prepare_window);
   run("simulation.prepare_tolerance", so.prepare_tolerance);
   run("simulation.sort_every", LL{so.sort_every});
+  run("simulation.prepare_tile_above", LL{so.prepare_tile_above});
+  run("simulation.prepare_tile_grains", LL{so.prepare_tile_grains});
   run("simulation.accel_filter_time", so.accel_filter_time);
   return v;
 }

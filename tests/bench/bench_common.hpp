@@ -53,6 +53,7 @@ struct PreparedScene {
   double C = 0;
   double prepare_seconds = 0;  // Simulation::Prepare()
   std::int64_t prepare_steps = 0;
+  std::int64_t tile_steps = 0;  // steps of the tile, when Prepare() tiled
   double warmup_seconds = 0;   // the warm-up Advance()
   int prepare_threads = 0;
   double phi = 0, Z = 0, mu = 0, syy = 0;  // Observe() after the warm-up

@@ -76,6 +76,7 @@ PreparedScene PrepareScene(const Options& o, int grains, double C, int threads) 
   sim.Prepare();
   const auto t1 = Clock::now();
   out.prepare_steps = sim.steps();  // compression + shear under the barostat
+  out.tile_steps = sim.tile_steps();  // prepare_tile_above: the tile's instead
   sim.Advance(o.warmup_strain);
   const auto t2 = Clock::now();
   out.prepare_seconds = Seconds(t0, t1);

@@ -223,10 +223,12 @@ void WriteCsv(const std::string& path, const std::vector<Row>& rows, const Optio
 }
 
 void PrintPrepared(const PreparedScene& p) {
-  std::printf("  prepare N=%d C=%g: Prepare() %.1f s (%lld steps) + warm-up %.1f s on %d threads; "
+  const std::string steps = p.tile_steps > 0 ? "tiled: " + std::to_string(p.tile_steps) + " steps of the tile"
+                                              : std::to_string(p.prepare_steps) + " steps";
+  std::printf("  prepare N=%d C=%g: Prepare() %.1f s (%s) + warm-up %.1f s on %d threads; "
               "phi %.3f, Z %.2f, mu %.3f, syy %.3f (not timed)\n",
-              p.grains, p.C, p.prepare_seconds, static_cast<long long>(p.prepare_steps),
-              p.warmup_seconds, p.prepare_threads, p.phi, p.Z, p.mu, p.syy);
+              p.grains, p.C, p.prepare_seconds, steps.c_str(), p.warmup_seconds, p.prepare_threads, p.phi, p.Z,
+              p.mu, p.syy);
   std::fflush(stdout);
 }
 
