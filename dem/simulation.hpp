@@ -110,7 +110,7 @@ class Simulation {
   // Random loose packing, compression to P with the barostat, and a linear
   // initial velocity profile. Afterwards strain() == 0. When `stop` is given
   // and becomes nonzero (a signal handler's flag) it returns false within a
-  // few thousand steps, unprepared: preparing 100,000 grains takes ~20 s, and
+  // few thousand steps, unprepared: an untiled preparation of 40,000 grains takes ~10 s, and
   // Ctrl-C or a cluster's SIGTERM must not wait for it.
   bool Prepare(const volatile std::sig_atomic_t* stop = nullptr);
   // The tile's steps (prepare_tile_above), which steps() does not count.
