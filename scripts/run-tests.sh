@@ -5,7 +5,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/ensure-deps.sh"
 "$root/scripts/build.sh"
 cd "$root/build"
-# Heavy campaigns (label *_heavy, e.g. the corner replica check: ~35 min on 2
+# Heavy campaigns (label *_heavy, e.g. the corner replica check: ~1 h on 2
 # cores) run only with GRANRHEO_HEAVY=1, e.g. GRANRHEO_HEAVY=1 scripts/run-tests.sh -L heavy.
 exclude=(-LE _heavy)
 [[ "${GRANRHEO_HEAVY:-0}" == 1 ]] && exclude=()

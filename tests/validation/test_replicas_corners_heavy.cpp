@@ -1,7 +1,7 @@
 // Replica check at the corners of the paper's range (issue 9): I = 5e-3 and
 // 0.01 with C = 0 and 10, I = 0.3 with C = 10, and K = 1e-5 (I = 0.052,
 // C = 2); 400 grains, strain 5 (the quick profile's cells), 12 seeds each:
-// 72 runs, about 35 min on 2 cores. Too long for CI: label validation_heavy,
+// 72 runs, about 1 h on 2 cores (58 min measured, 2026-12-17). Too long for CI: label validation_heavy,
 // run with GRANRHEO_HEAVY=1 scripts/run-tests.sh -L heavy.
 //
 // It drives the real binary: `granrheo sweep` per corner into one campaign
