@@ -108,8 +108,11 @@ TEST(Run, StopsEarlyAtTheWindowTheErrorTargetCommittedTo) {
   const double window = r.samples.back().strain - r.steady_strain;
   EXPECT_GE(r.target_window_strain, opt.min_window_strain);
   EXPECT_LT(r.target_window_strain, 10) << "20 effective samples of mu need a few strain, not 50";
-  // The steady start may move between the commitment and the stop.
-  EXPECT_NEAR(window, r.target_window_strain, opt.check_strain + 0.05);
+  // It ran to the committed window (the steady start may still move earlier
+  // between the commitment and the stop, lengthening the final window: seen
+  // +0.7 in the sanitizer build), and stopped long before window_strain.
+  EXPECT_GE(window, r.target_window_strain - 0.01);
+  EXPECT_LT(window, r.target_window_strain + 1.5);
   EXPECT_TRUE(r.target_mu_met);
   EXPECT_LE(r.measurements.mu.se / r.measurements.mu.mean, 0.5);
   EXPECT_NE(r.Summary().find("committed after a pilot"), std::string::npos) << r.Summary();
