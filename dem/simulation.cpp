@@ -62,6 +62,15 @@ struct Simulation::Impl {
   std::int64_t tile_steps = 0;   // the tile's, when Prepare() tiled
   mutable std::vector<double> wx, wy, wvx;  // wrapped copies for particles()
 
+  // Every route to a prepared start ends here: strain, time and the shear's
+  // step count start from zero.
+  void MarkPrepared() {
+    engine.ResetClock();
+    requested_strain = 0;
+    shear_steps = 0;
+    prepared = true;
+  }
+
   EngineConfig MakeConfig() const {
     EngineConfig c;
     c.k_n = params.k_n;
@@ -195,10 +204,7 @@ bool Simulation::PrepareByTiling(const volatile std::sig_atomic_t* stop) {
   s.engine = Engine(s.MakeConfig(), std::move(p), box);
   s.engine.SetBarostat(true);
   s.engine.Refresh();
-  s.engine.ResetClock();
-  s.requested_strain = 0;
-  s.shear_steps = 0;
-  s.prepared = true;
+  s.MarkPrepared();
   return true;
 }
 
@@ -268,10 +274,7 @@ bool Simulation::PrepareFromPacking(const volatile std::sig_atomic_t* stop) {
     if (strain >= o.prepare_max_strain) break;
     if (strain >= o.prepare_min_strain && std::abs(mean - 1.0) < o.prepare_tolerance) break;
   }
-  s.engine.ResetClock();
-  s.requested_strain = 0;
-  s.shear_steps = 0;
-  s.prepared = true;
+  s.MarkPrepared();
   return true;
 }
 
@@ -376,11 +379,8 @@ double Simulation::WarmStart(const H5::Group& group) {
   }
   s.engine.SetBarostat(true);
   s.engine.Refresh();
-  s.engine.ResetClock();
   s.engine.ResetCounters();
-  s.requested_strain = 0;
-  s.shear_steps = 0;
-  s.prepared = true;
+  s.MarkPrepared();
   return donor_I;
 }
 
