@@ -101,9 +101,10 @@ TEST_F(Sweep, AbbreviatedFlagsAreRefused) {
 // A case interrupted (SIGTERM: checkpoint left in DIR) is continued by the
 // next sweep from its checkpoint, and its row equals an uninterrupted sweep's.
 TEST_F(Sweep, AnInterruptedCaseIsResumedFromItsCheckpoint) {
-  // Strain 12: about 5 s on an idle core, so that the SIGTERM at 2 s lands
-  // mid-run (strain 4 took 1.95 s and sometimes finished first).
-  const std::string opts = " --grains 300 --strain 12 --threads 1 --min-transient-strain 0.5 --quiet";
+  // Strain 30, so that the SIGTERM at 2 s lands mid-run on fast processors
+  // too: strain 12 finished within 2 s on an AMD EPYC VM (the whole test now
+  // takes 8 s there), strain 4 sometimes on the 2.0 GHz Xeon.
+  const std::string opts = " --grains 300 --strain 30 --threads 1 --min-transient-strain 0.5 --quiet";
   const std::string grid = "--I 0.1 --C 0 --K 1e-3 --seeds 3";
   ASSERT_EQ(Run(grid + " --dir r" + opts), 0) << Err();
   fs::create_directories(dir_ / "s");
