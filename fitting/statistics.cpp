@@ -61,7 +61,20 @@ double ChiSquareQuantile(double prob, double dof) {
   CheckProb(prob, "ChiSquareQuantile");
   CheckDof(dof, "ChiSquareQuantile");
   DisableGslAbort();
-  return Checked(gsl_cdf_chisq_Pinv(prob, dof), Args("gsl_cdf_chisq_Pinv", prob, dof));
+  const double v = gsl_cdf_chisq_Pinv(prob, dof);
+  if (std::isfinite(v)) return v;
+  // gsl_cdf_chisq_Pinv does not converge for large dof (e.g. 1e5); its CDF
+  // does. Bisection on P(x) from a bracket around Wilson-Hilferty's value.
+  const double z = NormalQuantile(prob), k = 2.0 / (9.0 * dof);
+  const double wh = dof * std::pow(std::max(1 - k + z * std::sqrt(k), 1e-3), 3);
+  double lo = wh, hi = wh;
+  while (lo > 0 && gsl_cdf_chisq_P(lo, dof) > prob) lo = lo > 1e-300 ? lo * 0.5 : 0;
+  while (gsl_cdf_chisq_P(hi, dof) < prob) hi = hi * 2 + 1;
+  for (int it = 0; it < 200 && hi - lo > 1e-14 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (gsl_cdf_chisq_P(mid, dof) < prob ? lo : hi) = mid;
+  }
+  return Checked(0.5 * (lo + hi), Args("gsl_cdf_chisq_Pinv", prob, dof) + " and the bisection");
 }
 
 double FQuantile(double prob, double dof1, double dof2) {

@@ -139,3 +139,15 @@ TEST(Statistics, GslFailureIsANamedErrorNotAnAbort) {
     EXPECT_NE(std::string(e.what()).find("gsl_cdf_fdist_Pinv"), std::string::npos) << e.what();
   }
 }
+
+TEST(Statistics, ChiSquareQuantileConvergesForLargeDof) {
+  // gsl_cdf_chisq_Pinv(0.975, 99997) returns NaN (it stopped `fit` on a
+  // 100,000-row file once the adequacy table asked for it). The quantile
+  // must map back through the forward CDF for every dof up to 1e6.
+  for (double d : {1.0, 7.0, 271.0, 5000.0, 20000.0, 99997.0, 250000.0, 1e6})
+    for (double p : {0.001, 0.025, 0.5, 0.975, 0.999}) {
+      const double x = gf::ChiSquareQuantile(p, d);
+      ASSERT_TRUE(std::isfinite(x)) << p << " " << d;
+      EXPECT_NEAR(gsl_cdf_chisq_P(x, d), p, 1e-9) << p << " " << d;
+    }
+}
