@@ -589,6 +589,12 @@ void ProfileInterval(const Model& model, const Points& pts, const FitOptions& o,
                           "the fit may not be at the global minimum; Student-t interval kept");
     return;
   }
+  // A failed refit is no evidence that the interval is open.
+  if (lo.refit_failed || hi.refit_failed) {
+    s->warnings.push_back("profile of " + e->name + ": " + (lo.refit_failed ? lo.note : hi.note) +
+                          (refit_message.empty() ? "" : " (" + refit_message + ")") + "; Student-t interval kept");
+    return;
+  }
   e->ci_method = IntervalMethod::kProfileLikelihood;
   e->ci_low = lo.ok ? lo.value : -kInf;
   e->ci_high = hi.ok ? hi.value : kInf;

@@ -40,6 +40,7 @@ ProfileEnd FindProfileEnd(const ProfileObjective& objective, double estimate, do
       std::ostringstream msg;
       msg << "refit failed at " << v;
       end.note = msg.str();
+      end.refit_failed = true;
       return end;
     }
     if (d >= 0) {
@@ -78,6 +79,7 @@ ProfileEnd FindProfileEnd(const ProfileObjective& objective, double estimate, do
       std::ostringstream msg;
       msg << "refit failed at " << v;
       end.note = msg.str();
+      end.refit_failed = true;
       return end;
     }
     if (std::abs(d) <= options.rel_tolerance * threshold ||

@@ -23,6 +23,7 @@ struct ProfileOptions {
 struct ProfileEnd {
   bool ok = false;            // false: no crossing found (use Student-t)
   bool at_bound = false;      // objective stayed below threshold up to the bound
+  bool refit_failed = false;  // a refit failed: this end says nothing (not "open")
   double value = 0;
   int evaluations = 0;
   std::string note;           // why it failed, or "reached bound"

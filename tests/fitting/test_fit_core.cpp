@@ -445,3 +445,39 @@ TEST(FitProfile, OpenEndIsUnboundedAndNoIntervalLeavesTheBounds) {
   }
   EXPECT_GE(I0->t_low, 0.0) << "Student-t end crossed the bound I0 >= 0";
 }
+
+TEST(FitProfile, RefitFailureFallsBackToStudentTAndSaysSo) {
+  // A line whose model cannot be evaluated for a > a_hat + 0.5 SE: the first
+  // refit of the upper profile end of a fails. That says nothing about the
+  // interval, so the parameter keeps its Student-t interval (not an open end)
+  // and a warning names the failure.
+  gf::LawData d = LineData(9, 0.29, 0.066, 0.02, 7);
+  d.sigma.assign(d.y.size(), 0.02);
+  gf::Model line;
+  line.name = "line";
+  line.parameter_names = {"a", "s"};
+  double cutoff = HUGE_VAL;
+  line.eval = [&cutoff](const double* t, const gf::ModelPoint& x, double* g) {
+    if (t[0] > cutoff) return std::nan("");
+    if (g) {
+      g[0] = 1;
+      g[1] = x.C;
+    }
+    return t[0] + t[1] * x.C;
+  };
+  const gf::FitSummary ok = gf::FitModel(line, d, {}, {0.3, 0.06});
+  const auto* a0 = ok.Find("a");
+  ASSERT_EQ(a0->ci_method, gf::IntervalMethod::kProfileLikelihood);
+  cutoff = a0->value + 0.5 * a0->se;
+  const gf::FitSummary s = gf::FitModel(line, d, {}, {0.3, 0.06});
+  const auto* a = s.Find("a");
+  ASSERT_NE(a, nullptr);
+  EXPECT_EQ(a->ci_method, gf::IntervalMethod::kStudentT) << s.FullReport();
+  EXPECT_FALSE(a->ci_low_open || a->ci_high_open) << s.FullReport();
+  EXPECT_DOUBLE_EQ(a->ci_high, a->t_high);
+  EXPECT_DOUBLE_EQ(a->ci_low, a->t_low);
+  bool said = false;
+  for (const auto& w : s.warnings) said = said || (w.find("refit failed") != std::string::npos &&
+                                                   w.find("Student-t interval kept") != std::string::npos);
+  EXPECT_TRUE(said) << s.FullReport();
+}
