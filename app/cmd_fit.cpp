@@ -126,7 +126,7 @@ int granrheo::app::RunFit(int argc, char** argv) {
        "lowest I of a C counts as quasi-static if <= this (default: the lowest I in the data)")
       ("kappa-f0", po::value(&kappa_f0)->default_value(kappa_f0),
        "F0(C) in F = F0 + kappa A: law (1 + alphac C, fitted) or measured (F at the lowest I)")
-      ("no-propagate", "staged fits: SEs conditional on upstream values (no delta-method propagation)")
+      ("no-propagate", "staged fits: SEs and chi2 conditional on the upstream values (no delta-method propagation, no upstream prior in the misfit test)")
       ("drop-banded", "drop rows with banded != 0 before fitting")
       ("paper-se-missing", po::value(&paper_se_missing)->default_value(paper_se_missing),
        "paper value without SE: none (verdict 'no paper SE') or zero (z from the fitted SE)")

@@ -1,5 +1,6 @@
 #include "fitting/compare.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -7,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <unistd.h>
+
+#include <Eigen/Dense>
 
 #include "fitting/statistics.hpp"
 
@@ -121,6 +124,8 @@ FitRecord RecordOf(const LawFit& f, const ComparisonOptions& options) {
   for (const auto& e : s.parameters) rec.parameter_names.push_back(e.name + f.param_suffix);
   rec.covariance = s.covariance;
   rec.correlation = s.correlation;
+  rec.adequacy = f.adequacy;
+  rec.chi2_conditional = Finite(f.chi2_conditional);
   if (s.n > 0 && s.chi2 > 0 && std::isfinite(s.chi2)) {
     // lmfit: aic = n ln(chi2/n) + 2 p, bic = n ln(chi2/n) + ln(n) p.
     const double base = s.n * std::log(s.chi2 / s.n);
@@ -165,12 +170,114 @@ FitRecord RecordOf(const LawFit& f, const ComparisonOptions& options) {
 }
 
 // z from the printed interval (see ComparisonOptions); q_agree its quantile.
-double IntervalZ(const ParameterEstimate& e, double diff, double pse, double q_agree) {
+// An open profile side takes the Student-t side (*from_t set); NaN when that
+// is not finite either.
+double IntervalZ(const ParameterEstimate& e, double diff, double pse, double q_agree, bool* from_t) {
   const bool paper_above = diff < 0;
-  const double w = paper_above ? e.ci_high - e.value : e.value - e.ci_low;
-  if (std::isinf(w)) return 0.0;
+  double w = paper_above ? e.ci_high - e.value : e.value - e.ci_low;
+  *from_t = false;
+  if (!std::isfinite(w)) {
+    w = paper_above ? e.t_high - e.value : e.value - e.t_low;
+    *from_t = true;
+  }
+  if (!std::isfinite(w) || !(w >= 0)) return std::numeric_limits<double>::quiet_NaN();
   const double side_se = w / q_agree;
   return diff / std::sqrt(side_se * side_se + pse * pse);
+}
+
+std::string VerdictForP(double p, const ComparisonOptions& o, double confidence) {
+  if (!std::isfinite(p)) return "not identifiable";
+  if (p >= 1 - confidence) return "agrees";
+  if (p >= 1 - o.tension_confidence) return "tension";
+  return "disagrees";
+}
+
+// Holm's step-down adjustment of the rows' two-sided p-values.
+void HolmAdjust(std::vector<ParameterComparison>& rows, const ComparisonOptions& o, double confidence) {
+  std::vector<std::size_t> idx;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (rows[k].p_value) idx.push_back(k);
+  std::sort(idx.begin(), idx.end(), [&](auto a, auto b) { return *rows[a].p_value < *rows[b].p_value; });
+  const std::size_t m = idx.size();
+  double running = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    auto& r = rows[idx[j]];
+    running = std::max(running, std::min(1.0, double(m - j) * *r.p_value));
+    r.p_holm = running;
+    r.verdict_holm = VerdictForP(running, o, confidence);
+  }
+}
+
+// Where row r's parameter sits: its fit and its index in that fit.
+struct Slot {
+  const LawFit* fit = nullptr;
+  int index = -1;
+};
+
+// cov(theta_a, theta_b) across the fits (see JointTest).
+double JointCovariance(const Slot& a, const Slot& b) {
+  const LawFit& fa = *a.fit;
+  const LawFit& fb = *b.fit;
+  if (&fa == &fb) {
+    const Eigen::MatrixXd& c = fa.summary.covariance;
+    if (c.rows() > std::max(a.index, b.index) && c.cols() == c.rows()) return c(a.index, b.index);
+    return a.index == b.index ? std::pow(fa.summary.parameters[a.index].se, 2) : 0.0;  // no matrix: SEs only
+  }
+  auto upstream_col = [](const LawFit& down, const LawFit& up, int i) {
+    const std::string& name = up.summary.parameters[i].name;
+    const auto it = std::find(down.upstream_names.begin(), down.upstream_names.end(), name);
+    return it == down.upstream_names.end() ? -1 : static_cast<int>(it - down.upstream_names.begin());
+  };
+  auto staged_on = [](const LawFit& down, const LawFit& up) {
+    return !down.upstream_law.empty() && down.upstream_law == up.law &&
+           down.upstream_jacobian.rows() == static_cast<Eigen::Index>(down.summary.parameters.size()) &&
+           down.upstream_covariance.rows() == down.upstream_jacobian.cols();
+  };
+  if (staged_on(fa, fb)) {
+    const int j = upstream_col(fa, fb, b.index);
+    return j < 0 ? 0.0 : (fa.upstream_jacobian * fa.upstream_covariance)(a.index, j);
+  }
+  if (staged_on(fb, fa)) {
+    const int j = upstream_col(fb, fa, a.index);
+    return j < 0 ? 0.0 : (fb.upstream_jacobian * fb.upstream_covariance)(b.index, j);
+  }
+  if (!fa.upstream_law.empty() && fa.upstream_law == fb.upstream_law && fa.upstream_names == fb.upstream_names &&
+      fa.upstream_jacobian.cols() == fb.upstream_jacobian.cols() && fa.upstream_jacobian.rows() > a.index &&
+      fb.upstream_jacobian.rows() > b.index)
+    return (fa.upstream_jacobian.row(a.index) * fa.upstream_covariance * fb.upstream_jacobian.row(b.index).transpose())(0, 0);
+  return 0.0;
+}
+
+JointTest JointTestOf(const std::vector<ParameterComparison>& rows, const std::vector<Slot>& slots,
+                      const ComparisonOptions& o, double confidence) {
+  JointTest jt;
+  std::vector<std::size_t> use;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (rows[k].p_value && slots[k].fit && rows[k].diff) use.push_back(k);
+  jt.k = static_cast<int>(use.size());
+  for (auto k : use) jt.names.push_back(rows[k].name);
+  jt.expected_non_agree = jt.k * (1 - confidence);
+  jt.p_any_non_agree = 1 - std::pow(confidence, jt.k);
+  if (jt.k == 0) {
+    jt.verdict = "not tested: no constant has a z";
+    return jt;
+  }
+  Eigen::MatrixXd M(jt.k, jt.k);
+  Eigen::VectorXd d(jt.k);
+  for (int a = 0; a < jt.k; ++a) {
+    d(a) = *rows[use[a]].diff;
+    for (int b = 0; b < jt.k; ++b) M(a, b) = JointCovariance(slots[use[a]], slots[use[b]]);
+    M(a, a) += std::pow(rows[use[a]].paper_se.value_or(0.0), 2);
+  }
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(0.5 * (M + M.transpose()));
+  if (!M.allFinite() || ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0)) {
+    jt.verdict = "not tested: the joint covariance is not positive definite";
+    return jt;
+  }
+  jt.chi2 = d.dot(ldlt.solve(d));
+  jt.p = ChiSquareSurvival(*jt.chi2, jt.k);
+  jt.verdict = VerdictForP(*jt.p, o, confidence);
+  return jt;
 }
 
 }  // namespace
@@ -182,6 +289,8 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
   ComparisonTable t;
   t.provenance = provenance;
   t.paper_path = paper.path;
+  t.misfit_p = options.misfit_p;
+  std::vector<Slot> slots;  // beside t.parameters
   for (const auto& f : fits) {
     const FitSummary& s = f.summary;
     const FitRecord rec = RecordOf(f, options);
@@ -232,9 +341,19 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
         // z on the interval's t scale, reported as the normal deviate of the
         // same tail probability (on 1 dof, t = 10.6 is only z = 1.9).
         const double q = StudentTTwoSided(s.confidence, e.dof);
-        if (has_z) r.z = StudentTToNormal(IntervalZ(e, *r.diff, r.paper_se.value_or(0.0), q), e.dof);
-        if (rec.misfit) r.verdict = "misfit";
-        else if (!r.paper) r.verdict = "no paper value";
+        if (has_z) {
+          // A misfit law fitted with absolute sigma: z on the SEs scaled by
+          // sqrt(chi2/dof), as the default scaled covariance has them.
+          const double inflate = rec.misfit && s.s2 == 1.0 && s.chi2_dof > 1 ? std::sqrt(s.chi2_dof) : 1.0;
+          ParameterEstimate wide = e;
+          for (double* end : {&wide.ci_low, &wide.ci_high, &wide.t_low, &wide.t_high})
+            *end = e.value + inflate * (*end - e.value);
+          const double zt = IntervalZ(wide, *r.diff, r.paper_se.value_or(0.0), q, &r.z_from_student_t);
+          if (std::isfinite(zt)) r.z = StudentTToNormal(zt, e.dof);
+        }
+        if (r.z) r.p_value = ChiSquareSurvival(*r.z * *r.z, 1);
+        if (!r.paper) r.verdict = "no paper value";
+        else if (has_z && !r.z) r.verdict = "not identifiable";
         else if (!has_z) r.verdict = "no paper SE";
         else r.verdict = VerdictForZ(*r.z, NormalQuantile(0.5 * (1 + s.confidence)),
                                      NormalQuantile(0.5 * (1 + options.tension_confidence)));
@@ -248,10 +367,16 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
         r.ci_high.reset();
         r.ci_low_open = r.ci_high_open = false;
         r.diff.reset();
+        r.z.reset();
+        r.p_value.reset();
       }
       t.parameters.push_back(r);
+      slots.push_back({&f, static_cast<int>(&e - s.parameters.data())});
     }
   }
+  const double conf = fits.empty() ? 0.95 : fits.front().summary.confidence;
+  HolmAdjust(t.parameters, options, conf);
+  t.joint = JointTestOf(t.parameters, slots, options, conf);
   return t;
 }
 
@@ -270,6 +395,20 @@ std::string IntervalText(const ParameterComparison& r, bool unicode) {
     if (lo != hi || prec == 17) return "[" + lo + ", " + hi + "]";
   }
   return "";
+}
+
+std::string JointText(const JointTest& j) {
+  char b[400];
+  if (!j.chi2) {
+    std::snprintf(b, sizeof b, "Joint test of the %d constants with a z: %s.", j.k, j.verdict.c_str());
+    return b;
+  }
+  std::snprintf(b, sizeof b,
+                "Joint test of the %d constants with a z (their joint covariance plus the paper's SEs): "
+                "chi2 = %.3g on %d dof, p = %.2g: %s. By chance alone %.2g of %d verdicts would read "
+                "other than \"agrees\" (at least one in %.0f%% of tables).",
+                j.k, *j.chi2, j.k, *j.p, j.verdict.c_str(), j.expected_non_agree, j.k, 100 * j.p_any_non_agree);
+  return b;
 }
 
 std::string Flags(const ParameterComparison& r) {
@@ -306,8 +445,8 @@ std::string JsonMatrix(const Eigen::MatrixXd& m) {
 std::string ComparisonTable::Markdown() const {
   std::ostringstream o;
   o << "## Fitted constants vs Macaulay & Rognon\n\n";
-  o << "| law | parameter | fitted ± SE | 95% CI | paper ± SE | difference | z | verdict |\n";
-  o << "|---|---|---|---|---|---|---|---|\n";
+  o << "| law | parameter | fitted ± SE | 95% CI | paper ± SE | difference | z | verdict | Holm |\n";
+  o << "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : parameters) {
     std::string ci = IntervalText(r, true);
     if (ci != "n/a") ci += " " + r.ci_method + Flags(r);
@@ -315,7 +454,25 @@ std::string ComparisonTable::Markdown() const {
     if (r.paper) pap = Num(r.paper) + " ± " + (r.paper_se ? Num(r.paper_se) : std::string("?"));
     o << "| " << Cell(r.law) << " | " << Cell(r.name) << " | " << Num(r.value) << " ± "
       << Num(r.se) << " | " << ci << " | " << pap << " | " << Num(r.diff, "%+.3g") << " | "
-      << Num(r.z, "%+.2f") << " | " << r.verdict << " |\n";
+      << Num(r.z, "%+.2f") << (r.z_from_student_t ? " (t side)" : "") << " | " << r.verdict
+      << (r.misfit ? " (law misfits)" : "") << " | " << (r.verdict_holm.empty() ? "-" : r.verdict_holm) << " |\n";
+  }
+  o << "\n" << JointText(joint) << "\n";
+  o << "\n### Law adequacy\n\n| law | n | dof | chi2/dof | p | intrinsic scatter [95% CI] | reading |\n"
+       "|---|---|---|---|---|---|---|\n";
+  for (const auto& f : fits) {
+    const Adequacy& a = f.adequacy;
+    std::string sc = "n/a";
+    if (a.scatter_computed)
+      sc = Num(100 * a.scatter, "%.2g") + "% [" + Num(100 * a.scatter_low, "%.2g") + ", " +
+           (a.scatter_high_open ? ">" : "") + Num(100 * a.scatter_high, "%.2g") + "]%";
+    std::string reading = !a.assessed ? Cell(a.Text())
+                          : f.misfit ? "misfit (p < " + Num(misfit_p, "%g") + "): its z use SEs scaled by chi2/dof = " +
+                                           Num(f.chi2_dof)
+                                     : "describes the points within their SEs";
+    if (a.assessed && a.scatter_computed && !f.misfit && a.scatter_low > 0) reading = "scatter beyond the SEs, not a misfit at p = " + Num(misfit_p, "%g");
+    o << "| " << Cell(f.law) << " | " << f.n << " | " << (f.n - f.p) << " | " << Num(f.chi2_dof) << " | "
+      << (a.assessed ? Num(a.p, "%.2g") : std::string("n/a")) << " | " << sc << " | " << Cell(reading) << " |\n";
   }
   o << "\n| fit | n | p | chi2/dof | chi2 p-value | converged | identifiable | data | warnings | notes |\n";
   o << "|---|---|---|---|---|---|---|---|---|---|\n";
@@ -343,10 +500,13 @@ std::string ComparisonTable::Markdown() const {
     for (const auto& n : notes) o << "- " << n << "\n";
   }
   o << "\nVerdict from the printed interval: t = (fitted - paper)/sqrt((w/q)^2 + paper SE^2), w the "
-       "CI half-width facing the paper value, q its t quantile on the interval's dof; z is the normal "
-       "deviate with t's tail probability; agrees |z| <= 1.96 (the paper value in the CI when it has "
-       "no SE), tension |z| <= 2.97 (99.7%), disagrees beyond; misfit: the law's chi2 has p < 0.001 "
-       "for its dof. ∞: a profile end that did not close.\n";
+       "CI half-width facing the paper value (the Student-t side where the profile is open: \"t side\"), "
+       "q its t quantile on the interval's dof; z is the normal deviate with t's tail probability; agrees "
+       "|z| <= 1.96 (the paper value in the CI when it has no SE), tension |z| <= 2.97 (99.7%), disagrees "
+       "beyond. Holm: the same verdict on Holm's step-down adjusted p over every constant with a z. "
+       "Law adequacy: the chi2 test of each law (misfit: p < 0.001; a staged law's chi2 counts its "
+       "upstream fit's uncertainty) and the fractional scatter the law leaves beyond the SEs "
+       "(Paule-Mandel estimate, Q-profile interval). ∞: a profile end that did not close.\n";
   if (!settings.empty()) {
     o << "Settings:";
     for (const auto& [k, v] : settings) o << " " << k << "=" << v << ";";
@@ -360,7 +520,8 @@ std::string ComparisonTable::Markdown() const {
 std::string ComparisonTable::Csv() const {
   std::ostringstream o;
   o << "name,law,value,se,ci_low,ci_high,ci_method,paper,paper_se,diff,z,verdict,n,chi2_dof,"
-       "paper_source,ci_low_open,ci_high_open,dof,misfit,start,lower,upper\n";
+       "paper_source,ci_low_open,ci_high_open,dof,misfit,start,lower,upper,p_value,p_holm,verdict_holm,"
+       "z_from_student_t\n";
   for (const auto& r : parameters) {
     o << CsvStr(r.name) << "," << CsvStr(r.law) << "," << CsvNum(r.value) << "," << CsvNum(r.se)
       << "," << (r.ci_low_open && !r.ci_low ? "-inf" : CsvNum(r.ci_low)) << ","
@@ -369,7 +530,8 @@ std::string ComparisonTable::Csv() const {
       << CsvNum(r.z) << "," << CsvStr(r.verdict) << "," << r.n << "," << CsvNum(r.chi2_dof)
       << "," << CsvStr(r.paper_source) << "," << r.ci_low_open << "," << r.ci_high_open << ","
       << CsvNum(r.dof) << "," << r.misfit << "," << CsvNum(r.start) << "," << CsvNum(r.lower)
-      << "," << CsvNum(r.upper) << "\n";
+      << "," << CsvNum(r.upper) << "," << CsvNum(r.p_value) << "," << CsvNum(r.p_holm) << ","
+      << CsvStr(r.verdict_holm) << "," << r.z_from_student_t << "\n";
   }
   return o.str();
 }
@@ -421,7 +583,9 @@ std::string ComparisonTable::Json() const {
       << ", \"diff\": " << JsonNum(r.diff) << ", \"z\": " << JsonNum(r.z)
       << ", \"verdict\": " << JsonStr(r.verdict) << ", \"misfit\": " << (r.misfit ? "true" : "false")
       << ", \"start\": " << JsonNum(r.start) << ", \"bounds\": [" << JsonNum(r.lower) << ", "
-      << JsonNum(r.upper) << "]}";
+      << JsonNum(r.upper) << "], \"p_value\": " << JsonNum(r.p_value) << ", \"p_holm\": " << JsonNum(r.p_holm)
+      << ", \"verdict_holm\": " << JsonStr(r.verdict_holm)
+      << ", \"z_from_student_t\": " << (r.z_from_student_t ? "true" : "false") << "}";
   }
   o << "\n  ],\n  \"fits\": [";
   for (std::size_t k = 0; k < fits.size(); ++k) {
@@ -441,9 +605,18 @@ std::string ComparisonTable::Json() const {
     for (std::size_t w = 0; w < f.fixed.size(); ++w)
       o << (w ? ", " : "") << JsonStr(f.fixed[w].first) << ": " << JsonNum(f.fixed[w].second);
     o << "}, \"outliers\": " << JsonStrList(f.outliers) << ", \"warnings\": " << JsonStrList(f.warnings)
-      << ", \"notes\": " << JsonStrList(f.notes) << ", \"provenance\": " << JsonStr(f.provenance) << "}";
+      << ", \"notes\": " << JsonStrList(f.notes) << ", \"provenance\": " << JsonStr(f.provenance)
+      << ", \"chi2_conditional\": " << JsonNum(f.chi2_conditional) << ", \"adequacy\": {\"assessed\": "
+      << (f.adequacy.assessed ? "true" : "false") << ", \"p\": " << JsonNum(f.adequacy.p)
+      << ", \"scatter\": " << JsonNum(f.adequacy.scatter) << ", \"scatter_ci\": [" << JsonNum(f.adequacy.scatter_low)
+      << ", " << JsonNum(f.adequacy.scatter_high) << "], \"scatter_high_open\": "
+      << (f.adequacy.scatter_high_open ? "true" : "false") << ", \"text\": " << JsonStr(f.adequacy.Text()) << "}}";
   }
-  o << "\n  ],\n  \"notes\": " << JsonStrList(notes) << ",\n  \"provenance\": " << JsonStr(provenance)
+  o << "\n  ],\n  \"joint\": {\"k\": " << joint.k << ", \"names\": " << JsonStrList(joint.names)
+    << ", \"chi2\": " << JsonNum(joint.chi2) << ", \"p\": " << JsonNum(joint.p) << ", \"verdict\": "
+    << JsonStr(joint.verdict) << ", \"expected_non_agree\": " << JsonNum(joint.expected_non_agree)
+    << ", \"p_any_non_agree\": " << JsonNum(joint.p_any_non_agree) << "}";
+  o << ",\n  \"notes\": " << JsonStrList(notes) << ",\n  \"provenance\": " << JsonStr(provenance)
     << ",\n  \"paper_file\": " << JsonStr(paper_path) << "\n}\n";
   return o.str();
 }

@@ -9,10 +9,12 @@
 //   std::cout << table.Markdown();
 //   granrheo::fitting::WriteComparisonFiles(table, "out/");
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "fitting/adequacy.hpp"
 #include "fitting/fit.hpp"
 #include "fitting/paper.hpp"
 
@@ -27,6 +29,17 @@ struct LawFit {
   FitSummary summary;
   std::vector<std::string> notes;  // how the points were selected
   LawData data;                    // the points fitted (residual files name their source)
+  Adequacy adequacy;               // chi^2 test and intrinsic scatter (pipeline fills it)
+  // --- staged fits (pipeline) ---
+  // chi^2 with the upstream values held exact; summary.chi2 is then the one
+  // that counts their uncertainty (fitting/staged_fit.hpp). NaN: not staged.
+  double chi2_conditional = std::numeric_limits<double>::quiet_NaN();
+  // The upstream fit whose values this one held: its law, its parameter
+  // names (as the table spells them), J = d(theta)/d(upstream) and the
+  // upstream covariance used; cov(theta, upstream) = J Sigma_u. Empty: none.
+  std::string upstream_law;
+  std::vector<std::string> upstream_names;
+  Eigen::MatrixXd upstream_jacobian, upstream_covariance;
 };
 
 // What to do when the paper quotes a value without a standard error.
@@ -41,10 +54,15 @@ enum class MissingPaperSe {
 // w/q and t = (fitted - paper)/sqrt((w/q)^2 + paper_se^2); z is the normal
 // deviate with the same tail probability. "agrees" when |t| <= q, i.e. |z| <=
 // 1.96 (with paper_se = 0: the paper's value lies inside the printed CI),
-// "tension" up to tension_confidence, beyond "disagrees". An open side
-// (w = infinity) gives z = 0.
+// "tension" up to tension_confidence, beyond "disagrees". An open profile
+// side (w = infinity) takes the Student-t side instead (z_from_student_t);
+// no non-finite end gives a z.
 // A fit whose chi^2 is implausible for its dof (weighted fits only:
-// P(chi^2_dof >= chi^2) < misfit_p) marks all its parameters "misfit".
+// P(chi^2_dof >= chi^2) < misfit_p) is flagged misfit, in its record and its
+// parameters' `misfit`; the verdicts stay the z ones (with the default scaled
+// covariance, SEs already carry the law's excess scatter).
+// Beside each verdict, a Holm-adjusted one over every constant with a z, and
+// one joint test of all of them (ComparisonTable::joint).
 struct ComparisonOptions {
   double tension_confidence = 0.997;
   double misfit_p = 0.001;
@@ -61,8 +79,12 @@ struct ParameterComparison {
   std::optional<double> paper, paper_se;
   std::string paper_source;
   std::optional<double> diff, z;
-  std::string verdict;  // agrees | tension | disagrees | misfit | no paper value |
+  std::string verdict;  // agrees | tension | disagrees | no paper value |
                         // no paper SE | not identifiable | at bound | not converged
+  std::optional<double> p_value;  // two-sided, of z
+  std::optional<double> p_holm;   // Holm-adjusted over the table's constants with a z
+  std::string verdict_holm;       // the verdict at p_holm (empty without a z)
+  bool z_from_student_t = false;  // the profile side facing the paper was open
   int n = 0;            // the fit's points
   std::optional<double> chi2_dof;
   // --- interval details ---
@@ -99,6 +121,21 @@ struct FitRecord {
   Eigen::MatrixXd covariance, correlation;
   std::vector<std::pair<std::string, double>> fixed;
   std::vector<ResidualRow> residuals;
+  Adequacy adequacy;
+  std::optional<double> chi2_conditional;  // staged: chi^2 with the upstream held exact
+};
+
+// All the constants with a z at once: T = d^T (Sigma_fit + diag(paper SE^2))^-1 d
+// on k dof, d = fitted - paper, Sigma_fit their joint covariance (one fit's
+// covariance; cross terms J Sigma_u between a staged fit and its upstream).
+// The fits' SEs are taken as known (chi^2, not Hotelling).
+struct JointTest {
+  int k = 0;                       // constants tested
+  std::vector<std::string> names;
+  std::optional<double> chi2, p;   // null when k = 0 or the covariance is singular
+  std::string verdict;             // agrees | tension | disagrees | "not tested: ..."
+  double expected_non_agree = 0;   // k (1 - confidence): non-"agrees" verdicts chance alone gives
+  double p_any_non_agree = 0;      // 1 - confidence^k, if independent
 };
 
 struct ComparisonTable {
@@ -107,6 +144,8 @@ struct ComparisonTable {
   std::string provenance;  // the data
   std::string paper_path;
   std::vector<std::string> notes;  // dataset-level selection notes (pipeline)
+  JointTest joint;
+  double misfit_p = 0.001;  // ComparisonOptions::misfit_p, for the renderings
   // How the table was made (version, mode, loss, ...), in order; the caller
   // fills it, every rendering records it.
   std::vector<std::pair<std::string, std::string>> settings;

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "fitting/law_table.hpp"
+#include "fitting/staged_fit.hpp"
 #include "fitting/statistics.hpp"
 
 namespace granrheo::fitting {
@@ -117,6 +118,8 @@ void PropagateUpstream(LawFit& f, Law law, const LawData& d, const FitOptions& f
   }
   const Eigen::MatrixXd add = J * up_cov * J.transpose();
   s.covariance += add;
+  f.upstream_jacobian = J;
+  f.upstream_covariance = up_cov;
   for (int i = 0; i < p; ++i) {
     auto& e = s.parameters[i];
     const double se_new = std::sqrt(s.covariance(i, i));
@@ -136,6 +139,101 @@ void PropagateUpstream(LawFit& f, Law law, const LawData& d, const FitOptions& f
     for (int j = 0; j < p; ++j)
       s.correlation(i, j) = s.covariance(i, j) / std::sqrt(s.covariance(i, i) * s.covariance(j, j));
   f.notes.push_back("SE and CI include the fixed upstream values' uncertainty (delta method)");
+}
+
+// The upstream covariance as a prior for the misfit statistic: unscaled
+// ((J^T J)^-1 with the stated sigma) when the upstream fit was weighted.
+Eigen::MatrixXd UnscaledCovariance(const FitSummary& up) {
+  if (up.weighted && std::isfinite(up.s2) && up.s2 > 0) return up.covariance / up.s2;
+  return up.covariance;
+}
+
+// A staged fit's conditional covariance was scaled by its conditional
+// chi^2/(n - p), which counts the upstream error as point noise; rho < 1
+// brings it to the calibrated chi^2. Interval half-widths scale by sqrt(rho)
+// (the profile threshold is proportional to s^2).
+void RescaleConditional(FitSummary& s, double rho) {
+  const double k = std::sqrt(rho);
+  s.covariance *= rho;
+  s.s2 *= rho;
+  for (auto& e : s.parameters) {
+    if (!std::isfinite(e.se)) continue;
+    e.se *= k;
+    for (double* end : {&e.ci_low, &e.ci_high, &e.t_low, &e.t_high})
+      if (std::isfinite(*end)) *end = e.value + k * (*end - e.value);
+  }
+}
+
+// The staged fit's chi^2 with the upstream values' uncertainty counted
+// (fitting/staged_fit.hpp): summary.chi2 becomes it, the conditional one is
+// kept in chi2_conditional, and a scaled covariance follows it.
+void CalibrateStagedChi2(LawFit& f, Law law, const LawData& d, const FitOptions& fo, const UpstreamPrior& prior) {
+  FitSummary& s = f.summary;
+  if (!s.converged || !s.weighted || s.n <= s.p || !std::isfinite(s.chi2)) return;
+  std::string why;
+  if (!prior.IsValid(&why)) {
+    f.notes.push_back("chi2 conditional on the upstream values (their covariance is unusable: " + why + ")");
+    return;
+  }
+  std::map<std::string, double> start;
+  for (const auto& e : s.parameters) start[e.name] = e.value;
+  PriorRefit r;
+  try {
+    r = RefitWithUpstreamPrior(law, d, fo, prior, start);
+  } catch (const std::exception& e) {
+    r.message = e.what();
+  }
+  if (!r.ok) {
+    f.notes.push_back("chi2 conditional on the upstream values (the refit with their prior failed: " + r.message + ")");
+    return;
+  }
+  // The staged point is feasible with zero prior term: the minimum is below it.
+  const double chi2 = std::min(r.chi2, s.chi2);
+  f.chi2_conditional = s.chi2;
+  if (fo.loss == LossKind::kTrivial && !fo.absolute_sigma && s.chi2 > 0) RescaleConditional(s, chi2 / s.chi2);
+  s.chi2 = chi2;
+  s.chi2_dof = chi2 / (s.n - s.p);
+  f.notes.push_back("chi2 " + G(chi2) + " counts the upstream values' uncertainty (refit with their covariance as "
+                    "a prior); held exact it would be " + G(f.chi2_conditional));
+}
+
+// chi^2 test and intrinsic scatter of a finished fit (fitting/adequacy.hpp).
+// `prior`: the staged fit's upstream prior, refitted with the scatter too.
+void AssessFit(LawFit& f, Law law, const FitOptions& fo, const UpstreamPrior* prior, const PipelineOptions& o) {
+  const FitSummary& s = f.summary;
+  if (!s.weighted || !s.converged) {
+    f.adequacy.note = s.weighted ? "the fit did not converge" : "unweighted fit: no SEs to test against";
+    return;
+  }
+  ScatterChi2 chi2_at;
+  if (o.intrinsic_scatter && s.identifiable) {
+    const LawData& d = f.data;
+    std::vector<double> model(d.y.size());
+    for (std::size_t i = 0; i < d.y.size() && i < s.residuals.size(); ++i) model[i] = d.y[i] - s.residuals[i] * d.sigma[i];
+    std::map<std::string, double> start;
+    for (const auto& e : s.parameters) start[e.name] = e.value;
+    FitOptions q = fo;
+    q.profile_intervals = false;
+    q.absolute_sigma = true;  // only chi2 is read
+    for (const auto& [k, v] : start) q.initial[k] = v;
+    chi2_at = [&f, law, q, prior, model, start](double sc) -> std::optional<double> {
+      LawData d2 = f.data;
+      for (std::size_t i = 0; i < d2.sigma.size(); ++i) d2.sigma[i] = std::hypot(d2.sigma[i], sc * model[i]);
+      try {
+        if (prior) {
+          const PriorRefit r = RefitWithUpstreamPrior(law, d2, q, *prior, start);
+          if (!r.ok) return std::nullopt;
+          return r.chi2;
+        }
+        const FitSummary s2 = FitLaw(law, d2, q);
+        if (!s2.converged) return std::nullopt;
+        return s2.chi2;
+      } catch (const std::exception&) {
+        return std::nullopt;
+      }
+    };
+  }
+  f.adequacy = AssessAdequacy(s.chi2, s.n - s.p, chi2_at, fo.confidence);
 }
 
 struct Columns {
@@ -342,6 +440,7 @@ LawFit FitOnMuD(const LawSpec& spec, const LawData& d, const FitOptions& base,
     fo.fixed[n] = e ? e->value : kNaN;
   }
   LawFit f = Run(spec.law, spec.name, d, fo, {"staged: mu0, mu2, I0 fixed at the mu_d fit"});
+  std::optional<UpstreamPrior> prior;
   if (o.propagate_upstream && mud && mud->parameters.size() == 3) {
     Eigen::VectorXd up(3);
     std::vector<std::string> names;
@@ -349,13 +448,18 @@ LawFit FitOnMuD(const LawSpec& spec, const LawData& d, const FitOptions& base,
       up(j) = mud->parameters[j].value;
       names.push_back(mud->parameters[j].name);
     }
+    prior = UpstreamPrior{names, up, UnscaledCovariance(*mud)};
+    CalibrateStagedChi2(f, spec.law, d, fo, *prior);
     PropagateUpstream(f, spec.law, d, fo, up, mud->covariance, mud->parameters[0].dof,
                       [names](FitOptions& x, const Eigen::VectorXd& v) {
                         for (int j = 0; j < 3; ++j) x.fixed[names[j]] = v(j);
                       });
+    f.upstream_law = "mu_d";
+    f.upstream_names = names;
   } else if (!o.propagate_upstream) {
-    f.notes.push_back("SE conditional on mu_d (upstream uncertainty not propagated)");
+    f.notes.push_back("SE and chi2 conditional on mu_d (upstream uncertainty not propagated)");
   }
+  AssessFit(f, spec.law, fo, prior && f.chi2_conditional == f.chi2_conditional ? &*prior : nullptr, o);
   return f;
 }
 
@@ -374,7 +478,8 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
   Eigen::MatrixXd up_cov(1, 1);
   double up_dof = std::numeric_limits<double>::infinity();  // a measured F: its SE is taken as known
   std::function<void(FitOptions&, const Eigen::VectorXd&)> apply;
-  if (o.kappa_f0 == KappaF0::kLaw && law_ok) {
+  const bool law_f0 = o.kappa_f0 == KappaF0::kLaw && law_ok;
+  if (law_f0) {
     fo.fixed["F0"] = 1 + alphac->value * c;
     notes.push_back("F0 = 1 + alphac C = " + G(fo.fixed["F0"]) + " from the F0 fit");
     up(0) = alphac->value;
@@ -397,8 +502,23 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
     apply = [](FitOptions& x, const Eigen::VectorXd& v) { x.fixed["F0"] = v(0); };
   }
   LawFit f = Run(spec.law, std::string(spec.name) + "_C" + G(c), d, fo, notes);
+  std::optional<UpstreamPrior> prior;
+  if (o.propagate_upstream && law_f0 && c != 0) {
+    // F0 = 1 + alphac C: a prior on F0 with variance C^2 var(alphac).
+    Eigen::VectorXd v(1);
+    v(0) = fo.fixed["F0"];
+    prior = UpstreamPrior{{"F0"}, v, UnscaledCovariance(*f0) * c * c};
+    CalibrateStagedChi2(f, spec.law, d, fo, *prior);
+  } else if (o.propagate_upstream && !law_f0) {
+    f.notes.push_back("chi2 conditional on the measured F0 (that point is also fitted here)");
+  }
   if (o.propagate_upstream) PropagateUpstream(f, spec.law, d, fo, up, up_cov, up_dof, apply);
+  if (o.propagate_upstream && law_f0) {
+    f.upstream_law = "F0";
+    f.upstream_names = {"alphac"};
+  }
   f.param_suffix = "_C" + G(c);
+  AssessFit(f, spec.law, fo, prior && f.chi2_conditional == f.chi2_conditional ? &*prior : nullptr, o);
   return f;
 }
 
@@ -456,7 +576,9 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
     res->fits.push_back(FitOnMuD(spec, d, base, o, *res));
   } else {
     if (*spec.note) notes.emplace_back(spec.note);
-    res->fits.push_back(Run(spec.law, name, d, base, notes));
+    LawFit f = Run(spec.law, name, d, base, notes);
+    AssessFit(f, spec.law, base, nullptr, o);
+    res->fits.push_back(std::move(f));
   }
 }
 

@@ -60,7 +60,14 @@ struct PipelineOptions {
   // upstream value nudged); the CI half-widths are widened by the same
   // factor. false: the plain conditional SEs (what a staged fit reports when
   // the first stage is taken as exact).
+  // The same switch makes a staged fit's chi^2 (and so its misfit test and
+  // its covariance scale s^2) count the upstream uncertainty
+  // (fitting/staged_fit.hpp); false: the conditional chi^2.
   bool propagate_upstream = true;
+
+  // Each weighted law's intrinsic scatter beyond the SEs, with its interval
+  // (fitting/adequacy.hpp): ~100 refits per law. false: chi^2 test only.
+  bool intrinsic_scatter = true;
 
   // Passed to every FitLaw; `fixed` and `initial` are filled per law.
   FitOptions fit;

@@ -132,8 +132,8 @@ ParameterEstimate Est(const std::string& name, double value, double se,
   e.value = value;
   e.se = se;
   // Normal-quantile interval (dof infinite), so the side SE is se itself.
-  e.ci_low = value - 1.959963984540054 * se;
-  e.ci_high = value + 1.959963984540054 * se;
+  e.ci_low = e.t_low = value - 1.959963984540054 * se;
+  e.ci_high = e.t_high = value + 1.959963984540054 * se;
   e.ci_method = m;
   return e;
 }
@@ -198,12 +198,27 @@ TEST(Compare, VerdictFollowsThePrintedInterval) {
   // Just outside the low end: beyond the 95% interval, within 99.7%.
   p.constants[1].value = 0.005;
   EXPECT_EQ(Row(Compare({MakeFit("L", {e})}, p, zero), "y").verdict, "tension");
-  // An interval open on the paper's side cannot disagree; JSON writes null.
+  // An interval open on the paper's side: z from the Student-t side (an
+  // open end is no evidence of agreement, and never gives z = 0); JSON
+  // writes the open end as null.
+  e.t_high = 0.45 + 1.959963984540054 * 0.08;
   e.ci_high = INFINITY;
   e.ci_high_open = true;
   p.constants[1].value = 50;
   const auto t = Compare({MakeFit("L", {e})}, p, zero);
-  EXPECT_EQ(Row(t, "y").verdict, "agrees");
+  EXPECT_EQ(Row(t, "y").verdict, "disagrees");
+  EXPECT_TRUE(Row(t, "y").z_from_student_t);
+  EXPECT_NEAR(*Row(t, "y").z, (0.45 - 50) / 0.08, 1e-6);
+  p.constants[1].value = 0.5;  // within the t side: agrees, with a real z
+  EXPECT_EQ(Row(Compare({MakeFit("L", {e})}, p, zero), "y").verdict, "agrees");
+  EXPECT_NEAR(*Row(Compare({MakeFit("L", {e})}, p, zero), "y").z, -0.05 / 0.08, 1e-6);
+  // Neither side finite: no z at all, never z = 0.
+  auto open = e;
+  open.t_high = INFINITY;
+  const auto t_open = Compare({MakeFit("L", {open})}, p, zero);
+  const auto& r_open = Row(t_open, "y");
+  EXPECT_FALSE(r_open.z.has_value());
+  EXPECT_EQ(r_open.verdict, "not identifiable");
   EXPECT_TRUE(Row(t, "y").ci_high_open);
   EXPECT_NE(t.Markdown().find("[0.01, ∞] profile open above"), std::string::npos) << t.Markdown();
   const JsonPtr j = Parser(t.Json()).Parse();
@@ -237,7 +252,9 @@ TEST(Compare, VerdictFollowsThePrintedInterval) {
 TEST(Compare, ImplausibleChiSquareMarksTheFitAndItsParametersAsMisfit) {
   // alphac "agreed" at chi2/dof = 4100. A weighted fit with chi2 far beyond
   // its dof is a misfit in the table, the JSON (fit and every parameter),
-  // and its large residuals are listed with their source lines.
+  // and its large residuals are listed with their source lines. The misfit
+  // never replaces a parameter's own verdict (it hid b, I1 and alphac
+  // agreeing with the paper in the quick reference).
   auto f = MakeFit("L", {Est("x", 1.05, 0.1), Est("y", 2.1, 0.1), Est("none", 3, 0.1)}, 5);
   f.summary.weighted = true;
   f.summary.chi2 = 4100.0 * 4;
@@ -250,9 +267,13 @@ TEST(Compare, ImplausibleChiSquareMarksTheFitAndItsParametersAsMisfit) {
   const auto t = Compare({f}, Paper(), {});
   // Every parameter of the law, also those without a paper SE or value.
   for (const char* name : {"x", "y", "none"}) {
-    EXPECT_EQ(Row(t, name).verdict, "misfit") << name;
+    EXPECT_NE(Row(t, name).verdict, "misfit") << name;
     EXPECT_TRUE(Row(t, name).misfit) << name;
   }
+  EXPECT_EQ(Row(t, "x").verdict, "agrees");  // 1.05 +- 0.1 (scaled) against 1 +- 0.3
+  EXPECT_EQ(Row(t, "y").verdict, "no paper SE");
+  EXPECT_EQ(Row(t, "none").verdict, "no paper value");
+  EXPECT_NE(t.Markdown().find("agrees (law misfits)"), std::string::npos) << t.Markdown();
   ASSERT_EQ(t.fits[0].outliers.size(), 2u);
   EXPECT_EQ(t.fits[0].outliers[0], "a.csv:2: residual +120 sigma");
   EXPECT_EQ(t.fits[0].outliers[1], "b.csv:2: residual -60 sigma");
@@ -475,4 +496,60 @@ TEST(Compare, FilesAreWrittenCompletelyAndWithoutTemporaries) {
   const fs::path file = dir / "comparison.md";
   EXPECT_THROW(WriteComparisonFiles(t, (file / "sub").string()), std::runtime_error);
   fs::remove_all(dir.parent_path());
+}
+
+TEST(Compare, HolmAdjustsThePValuesOfEveryConstantWithAZ) {
+  // Three constants with two-sided p = 0.01, 0.04, 0.03 (z from the normal
+  // quantile, paper SE 0 so z = diff/SE). Holm: sorted 0.01, 0.03, 0.04 ->
+  // 3 x 0.01 = 0.03, max(0.03, 2 x 0.03) = 0.06, max(0.06, 0.04) = 0.06.
+  ComparisonOptions zero;
+  zero.missing_paper_se = MissingPaperSe::kTreatAsZero;
+  PaperConstants p;
+  p.path = "p.csv";
+  p.constants = {{"a", 0, std::nullopt, "L", "", ""}, {"b", 0, std::nullopt, "L", "", ""},
+                 {"c", 0, std::nullopt, "L", "", ""}};
+  const double za = gsl_cdf_ugaussian_Qinv(0.005), zb = gsl_cdf_ugaussian_Qinv(0.02),
+               zc = gsl_cdf_ugaussian_Qinv(0.015);
+  const auto t = Compare({MakeFit("L", {Est("a", za, 1), Est("b", zb, 1), Est("c", zc, 1)})}, p, zero);
+  EXPECT_NEAR(*Row(t, "a").p_value, 0.01, 1e-9);
+  EXPECT_NEAR(*Row(t, "a").p_holm, 0.03, 1e-9);
+  EXPECT_NEAR(*Row(t, "c").p_holm, 0.06, 1e-9);
+  EXPECT_NEAR(*Row(t, "b").p_holm, 0.06, 1e-9);
+  EXPECT_EQ(Row(t, "a").verdict, "tension");       // raw p = 0.01
+  EXPECT_EQ(Row(t, "a").verdict_holm, "tension");  // 0.03
+  EXPECT_EQ(Row(t, "b").verdict, "tension");       // raw p = 0.04
+  EXPECT_EQ(Row(t, "b").verdict_holm, "agrees");   // 0.06
+  EXPECT_EQ(t.joint.k, 3);
+  EXPECT_NEAR(t.joint.expected_non_agree, 0.15, 1e-12);
+  EXPECT_NEAR(t.joint.p_any_non_agree, 1 - std::pow(0.95, 3), 1e-12);
+  // Independent constants: T is the sum of z^2.
+  EXPECT_NEAR(*t.joint.chi2, za * za + zb * zb + zc * zc, 1e-9);
+  EXPECT_NEAR(*t.joint.p, gsl_cdf_chisq_Q(za * za + zb * zb + zc * zc, 3), 1e-12);
+  EXPECT_NE(t.Markdown().find("Joint test of the 3 constants"), std::string::npos);
+}
+
+TEST(Compare, JointTestCarriesTheStagedCrossCovariance) {
+  // Upstream fit U: u = 1.2 +- 0.1 against the paper's 1 +- 0.05. Staged
+  // fit D: d = 2.3 with conditional-plus-propagated variance 0.04, staged on
+  // u with J = dd/du = 1.5, so cov(d, u) = J var(u) = 0.015. Paper d = 2 +- 0.1.
+  PaperConstants p;
+  p.path = "p.csv";
+  p.constants = {{"u", 1.0, 0.05, "U", "", ""}, {"d", 2.0, 0.1, "D", "", ""}};
+  LawFit up = MakeFit("U", {Est("u", 1.2, 0.1)});
+  up.summary.covariance = Eigen::MatrixXd::Constant(1, 1, 0.01);
+  LawFit down = MakeFit("D", {Est("d", 2.3, 0.2)});
+  down.summary.covariance = Eigen::MatrixXd::Constant(1, 1, 0.04);
+  down.upstream_law = "U";
+  down.upstream_names = {"u"};
+  down.upstream_jacobian = Eigen::MatrixXd::Constant(1, 1, 1.5);
+  down.upstream_covariance = Eigen::MatrixXd::Constant(1, 1, 0.01);
+  const auto t = Compare({up, down}, p, {});
+  // M = [[0.01 + 0.0025, 0.015], [0.015, 0.04 + 0.01]], d = (0.2, 0.3).
+  const double m11 = 0.0125, m12 = 0.015, m22 = 0.05, det = m11 * m22 - m12 * m12;
+  const double T = (m22 * 0.04 - 2 * m12 * 0.06 + m11 * 0.09) / det;
+  ASSERT_TRUE(t.joint.chi2.has_value()) << t.joint.verdict;
+  EXPECT_NEAR(*t.joint.chi2, T, 1e-9);
+  // Without the cross term it would be the sum of squares, which differs.
+  EXPECT_GT(std::fabs(T - (0.04 / m11 + 0.09 / m22)), 0.5);
+  EXPECT_EQ(t.joint.k, 2);
 }

@@ -161,9 +161,15 @@ TEST(Pipeline, StagedPropagationWidensOnlyTheErrors) {
     swAA += w * A * A;
   }
   const double dk = -c * swA / swAA;
-  const double se_on = FitNamed(ron, "kappa_C4").summary.parameters[0].se;
+  // The conditional part is scaled by the chi^2 that counts alphac's
+  // uncertainty, not by the conditional one (rho = chi2 / chi2_conditional).
+  const LawFit& k4 = FitNamed(ron, "kappa_C4");
+  ASSERT_TRUE(std::isfinite(k4.chi2_conditional));
+  const double rho = k4.summary.chi2 / k4.chi2_conditional;
+  EXPECT_LT(rho, 1.0);
+  const double se_on = k4.summary.parameters[0].se;
   const double se_off = FitNamed(roff, "kappa_C4").summary.parameters[0].se;
-  EXPECT_NEAR(se_on * se_on - se_off * se_off, dk * dk * se_a * se_a, 1e-3 * dk * dk * se_a * se_a);
+  EXPECT_NEAR(se_on * se_on - rho * se_off * se_off, dk * dk * se_a * se_a, 1e-3 * dk * dk * se_a * se_a);
 }
 
 TEST(Pipeline, UnweightedWithoutSeColumns) {

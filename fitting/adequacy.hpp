@@ -1,0 +1,46 @@
+#pragma once
+// Does a law describe its points? Apart from any parameter verdict: the
+// fit's chi^2/dof, its p-value, and the intrinsic scatter the law leaves
+// beyond the points' SEs, with an interval ("the law describes mu to 2.1%
+// [1.6, 2.8]").
+//
+// The scatter s is fractional, of the model value m_i at the fit: each
+// point's variance becomes sigma_i^2 + (s m_i)^2. Its estimate is
+// Paule-Mandel's (the s at which the refitted chi^2 equals its dof; 0 when
+// chi^2 <= dof already), its interval the Q-profile one (Viechtbauer 2007):
+// the s at which the refitted chi^2 equals the chi^2(dof) quantiles at
+// (1 +- confidence)/2. Both are exact for a linear law with Gaussian points.
+
+#include <functional>
+#include <limits>
+#include <optional>
+#include <string>
+
+namespace granrheo::fitting {
+
+struct Adequacy {
+  bool assessed = false;  // weighted fit with dof > 0 and a finite chi^2
+  double chi2 = std::numeric_limits<double>::quiet_NaN();
+  int dof = 0;
+  double p = std::numeric_limits<double>::quiet_NaN();  // P(chi^2_dof >= chi2)
+  // Fractional intrinsic scatter: estimate and interval at `confidence`.
+  // NaN when not computed (scatter_computed = false).
+  bool scatter_computed = false;
+  double scatter = std::numeric_limits<double>::quiet_NaN();
+  double scatter_low = std::numeric_limits<double>::quiet_NaN();
+  double scatter_high = std::numeric_limits<double>::quiet_NaN();
+  bool scatter_high_open = false;  // refitted chi^2 stayed above the quantile up to the search's end
+  double confidence = 0.95;
+  std::string note;  // why not computed, or what limits it
+
+  std::string Text() const;  // "describes the points within their SEs (chi2/dof 1.1, p = 0.3)", ...
+};
+
+// chi2_at(s): the minimum chi^2 of the law refitted with the points'
+// variances sigma_i^2 + (s m_i)^2; nullopt when that refit failed.
+using ScatterChi2 = std::function<std::optional<double>(double s)>;
+
+// chi2 and dof of the fit itself; chi2_at null: no scatter (p only).
+Adequacy AssessAdequacy(double chi2, int dof, const ScatterChi2& chi2_at, double confidence = 0.95);
+
+}  // namespace granrheo::fitting
