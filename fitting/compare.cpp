@@ -467,7 +467,7 @@ std::string ComparisonTable::Markdown() const {
       sc = Num(100 * a.scatter, "%.2g") + "% [" + Num(100 * a.scatter_low, "%.2g") + ", " +
            (a.scatter_high_open ? ">" : "") + Num(100 * a.scatter_high, "%.2g") + "]%";
     std::string reading = !a.assessed ? Cell(a.Text())
-                          : f.misfit ? "misfit (p < " + Num(misfit_p, "%g") + "): its z use SEs scaled by chi2/dof = " +
+                          : f.misfit ? "misfit (p < " + Num(misfit_p, "%g") + "): its z use the covariance scaled by chi2/dof = " +
                                            Num(f.chi2_dof)
                                      : "describes the points within their SEs";
     if (a.assessed && a.scatter_computed && !f.misfit && a.scatter_low > 0) reading = "scatter beyond the SEs, not a misfit at p = " + Num(misfit_p, "%g");
