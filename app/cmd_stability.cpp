@@ -51,7 +51,7 @@ std::string Join(const std::vector<double>& v) {
 
 int granrheo::app::RunStability(int argc, char** argv) {
   std::string profile = "ci", out = "stability.md", K_list, C_list, steps_list;
-  int grains = 0, threads = 1;
+  int grains = 0, threads = 1, trend_seeds = gd::StabilityOptions{}.trend_seeds;
   double strain = 0, max_transient = 0;
   std::uint64_t seed = 1;
   po::options_description opts("Stability");
@@ -68,6 +68,8 @@ int granrheo::app::RunStability(int argc, char** argv) {
        "steps per collision to scan, finest first (the reference), comma list (default 100,50,20,10,7,5,4,3,2)")
       ("no-corners", "run the time-step scans only")
       ("seed", po::value(&seed)->default_value(seed), "random seed of every run")
+      ("trend-seeds", po::value(&trend_seeds)->default_value(trend_seeds),
+       "seeds (seed, seed+1, ...) of the runs with n >= 10 that the dt trend is fitted through")
       ("threads", po::value(&threads)->default_value(threads), "OpenMP threads per run")
       ("help,h", "show this help");
   po::variables_map vm;
@@ -104,6 +106,7 @@ int granrheo::app::RunStability(int argc, char** argv) {
     }
     if (vm.count("no-corners")) o.corners.clear();
     o.seed = seed;
+    o.trend_seeds = trend_seeds;
     o.threads = threads;
   } catch (const po::error& e) {
     return BadInput(e.what());
@@ -113,7 +116,7 @@ int granrheo::app::RunStability(int argc, char** argv) {
   if (std::string bad = o.Validate(); !bad.empty()) {
     // Validate() names fields; say the flag that sets each.
     for (const auto& [field, flag] : {std::pair{"steps_per_collision", "steps"}, {"window_strain", "strain"},
-                                      {"max_transient_strain", "max-transient-strain"}})
+                                      {"max_transient_strain", "max-transient-strain"}, {"trend_seeds", "trend-seeds"}})
       if (bad.rfind(field, 0) == 0) bad.replace(0, std::string(field).size(), flag);
     return BadInput("--" + bad);
   }

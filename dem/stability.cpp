@@ -8,6 +8,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_errno.h>
+
 #include "dem/engine.hpp"
 #include "dem/run.hpp"
 #include "dem/simulation.hpp"
@@ -119,8 +122,37 @@ TimeStepTrend FitTrend(const std::vector<TimeStepProbe>& probes, Estimate ProbeO
   const double a = (sxx * sy - sx * sxy) / det;
   double chi2 = 0;
   for (const auto& [x, e] : pts) chi2 += std::pow((e->mean - a - t.slope * x) / e->se, 2);
+  const bool scaled = chi2 / (t.points - 2) > 1;
   t.slope_se = std::sqrt(sw / det * std::max(1.0, chi2 / (t.points - 2)));
+  // slope = sum c_i y_i, c_i = w_i (sw x_i - sx) / det: var = sum c_i^2 se_i^2,
+  // each term on its run's SE dof.
+  double v = 0, v2_nu = 0;
+  for (const auto& [x, e] : pts) {
+    const double c = (sw * x - sx) / det / (e->se * e->se), vi = c * c * e->se * e->se;
+    v += vi;
+    v2_nu += vi * vi / SeDegreesOfFreedom(*e);
+  }
+  t.dof = scaled ? t.points - 2.0 : (v2_nu > 0 ? v * v / v2_nu : std::numeric_limits<double>::infinity());
   return t;
+}
+
+// The trend's other seeds, at every n >= kMinStepsPerCollision that finished.
+void RunTrendReplicas(TimeStepScan& scan, double K, double C, const StabilityOptions& o) {
+  for (int r = 1; r < o.trend_seeds; ++r)
+    for (const TimeStepProbe& first : scan.probes) {
+      if (!first.outcome.finished() || first.steps_per_collision < kMinStepsPerCollision) continue;
+      StabilityOptions so = o;
+      so.seed = o.seed + r;
+      Scene scene = SceneAt(o.scan_I, C, K, so);
+      scene.steps_per_collision = first.steps_per_collision;
+      TimeStepProbe p;
+      p.steps_per_collision = first.steps_per_collision;
+      p.outcome = ProbeScene(scene, so);
+      if (o.progress)
+        o.progress("stability: K = " + G(K) + ", C = " + G(C) + ", n = " + std::to_string(p.steps_per_collision) +
+                   ", trend seed " + std::to_string(so.seed) + ": " + ProbeStatusName(p.outcome.status));
+      scan.trend_replicas.push_back(std::move(p));
+    }
 }
 
 TimeStepScan ScanTimeStep(double K, double C, const StabilityOptions& o) {
@@ -160,8 +192,11 @@ TimeStepScan ScanTimeStep(double K, double C, const StabilityOptions& o) {
     }
     if (status == ProbeStatus::kRefused) break;  // the scene itself is refused: so is every n
   }
-  scan.mu_trend = FitTrend(scan.probes, &ProbeOutcome::mu);
-  scan.phi_trend = FitTrend(scan.probes, &ProbeOutcome::phi);
+  RunTrendReplicas(scan, K, C, o);
+  std::vector<TimeStepProbe> all = scan.probes;
+  all.insert(all.end(), scan.trend_replicas.begin(), scan.trend_replicas.end());
+  scan.mu_trend = FitTrend(all, &ProbeOutcome::mu);
+  scan.phi_trend = FitTrend(all, &ProbeOutcome::phi);
   return scan;
 }
 
@@ -253,6 +288,7 @@ std::vector<StabilityCorner> DefaultStabilityCorners() {
 }
 
 std::string StabilityOptions::Validate() const {
+  if (trend_seeds < 1) return "trend_seeds: must be >= 1 (got " + std::to_string(trend_seeds) + ")";
   if (grains < 100) return "grains: must be >= 100 (got " + std::to_string(grains) + ")";
   if (!(scan_I > 0) || !std::isfinite(scan_I)) return "scan_I: must be > 0";
   if (!(window_strain > 0) || !std::isfinite(window_strain)) return "window_strain: must be > 0";
@@ -400,10 +436,14 @@ std::string StabilityEnvelope::Markdown(const std::string& command_line, const s
      << G(kMuLow) << " < μ < " << G(kMuHigh) << ", 0 ≤ Z < " << G(kZHigh) << ").\n\n"
      << "**Does dt change μ and φ?** Single runs are compared with the finest step by z = difference / "
      << "combined SE (the per-n tables), but one unlucky reference would flag every other run, so the "
-     << "verdict uses all runs with n ≥ " << kMinStepsPerCollision << ": a weighted straight line through "
+     << "verdict uses all runs with n ≥ " << kMinStepsPerCollision << " of " << o.trend_seeds
+     << " seed(s) (" << o.seed << " on): a weighted straight line through "
      << "each quantity against dt/t_c = 1/n. Its slope / n is the shift at n from the dt → 0 limit, with "
-     << "an SE from the fit's covariance (scaled by χ²/dof when above 1). A slope beyond " << G(o.z_flag)
-     << " SE of zero is flagged (with " << 2 * scans.size() << " trends tested, a 2 SE flag would fire "
+     << "an SE from the fit's covariance (scaled by χ²/dof when above 1). Its z is the normal deviate "
+     << "with the tail of slope/SE on Student's t, whose dof come from the runs' SEs (each SE on "
+     << "n_eff/2 dof, Welch-Satterthwaite; n - 2 when scaled): a run of few effective samples carries an "
+     << "uncertain SE. A z beyond " << G(o.z_flag)
+     << " is flagged (with " << 2 * scans.size() << " trends tested, a 2 SE flag would fire "
      << "by chance in about half of all reports). The issue asks for a change below one SE from t_c/100 "
      << "to the default; "
      << "the tables give that shift, slope × (1/50 − 1/100), beside the runs' own SE.\n\n";
@@ -519,6 +559,17 @@ std::string StabilityEnvelope::Markdown(const std::string& command_line, const s
   }
   md << "\n";
   return md.str();
+}
+
+double TimeStepTrend::z() const {
+  if (!(slope_se > 0)) return 0.0;
+  const double t = slope / slope_se;
+  if (!std::isfinite(dof)) return t;
+  gsl_set_error_handler_off();
+  const double q = gsl_cdf_tdist_Q(std::fabs(t), dof);
+  if (!(q > 1e-300)) return t;
+  const double z = gsl_cdf_ugaussian_Qinv(q);
+  return std::isfinite(z) ? std::copysign(z, t) : t;
 }
 
 }  // namespace granrheo::dem

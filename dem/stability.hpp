@@ -18,6 +18,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,12 @@ struct StabilityOptions {
   // The margin asked of kMinStepsPerCollision over the largest n that blew up.
   double required_margin = 2.0;
   std::uint64_t seed = 1;
+  // Seeds (seed, seed + 1, ...) of the runs with n >= kMinStepsPerCollision
+  // that the dt trend is fitted through. One seed let a single unlucky run
+  // flag a trend: at K = 1e-5, C = 0 (CI size, on an AMD EPYC VM) seed 1's
+  // n = 10 run sat 2.8 SE low and the trend read z = -3.2, while seeds 2 and
+  // 3 gave -0.74 and -0.76.
+  int trend_seeds = 3;
   int threads = 1;
   // Told one line per finished run (may be empty).
   std::function<void(const std::string&)> progress;
@@ -111,14 +118,21 @@ struct TimeStepProbe {
 struct TimeStepTrend {
   int points = 0;            // runs in the fit; < 3: no trend
   double slope = 0, slope_se = 0;
+  // Of slope / slope_se: Welch-Satterthwaite over the runs' SE dof
+  // (SeDegreesOfFreedom), or points - 2 when the SE was scaled by chi^2/dof.
+  double dof = std::numeric_limits<double>::infinity();
   double ShiftAt(int n) const { return slope / n; }
   double ShiftSeAt(int n) const { return slope_se / n; }
-  double z() const { return slope_se > 0 ? slope / slope_se : 0.0; }
+  // The normal deviate with the tail probability of t = slope / slope_se on
+  // dof, so that z_flag reads on the usual scale whatever the dof.
+  double z() const;
 };
 
 struct TimeStepScan {
   double K = 0, C = 0;
   std::vector<TimeStepProbe> probes;  // in scan order
+  // The other trend seeds' runs at the finished n >= kMinStepsPerCollision.
+  std::vector<TimeStepProbe> trend_replicas;
   TimeStepTrend mu_trend, phi_trend;
   int largest_unstable = 0;  // largest n that blew up; 0 = none in the scan
   int smallest_stable = 0;   // smallest n that finished (of those above any blow-up)

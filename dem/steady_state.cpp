@@ -267,6 +267,10 @@ SeMethod ParseSeMethod(const std::string& word) {
   throw std::invalid_argument("unknown SE method '" + word + "' (choices: spectral, blocking)");
 }
 
+double SeDegreesOfFreedom(const Estimate& e) {
+  return std::isfinite(e.effective_samples) ? std::max(1.0, 0.5 * e.effective_samples) : 1.0;
+}
+
 Estimate EstimateMean(std::span<const double> x, const BlockingOptions& options) {
   const BlockAverage b = BlockAverageSeries(x, options);
   Estimate e;

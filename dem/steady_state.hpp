@@ -186,6 +186,15 @@ struct Estimate {
 // Mean and SE of one series by `options` (both SEs computed).
 Estimate EstimateMean(std::span<const double> x, const BlockingOptions& options = {});
 
+// Degrees of freedom of an SE: max(1, effective_samples / 2). For AR(1) the
+// spectral estimate S(0) = sigma^2/(1 - a)^2 has var(log S0) ~ 4/n_eff
+// (from var(a) = (1 - a^2)/n), i.e. that of chi^2_nu/nu with nu = n_eff/2.
+// Student-t intervals on it cover 0.92-0.97 on AR(1) windows of 10-80
+// correlation times where +-1.96 SE covers 0.86-0.95
+// (tests/dem/test_steady_state.cpp). A first slice of issue 22's SE dof: not
+// yet in the run file or the CSV.
+double SeDegreesOfFreedom(const Estimate& e);
+
 struct BandingOptions {
   // A flow is banded when, in some slab b of the time-averaged velocity
   // profile u_b (units gammadot h), the deviation from the linear profile

@@ -1,8 +1,10 @@
 // Steady-state statistics on synthetic series with known answers.
+#include <cstdio>
 #include <cmath>
 #include <random>
 #include <vector>
 
+#include <gsl/gsl_cdf.h>
 #include <gtest/gtest.h>
 
 #include "dem/steady_state.hpp"
@@ -497,4 +499,39 @@ TEST(Measurements, NoProfileMeansNotMeasured) {
   EXPECT_FALSE(m.profile_measured);
   EXPECT_FALSE(m.banded);
   EXPECT_THROW(gd::ComputeMeasurements(gd::Scene{}, s, 10, 5), std::invalid_argument);
+}
+
+TEST(SeDegreesOfFreedom, StudentTOnThemCoversWhereTheNormalQuantileDoesNot) {
+  // AR(1) windows of 10-40 correlation times (a = 0.9, 0.98, 0.99): mean +-
+  // t_{nu} SE with nu = SeDegreesOfFreedom must cover the true mean 0 in
+  // 92-98% of 2000 replicas; +-1.96 SE, the SE taken as exact, covers
+  // 0.86-0.87 at the shortest windows here (n_eff 6-8).
+  struct Case {
+    double a;
+    std::size_t n;
+  };
+  for (const Case c : {Case{0.9, 100}, Case{0.98, 500}, Case{0.99, 1000}, Case{0.98, 2000}}) {
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> g;
+    int t_cov = 0, z_cov = 0;
+    const int reps = 2000;
+    for (int r = 0; r < reps; ++r) {
+      std::vector<double> x(c.n);
+      double v = g(rng) / std::sqrt(1 - c.a * c.a);
+      for (auto& xi : x) {
+        xi = v;
+        v = c.a * v + g(rng);
+      }
+      const gd::Estimate e = gd::EstimateMean(x);
+      const double nu = gd::SeDegreesOfFreedom(e);
+      ASSERT_GE(nu, 1.0);
+      t_cov += std::fabs(e.mean) <= gsl_cdf_tdist_Pinv(0.975, nu) * e.se;
+      z_cov += std::fabs(e.mean) <= 1.959963984540054 * e.se;
+    }
+    const double t = double(t_cov) / reps, z = double(z_cov) / reps;
+    std::printf("a %.2f n %zu: coverage t %.3f, normal %.3f\n", c.a, c.n, t, z);
+    EXPECT_GE(t, 0.92) << c.a << " " << c.n;
+    EXPECT_LE(t, 0.98) << c.a << " " << c.n;
+    if (c.n <= 1000) EXPECT_LT(z, 0.90) << "the normal quantile should under-cover here";
+  }
 }
