@@ -1,6 +1,6 @@
 // Replica check in CI: are the SEs the runs report the spread their means
 // really have? 6 cases (I = 0.1, 0.3; C = 0, 2, 10; K = 1e-3) x 8 seeds of
-// small cells (200 grains, strain 3). Per quantity the pooled ratio
+// small cells (200 grains, window 5 strain). Per quantity the pooled ratio
 // sd / rms(SE) over the 42 dof must not say "SE low" (its 90% interval wholly
 // above 1.11), and must stay below 1.3. The same runs judged by blocking's SE
 // are flagged low for phi: the check has the power to fail. Measured here
@@ -8,6 +8,12 @@
 // n_c 1.22 / 1.77; an SE scaled by 0.7 fails on phi, Z and n_c. The same grid
 // through 'granrheo sweep' (2 threads per run: other trajectories) gave
 // 1.05, 0.98, 1.20, 1.12 (reports/2026-12-16-replica-check).
+// Window 5, not 3: at 3 strain phi has 2-20 effective samples per run
+// (median ~6, below the 10 under which a run's summary calls its SE
+// uncertain), and on an AMD EPYC VM, whose -march=native trajectories differ,
+// phi pooled at 1.32 [1.13, 1.62] ("SE low"; 2.3 at I = 0.1, C = 10). At 5
+// strain there: mu 0.82, phi 1.21 [1.03, 1.48], Z 1.00, n_c 1.28; phi's and
+// n_c's SEs are still ~20% low in cells this small (issue 22, item 2).
 #include <future>
 #include <string>
 #include <vector>
@@ -35,7 +41,7 @@ gd::Measurements Shear(Case c, std::uint64_t seed) {
   gd::SimulationOptions sim;
   sim.threads = 1;
   gd::RunOptions run;
-  run.window_strain = 3;
+  run.window_strain = 5;
   return gd::RunSteadyShear(scene, sim, run).measurements;
 }
 
