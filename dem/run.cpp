@@ -27,8 +27,7 @@ bool PhiTargetMet(const Estimate& phi, const RunOptions& o) {
 bool AnyTarget(const RunOptions& o) { return o.target_mu_rel_se > 0 || o.target_phi_se > 0; }
 
 // The window every set target asks for, from the pilot samples[start, end).
-double CommittedTargetWindow(const std::vector<Sample>& s, std::size_t start, double pilot_window,
-                             const RunOptions& o) {
+double TargetWindow(const std::vector<Sample>& s, std::size_t start, double pilot_window, const RunOptions& o) {
   double factor = 1;
   if (o.target_mu_rel_se > 0) {
     const Estimate mu = MuEstimate(s, start, s.size(), o.blocking);
@@ -37,7 +36,7 @@ double CommittedTargetWindow(const std::vector<Sample>& s, std::size_t start, do
   if (o.target_phi_se > 0)
     factor = std::max(factor, TargetWindowFactor(FieldEstimate(s, start, s.size(), &Sample::phi, o.blocking),
                                                  o.target_phi_se));
-  return pilot_window * factor;
+  return CommittedTargetWindow(pilot_window, factor, o.check_strain);
 }
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -62,6 +61,10 @@ void KeepFrameIfDue(const Simulation& sim, const RunOptions& o, RunLoopState& st
 }
 
 }  // namespace
+
+double CommittedTargetWindow(double pilot_window, double factor, double increment) {
+  return std::max(pilot_window * std::max(1.0, factor), pilot_window + increment);
+}
 
 double TargetWindowFactor(const Estimate& e, double target_se, double min_effective) {
   if (!(target_se > 0)) return 1.0;
@@ -255,7 +258,7 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
       if (ss.index < samples.size() && window >= o.window_strain - 0.5 * o.sample_strain) break;
       if (AnyTarget(o) && window >= o.min_window_strain &&
           samples.size() - ss.index >= 2 * static_cast<std::size_t>(o.blocking.min_blocks)) {
-        if (st.target_window <= 0) st.target_window = CommittedTargetWindow(samples, ss.index, window, o);
+        if (st.target_window <= 0) st.target_window = TargetWindow(samples, ss.index, window, o);
         st.planned = std::min(st.planned, st.steady_strain + st.target_window);
         if (window >= st.target_window - 0.5 * o.sample_strain) {
           r.stopped_on_target = true;

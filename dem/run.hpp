@@ -143,6 +143,15 @@ inline constexpr double kTargetEffectiveSamples = 20;
 // scale with the window (SE ~ W^-1/2, n_eff ~ W). target_se <= 0: 1.
 double TargetWindowFactor(const Estimate& e, double target_se, double min_effective = kTargetEffectiveSamples);
 
+// The window a pilot of `pilot_window` commits to: pilot x factor, and at
+// least one increment past the pilot, so the reported SE is never the one
+// that decided to stop. Stopping at the pilot (factor 1) reported the SE
+// whose smallness stopped the run: on AR(1) a = 0.9, pilot 300 samples,
+// target the exact SE of 100, 13% of runs stopped there and +-1.96 SE
+// covered 0.924; one increment of 100 samples makes it 0.934 at 1.7% more
+// samples (tests/dem/test_run_target.cpp).
+double CommittedTargetWindow(double pilot_window, double factor, double increment);
+
 // Checkpoints and interruption (all optional).
 struct RunControl {
   // Checked between samples; when it is nonzero the run writes a checkpoint

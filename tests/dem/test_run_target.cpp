@@ -53,9 +53,8 @@ Score Replicas(double a, bool two_stage, int replicas) {
     const auto x = Ar1(kMax, a, rng);
     std::size_t stop = kMax;
     if (two_stage) {
-      const double f = gd::TargetWindowFactor(Head(x, kPilot), target);
-      stop = std::min(kMax, static_cast<std::size_t>(std::ceil(kPilot * f / kCheck)) * kCheck);
-      stop = std::max(stop, kPilot);
+      const double w = gd::CommittedTargetWindow(kPilot, gd::TargetWindowFactor(Head(x, kPilot), target), kCheck);
+      stop = std::min(kMax, static_cast<std::size_t>(std::ceil(w / kCheck - 1e-9)) * kCheck);
     } else {
       for (std::size_t n = kPilot; n <= kMax; n += kCheck) {
         const gd::Estimate e = Head(x, n);
@@ -110,4 +109,36 @@ TEST(TargetWindowFactor, TwoStageWindowMatchesTheNeedOnAFastSeries) {
   EXPECT_LT(two.ratio, 1.1);
   EXPECT_GT(two.mean_n, 800);
   EXPECT_LT(two.mean_n, 1400);
+}
+
+// The committed window is at least one check past the pilot: the SE that
+// decided to stop is never the one reported. AR(1) a = 0.9 with a loose
+// target (the exact SE of a 100-sample mean, so a third of the pilot): with
+// the factor alone 13% of 1600 runs stopped at the pilot and +-1.96 SE
+// covered 0.924; with the increment none stops there and it covers >= 0.93.
+TEST(CommittedTargetWindow, NeverStopsAtThePilotAndCoversOnALooseTarget) {
+  EXPECT_DOUBLE_EQ(gd::CommittedTargetWindow(3, 1.0, 0.5), 3.5);  // met at the pilot: one increment more
+  EXPECT_DOUBLE_EQ(gd::CommittedTargetWindow(3, 2.0, 0.5), 6.0);
+  EXPECT_DOUBLE_EQ(gd::CommittedTargetWindow(3, 0.5, 0.5), 3.5);  // a factor below 1 never shrinks it
+  const double a = 0.9, target = std::sqrt((1 + a) / (1 - a) / 100.0);
+  std::mt19937_64 rng(7);
+  const int reps = 1600;
+  int covered = 0, covered_old = 0, at_pilot_old = 0;
+  for (int r = 0; r < reps; ++r) {
+    const auto x = Ar1(kMax, a, rng);
+    const double f = gd::TargetWindowFactor(Head(x, kPilot), target);
+    const auto round_up = [](double w) {
+      return std::min(kMax, std::max(kPilot, static_cast<std::size_t>(std::ceil(w / kCheck - 1e-9)) * kCheck));
+    };
+    const std::size_t stop = round_up(gd::CommittedTargetWindow(kPilot, f, kCheck)), old = round_up(kPilot * f);
+    ASSERT_GT(stop, kPilot);
+    at_pilot_old += old == kPilot;
+    const gd::Estimate e = Head(x, stop), o = Head(x, old);
+    covered += std::fabs(e.mean) <= 1.959963984540054 * e.se;
+    covered_old += std::fabs(o.mean) <= 1.959963984540054 * o.se;
+  }
+  std::printf("coverage %.3f (factor alone: %.3f, %.0f%% at the pilot)\n", double(covered) / reps,
+              double(covered_old) / reps, 100.0 * at_pilot_old / reps);
+  EXPECT_GE(double(covered) / reps, 0.93);
+  EXPECT_GT(at_pilot_old, reps / 20) << "the case must stop at the pilot often enough to matter";
 }

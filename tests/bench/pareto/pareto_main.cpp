@@ -122,7 +122,8 @@ std::vector<Cut> Cuts(const Run& r) {
     if (s0 + pilot <= end_strain + 1e-6) {
       const std::size_t pe = std::min(FirstAtStrain(s, s0 + pilot), s.size());
       const gd::Estimate mu = gd::MuEstimate(s, st, pe);
-      const double w = pilot * gd::TargetWindowFactor(mu, t * std::abs(mu.mean));
+      const double w = gd::CommittedTargetWindow(pilot, gd::TargetWindowFactor(mu, t * std::abs(mu.mean)),
+                                                 gd::RunOptions{}.check_strain);
       if (s0 + w <= end_strain + 1e-6) c.end = std::min(FirstAtStrain(s, s0 + w), s.size());
       const gd::Estimate fin = gd::MuEstimate(s, st, c.end);
       c.met = s0 + w <= end_strain + 1e-6 && fin.effective_samples >= 10 && std::abs(fin.se / fin.mean) <= t;
