@@ -173,14 +173,17 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   for (const auto& r : runs) info[r.key] = r.info;
 
   std::ostringstream csv, md;
-  csv << "case,I,C,K,grains,strain,quantity,replicas,mean,sd,method,rms_se,ratio,ratio_low,ratio_high,verdict\n";
+  csv << "case,I,C,K,grains,strain,quantity,replicas,mean,sd,method,rms_se,ratio,ratio_low,ratio_high,verdict,"
+         "se_dof,coverage\n";
   md << "# Replica check of the reported SEs\n\n"
      << "granrheo " << granrheo::kVersion << " (" << granrheo::kGitDescribe << "), " << runs.size()
      << " run files in `" << dir << "`; spectral SE with block levels down to " << blocking.spectral_min_blocks
      << " blocks. Per case, sd is the spread of the replicas' means (n - 1);\n"
      << "ratio = sd / rms(SE) should be 1. Interval: " << Fixed(100 * o.confidence, 0)
-     << "% chi-square on n - 1 dof. 'SE low' / 'SE high': the whole interval says the SE is off by more than "
-     << Fixed(100 * o.tolerance, 0) << "%.\n";
+     << "% from F(n - 1, nu), nu the dof of rms(SE)^2 from the replicas' SEs (their own noise). 'SE low' / "
+     << "'SE high': the whole interval says the SE is off by more than " << Fixed(100 * o.tolerance, 0)
+     << "%. Coverage: how often a run's mean +- 1.96 sqrt(SE^2 + sd_others^2/(n - 1)) holds the other "
+     << "replicas' mean (0.95 when the SEs are right).\n";
   int low_rows = 0;
   std::vector<std::string> low_pooled;  // quantities whose pooled spectral SE is low
   for (const auto& q : kQuantities) {
@@ -194,9 +197,10 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
     const auto rows = gd::CheckReplicas(values, o);
     if (rows.empty()) continue;
     md << "\n## " << q.name << "\n\n| case | n | mean | sd |";
-    for (const auto& m : kMethods) md << " " << m.name << " rms SE | ratio [" << Fixed(100 * o.confidence, 0) << "%] | verdict |";
+    for (const auto& m : kMethods)
+      md << " " << m.name << " rms SE | ratio [" << Fixed(100 * o.confidence, 0) << "%] | coverage | verdict |";
     md << "\n|---|---|---|---|";
-    for (std::size_t k = 0; k < std::size(kMethods); ++k) md << "---|---|---|";
+    for (std::size_t k = 0; k < std::size(kMethods); ++k) md << "---|---|---|---|";
     md << "\n";
     for (const auto& row : rows) {
       const bool pooled = row.case_key.empty();
@@ -205,7 +209,8 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
       for (std::size_t k = 0; k < std::size(kMethods); ++k) {
         const auto& r = row.by_method[k];
         md << " " << (pooled ? "" : Short(r.rms_se)) << " | " << Fixed(r.ratio, 2) << " [" << Fixed(r.low, 2) << ", "
-           << Fixed(r.high, 2) << "] | " << r.verdict << " |";
+           << Fixed(r.high, 2) << "] | " << (r.covered_runs > 0 ? Fixed(r.coverage, 2) : std::string("n/a")) << " | "
+           << r.verdict << " |";
         if (k == 0 && r.verdict == "SE low") {
           ++low_rows;
           if (pooled) low_pooled.emplace_back(q.name);
@@ -216,7 +221,8 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
             << (pooled ? "" : std::to_string(ci.grains)) << "," << (pooled ? "" : G(ci.strain)) << "," << q.name
             << "," << row.replicas << "," << (pooled ? "" : G(row.mean)) << "," << (pooled ? "" : G(row.sd)) << ","
             << kMethods[k].name << "," << (pooled ? "" : G(r.rms_se)) << "," << G(r.ratio) << "," << G(r.low)
-            << "," << G(r.high) << "," << r.verdict << "\n";
+            << "," << G(r.high) << "," << r.verdict << "," << (std::isfinite(r.se_dof) ? G(r.se_dof) : "inf") << ","
+            << (r.covered_runs > 0 ? G(r.coverage) : "") << "\n";
       }
       md << "\n";
     }

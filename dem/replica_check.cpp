@@ -5,6 +5,9 @@
 #include <map>
 #include <stdexcept>
 
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_errno.h>
+
 namespace granrheo::dem {
 
 namespace {
@@ -47,23 +50,82 @@ double ChiSquareQuantile(double p, double dof) {
   return 0.5 * (lo + hi);
 }
 
-ReplicaRatio Ratio(double sd, double rms_se, double dof, const ReplicaCheckOptions& o) {
+// F(d1, d2) quantile by bisection on GSL's CDF (gsl_cdf_fdist_Pinv fails
+// to converge for some large dof); d2 = infinity is chi2(d1) / d1.
+double FQuantile(double p, double d1, double d2) {
+  if (!std::isfinite(d2)) return ChiSquareQuantile(p, d1) / d1;
+  gsl_set_error_handler_off();
+  double lo = 0, hi = 1;
+  while (gsl_cdf_fdist_P(hi, d1, d2) < p && hi < 1e12) hi *= 2;
+  for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (gsl_cdf_fdist_P(mid, d1, d2) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+ReplicaRatio Ratio(double sd, double rms_se, double dof, double se_dof, const ReplicaCheckOptions& o) {
   ReplicaRatio r;
   r.rms_se = rms_se;
-  if (!(rms_se > 0) || !(dof >= 1)) {
+  r.se_dof = se_dof;
+  if (!(rms_se > 0) || !(dof >= 1) || !(se_dof > 0)) {
     r.verdict = "n/a";
     return r;
   }
   r.ratio = sd / rms_se;
   const double tail = 0.5 * (1 - o.confidence);
-  // (dof) sd^2 / sigma^2 ~ chi2(dof): the true sigma / rms_se lies in
-  // [ratio sqrt(dof / chi2_{1-tail}), ratio sqrt(dof / chi2_{tail})].
-  r.low = r.ratio * std::sqrt(dof / ChiSquareQuantile(1 - tail, dof));
-  r.high = r.ratio * std::sqrt(dof / ChiSquareQuantile(tail, dof));
+  // ratio^2 / true^2 ~ F(dof, se_dof): the true ratio lies in
+  // [ratio / sqrt(F_{1-tail}), ratio / sqrt(F_{tail})].
+  r.low = r.ratio / std::sqrt(FQuantile(1 - tail, dof, se_dof));
+  r.high = r.ratio / std::sqrt(FQuantile(tail, dof, se_dof));
   if (r.low > 1 / (1 - o.tolerance)) r.verdict = "SE low";
   else if (r.high < 1 / (1 + o.tolerance)) r.verdict = "SE high";
   else r.verdict = "consistent";
   return r;
+}
+
+// rms(SE) over a case's replicas, and the dof of its square (moment
+// matched: mean(SE^2) ~ E chi2_nu / nu with nu = 2 mean^2 / var(mean)).
+// NaN rms when any replica's SE of this method is not finite.
+struct SeSpread {
+  double rms = NAN, dof = INFINITY;
+};
+
+SeSpread SpreadOfSe(const std::vector<const ReplicaValue*>& g, std::size_t m) {
+  SeSpread out;
+  const double n = static_cast<double>(g.size());
+  double s2 = 0, s4 = 0;
+  for (const auto* v : g) {
+    if (!std::isfinite(v->se[m])) return out;
+    s2 += v->se[m] * v->se[m];
+    s4 += std::pow(v->se[m], 4);
+  }
+  const double mean = s2 / n, var = (s4 / n - mean * mean) * n / (n - 1);  // of one SE^2
+  out.rms = std::sqrt(mean);
+  if (var > 1e-12 * mean * mean) out.dof = 2 * mean * mean / (var / n);
+  return out;
+}
+
+// Leave-one-out coverage of method m's intervals (see ReplicaRatio).
+void ScoreCoverage(const std::vector<const ReplicaValue*>& g, std::size_t m, ReplicaRatio* r) {
+  const std::size_t n = g.size();
+  if (n < 3) return;
+  int covered = 0, scored = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double sum = 0, ss = 0;
+    for (std::size_t j = 0; j < n; ++j)
+      if (j != i) sum += g[j]->value;
+    const double mean = sum / (n - 1);
+    for (std::size_t j = 0; j < n; ++j)
+      if (j != i) ss += (g[j]->value - mean) * (g[j]->value - mean);
+    const double var_mean = ss / (n - 2) / (n - 1);
+    const double se = g[i]->se[m];
+    if (!std::isfinite(se)) continue;
+    ++scored;
+    covered += std::fabs(g[i]->value - mean) <= 1.959963984540054 * std::sqrt(se * se + var_mean);
+  }
+  r->covered_runs = scored;
+  r->coverage = scored > 0 ? double(covered) / scored : NAN;
 }
 
 }  // namespace
@@ -90,8 +152,9 @@ std::vector<ReplicaRow> CheckReplicas(const std::vector<ReplicaValue>& values,
     groups[v.case_key].push_back(&v);
   }
   std::vector<ReplicaRow> rows;
-  double pooled_dof = 0;
-  std::vector<double> pooled_num(M, 0.0);  // sum (n-1) sd^2 / rms_se^2
+  std::vector<double> pooled_dof(M, 0.0), pooled_num(M, 0.0);  // sum (n-1), sum (n-1) sd^2 / rms_se^2
+  std::vector<double> pooled_inv_se_dof(M, 0.0);               // sum (n-1)^2 / se_dof
+  std::vector<int> pooled_covered(M, 0), pooled_scored(M, 0);
   for (const auto& key : order) {
     const auto& g = groups[key];
     if (g.size() < 2) continue;
@@ -105,23 +168,36 @@ std::vector<ReplicaRow> CheckReplicas(const std::vector<ReplicaValue>& values,
     for (const auto* v : g) ss += (v->value - row.mean) * (v->value - row.mean);
     row.sd = std::sqrt(ss / row.dof);
     for (std::size_t m = 0; m < M; ++m) {
-      double s2 = 0;
-      for (const auto* v : g) s2 += v->se[m] * v->se[m];
-      const double rms = std::sqrt(s2 / row.replicas);
-      row.by_method.push_back(Ratio(row.sd, rms, row.dof, options));
-      if (rms > 0) pooled_num[m] += row.dof * row.sd * row.sd / (rms * rms);
+      const SeSpread se = SpreadOfSe(g, m);
+      ReplicaRatio r = Ratio(row.sd, se.rms, row.dof, se.dof, options);
+      ScoreCoverage(g, m, &r);
+      if (se.rms > 0 && std::isfinite(se.rms)) {
+        pooled_num[m] += row.dof * row.sd * row.sd / (se.rms * se.rms);
+        pooled_dof[m] += row.dof;
+        pooled_inv_se_dof[m] += row.dof * row.dof / se.dof;
+        pooled_covered[m] += r.covered_runs > 0 ? static_cast<int>(std::lround(r.coverage * r.covered_runs)) : 0;
+        pooled_scored[m] += r.covered_runs;
+      }
+      row.by_method.push_back(r);
     }
-    pooled_dof += row.dof;
     rows.push_back(std::move(row));
   }
-  if (pooled_dof > 0) {
+  double any_dof = 0;
+  for (double d : pooled_dof) any_dof = std::max(any_dof, d);
+  if (any_dof > 0) {
     ReplicaRow pooled;
-    pooled.dof = pooled_dof;
+    pooled.dof = any_dof;
     for (const auto& r : rows) pooled.replicas += r.replicas;
     for (std::size_t m = 0; m < M; ++m) {
       // Expressed as a ratio with rms_se = 1: sd is the pooled ratio itself.
-      pooled.by_method.push_back(Ratio(std::sqrt(pooled_num[m] / pooled_dof), 1.0, pooled_dof, options));
-      pooled.by_method.back().rms_se = NAN;
+      const double D = pooled_dof[m];
+      const double se_dof = pooled_inv_se_dof[m] > 0 ? D * D / pooled_inv_se_dof[m] : INFINITY;
+      ReplicaRatio r = D > 0 ? Ratio(std::sqrt(pooled_num[m] / D), 1.0, D, se_dof, options) : ReplicaRatio{};
+      if (!(D > 0)) r.verdict = "n/a";
+      r.rms_se = NAN;
+      r.covered_runs = pooled_scored[m];
+      r.coverage = pooled_scored[m] > 0 ? double(pooled_covered[m]) / pooled_scored[m] : NAN;
+      pooled.by_method.push_back(r);
     }
     pooled.mean = pooled.sd = NAN;
     rows.push_back(std::move(pooled));

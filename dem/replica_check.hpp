@@ -30,7 +30,18 @@ struct ReplicaCheckOptions {
 struct ReplicaRatio {
   double rms_se = 0;      // sqrt(mean(SE^2)) over the replicas
   double ratio = 0;       // sd / rms_se
-  double low = 0, high = 0;  // interval on the true ratio (chi-square on dof)
+  // Interval on the true ratio: ratio^2 / true^2 ~ F(dof, se_dof), the
+  // spread's chi-square on dof and rms(SE)^2's own noise on se_dof (moment
+  // matched from the replicas' SE^2: 2 mean^2 / var(mean); infinite when
+  // the SEs are all equal). The SEs are estimates too: with few effective
+  // samples per run their mean is uncertain, and an interval that took it as
+  // exact called such SEs low too often.
+  double low = 0, high = 0;
+  double se_dof = 0;
+  // How often a run's mean +- 1.96 sqrt(SE^2 + sd_others^2 / (n - 1)) holds
+  // the mean of the other replicas (leave one out): 0.95 when SEs are right.
+  double coverage = 0;
+  int covered_runs = 0;   // runs scored for coverage
   std::string verdict;    // "consistent", "SE low", "SE high", "n/a"
 };
 
@@ -43,7 +54,11 @@ struct ReplicaRow {
 };
 
 // One row per case with at least 2 replicas, in first-seen order, then the
-// pooled row (case_key ""): ratio^2 = sum (n-1) sd^2 / rms_se^2 / sum (n-1).
+// pooled row (case_key ""): ratio^2 = sum (n-1) sd^2 / rms_se^2 / sum (n-1)
+// over the cases whose SEs of that method are all finite (a case with a NaN
+// SE adds neither to the sum nor to the dof); se_dof pools as
+// 1 / sum (w_c^2 / se_dof_c), w_c = (n_c - 1) / sum (n - 1); coverage pools
+// over the runs.
 // Throws std::invalid_argument on invalid options or a row whose SE count
 // differs from the methods.
 std::vector<ReplicaRow> CheckReplicas(const std::vector<ReplicaValue>& values,

@@ -92,3 +92,60 @@ TEST(ReplicaCheck, SingleReplicasAreSkippedAndBadInputNamed) {
   EXPECT_NE(o.IsValid(), "");
   EXPECT_THROW(gd::CheckReplicas({}, o), std::invalid_argument);
 }
+
+// SEs that are estimates (SE^2 = sigma^2 chi2_4 / 4 per run, unbiased for
+// sigma^2, as a run with few effective samples reports): the 90% interval on
+// the ratio must still hold the true ratio 1 about 90% of the time. Taking
+// rms(SE) as exact (the chi-square interval alone) covers less.
+TEST(ReplicaCheck, IntervalCarriesTheNoiseOfTheSEs) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g;
+  std::chi_squared_distribution<double> chi4(4.0);
+  std::vector<gd::ReplicaValue> v;
+  const int cases = 1000, n = 8;
+  for (int c = 0; c < cases; ++c)
+    for (int k = 0; k < n; ++k) v.push_back({"c" + std::to_string(c), g(rng), {std::sqrt(chi4(rng) / 4)}});
+  gd::ReplicaCheckOptions o;
+  o.methods = {"estimated"};
+  const auto rows = gd::CheckReplicas(v, o);
+  int covered = 0, covered_chi2 = 0;
+  for (const auto& r : rows) {
+    if (r.case_key.empty()) continue;
+    const auto& m = r.by_method[0];
+    EXPECT_TRUE(std::isfinite(m.se_dof)) << r.case_key;
+    covered += m.low <= 1 && 1 <= m.high;
+    // The chi-square-only interval on n - 1 dof (tabulated chi2(7): 14.067, 2.167).
+    covered_chi2 += m.ratio * std::sqrt(7 / 14.067) <= 1 && 1 <= m.ratio * std::sqrt(7 / 2.167);
+  }
+  std::printf("coverage of the true ratio: %.3f with the SEs' noise, %.3f without\n", covered / double(cases),
+              covered_chi2 / double(cases));
+  EXPECT_NEAR(covered / double(cases), 0.90, 0.03);
+  EXPECT_LT(covered_chi2, covered);
+}
+
+// A case with a NaN SE adds neither to the pooled sum nor to its dof: the
+// pooled ratio is the other case's.
+TEST(ReplicaCheck, NanSeCasesAreLeftOutOfThePooledDof) {
+  std::vector<gd::ReplicaValue> v;
+  for (int k = 0; k < 5; ++k) v.push_back({"a", double(k), {1.0}});
+  for (int k = 0; k < 9; ++k) v.push_back({"b", 3.0 * k, {k == 4 ? NAN : 1.0}});
+  gd::ReplicaCheckOptions o;
+  o.methods = {"m"};
+  const auto rows = gd::CheckReplicas(v, o);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1].by_method[0].verdict, "n/a");
+  EXPECT_NEAR(rows[2].by_method[0].ratio, rows[0].by_method[0].ratio, 1e-12);
+  EXPECT_NEAR(rows[2].by_method[0].low, rows[0].by_method[0].low, 1e-9);
+}
+
+// Leave-one-out coverage: 0.95 with the right SE, far below with 0.7 of it.
+TEST(ReplicaCheck, CoverageScoresTheIntervalsOfEachRun) {
+  const auto rows = gd::CheckReplicas(Replicas(200, 12, 3), Options());
+  const auto& pooled = rows.back();
+  ASSERT_TRUE(pooled.case_key.empty());
+  std::printf("pooled coverage: right %.3f, low %.3f over %d runs\n", pooled.by_method[0].coverage,
+              pooled.by_method[1].coverage, pooled.by_method[0].covered_runs);
+  EXPECT_EQ(pooled.by_method[0].covered_runs, 2400);
+  EXPECT_NEAR(pooled.by_method[0].coverage, 0.95, 0.015);
+  EXPECT_LT(pooled.by_method[1].coverage, 0.88);
+}

@@ -82,9 +82,9 @@ TEST(Replicas, PooledSpreadMatchesTheReportedSE) {
     const auto& pooled = rows.back();
     ASSERT_EQ(pooled.dof, 42);
     const auto& spectral = pooled.by_method[0];
-    std::printf("%-4s pooled sd/rms(SE): spectral %.3f [%.3f, %.3f], blocking %.3f [%.3f, %.3f]\n", q.name,
-                spectral.ratio, spectral.low, spectral.high, pooled.by_method[1].ratio, pooled.by_method[1].low,
-                pooled.by_method[1].high);
+    std::printf("%-4s pooled sd/rms(SE): spectral %.3f [%.3f, %.3f] coverage %.3f, blocking %.3f [%.3f, %.3f] "
+                "coverage %.3f\n", q.name, spectral.ratio, spectral.low, spectral.high, spectral.coverage,
+                pooled.by_method[1].ratio, pooled.by_method[1].low, pooled.by_method[1].high, pooled.by_method[1].coverage);
     EXPECT_NE(spectral.verdict, "SE low") << q.name;
     EXPECT_LT(spectral.ratio, 1.3) << q.name;
     if (std::string(q.name) == "phi") {
