@@ -12,8 +12,12 @@ namespace granrheo::fitting {
 namespace {
 
 // The columns that name one case; a run and its reference must agree on all.
+// Not `strain`: it is the averaging window the run measured, which starts
+// where the steady-state detection put it and so moves with the trajectory
+// (on another processor 3.00 against 4.51 for one case). Both windows
+// estimate the same steady mean.
 const std::vector<std::string>& KeyColumns() {
-  static const std::vector<std::string> k = {"I", "C", "K", "seed", "grains", "strain"};
+  static const std::vector<std::string> k = {"I", "C", "K", "seed", "grains"};
   return k;
 }
 
@@ -86,6 +90,7 @@ ReferenceCheck CheckAgainstReference(const Dataset& runs, const Dataset& referen
   if (const std::string bad = options.IsValid(); !bad.empty())
     throw std::invalid_argument("reference check: " + bad);
   std::vector<std::string> needed = KeyColumns();
+  needed.push_back("strain");  // named in the messages
   for (const auto& c : options.columns) {
     needed.push_back(c);
     needed.push_back(c + "_se");

@@ -2,7 +2,8 @@
 // Regression bands against committed reference measurements
 // (data/reference/<profile>/measurements.csv): each run's mean of a column
 // (mu, phi) against the reference run of the same case (I, C, K, seed,
-// grains, strain window), in units of their combined standard error,
+// grains; not the averaging window the run measured, which moves with the
+// trajectory), in units of their combined standard error,
 //   z = (x - x_ref) / sqrt(se^2 + se_ref^2).
 // With unchanged code and machine the runs repeat exactly (z = 0). After a
 // change that alters trajectories, the two are independent estimates of the

@@ -110,3 +110,24 @@ TEST(ReferenceCheck, ACaseMissingOnEitherSideFails) {
   EXPECT_NE(b.unmatched[0].find("has no reference case"), std::string::npos) << b.unmatched[0];
   EXPECT_THROW(gf::CheckAgainstReference(Make(truth), Make(truth), {{"Z"}, 0.01}), std::invalid_argument);
 }
+
+// The averaging window is the run's outcome (where the steady start was
+// detected), not part of the case: a run whose window came out 4.5 is the
+// reference's case all the same.
+TEST(ReferenceCheck, TheMeasuredWindowIsNotPartOfTheCase) {
+  const auto ref = Make(Reference());
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "I,C,K,seed,grains,strain,mu,mu_se,phi,phi_se\n";
+  for (const auto& c : Reference())
+    csv << c.I << "," << c.C << ",0.001,1,300," << (c.I == 0.1 ? 4.51 : 3.0) << "," << c.mu << "," << c.mu_se << ","
+        << c.phi << "," << c.phi_se << "\n";
+  std::istringstream in(csv.str());
+  const auto runs = gf::ReadCsvStream(in, "runs.csv");
+  const auto check = gf::CheckAgainstReference(runs, ref);
+  EXPECT_TRUE(check.unmatched.empty()) << check.Markdown();
+  EXPECT_TRUE(check.Passed()) << check.Markdown();
+  // Another seed is another case.
+  std::istringstream other("I,C,K,seed,grains,strain,mu,mu_se,phi,phi_se\n0.01,0,0.001,2,300,3,0.3,0.01,0.8,0.002\n");
+  EXPECT_FALSE(gf::CheckAgainstReference(gf::ReadCsvStream(other, "o.csv"), ref).unmatched.empty());
+}
