@@ -191,8 +191,8 @@ Estimate EstimateMean(std::span<const double> x, const BlockingOptions& options 
 // (from var(a) = (1 - a^2)/n), i.e. that of chi^2_nu/nu with nu = n_eff/2.
 // Student-t intervals on it cover 0.92-0.97 on AR(1) windows of 10-80
 // correlation times where +-1.96 SE covers 0.86-0.95
-// (tests/dem/test_steady_state.cpp). A first slice of issue 22's SE dof: not
-// yet in the run file or the CSV.
+// (tests/dem/test_steady_state.cpp). In the run file (se_dof) and the CSV
+// (<q>_se_dof), where the fitter's misfit test reads it.
 double SeDegreesOfFreedom(const Estimate& e);
 
 struct BandingOptions {

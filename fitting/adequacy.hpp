@@ -15,6 +15,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace granrheo::fitting {
 
@@ -41,6 +42,20 @@ struct Adequacy {
 using ScatterChi2 = std::function<std::optional<double>(double s)>;
 
 // chi2 and dof of the fit itself; chi2_at null: no scatter (p only).
-Adequacy AssessAdequacy(double chi2, int dof, const ScatterChi2& chi2_at, double confidence = 0.95);
+// sigma_dof: each point's SE dof (empty or all infinite: exact SEs), see
+// MisfitPValue.
+Adequacy AssessAdequacy(double chi2, int dof, const ScatterChi2& chi2_at, double confidence = 0.95,
+                        const std::vector<double>& sigma_dof = {});
+
+// P(X >= chi2) under the law, for weighted residuals whose SEs are
+// estimates: with sigma_hat_i^2 ~ sigma_i^2 chi2_nu_i / nu_i independent of
+// the residual, r_i / sigma_hat_i ~ t_nu_i, so the null is
+// X = (dof / n) sum_i t_nu_i^2 rather than chi2(dof) (the factor dof/n
+// spreads the fit's p parameters over the points). Its tail is drawn by
+// Monte Carlo (fixed seed: reproducible; in batches of 1000 until 100 draws
+// lie above chi2, at most 10^5 or 2 10^7 / n; the normal limit of the sum
+// when n * 10^4 would exceed 2 10^7 and every nu_i > 8).
+// Exact SEs (empty, or every nu_i infinite): chi2(dof)'s survival.
+double MisfitPValue(double chi2, int dof, const std::vector<double>& sigma_dof);
 
 }  // namespace granrheo::fitting

@@ -133,7 +133,8 @@ FitRecord RecordOf(const LawFit& f, const ComparisonOptions& options) {
     rec.bic = base + std::log(double(s.n)) * s.p;
   }
   if (s.weighted && s.n > s.p && std::isfinite(s.chi2)) {
-    rec.chi2_p = ChiSquareSurvival(s.chi2, s.n - s.p);
+    // The adequacy's p allows for estimated SEs (their dof); else chi2(n - p).
+    rec.chi2_p = f.adequacy.assessed && std::isfinite(f.adequacy.p) ? f.adequacy.p : ChiSquareSurvival(s.chi2, s.n - s.p);
     rec.misfit = *rec.chi2_p < options.misfit_p;
     if (rec.misfit) {
       char b[160];

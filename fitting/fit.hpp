@@ -40,6 +40,10 @@ struct LawData {
   std::vector<double> aux;    // extra input (kKappa: A)
   std::vector<double> y;
   std::vector<double> sigma;  // per-point standard error; empty => unweighted
+  // Degrees of freedom of each sigma (an SE estimated from few effective
+  // samples is itself uncertain); empty => sigma taken as exact. Only the
+  // misfit test reads it (fitting/adequacy.hpp).
+  std::vector<double> sigma_dof;
   std::string provenance;     // free text carried into reports
   std::vector<std::string> source;  // per point, e.g. "runs.csv:12" (optional)
 };

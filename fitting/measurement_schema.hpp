@@ -10,7 +10,9 @@
 //
 // All values are dimensionless (d = rho = P = 1). "_se" columns are standard
 // errors of the steady-state mean, by the run's SE method (spectral by
-// default, see dem/MEASUREMENTS.md).
+// default, see dem/MEASUREMENTS.md); "_se_dof" columns their degrees of
+// freedom (dem::SeDegreesOfFreedom): an SE from few effective samples is
+// itself uncertain, and the fitter's misfit test allows for it.
 
 #include <array>
 #include <string_view>
@@ -53,7 +55,14 @@ namespace granrheo {
   X(A_filtered_se, "d/t_i^2", "standard error of A_filtered", m.A_filtered.se)                          \
   X(beta, "1", "mean of the per-sample beta = nc alpha_l corr (mu = beta F for the contact stress)", m.beta.mean) \
   X(beta_se, "1", "standard error of beta", m.beta.se)                                                   \
-  X(corr_se, "1", "standard error of corr", m.corr.se)
+  X(corr_se, "1", "standard error of corr", m.corr.se)                                                   \
+  X(mu_se_dof, "1", "degrees of freedom of mu_se (effective samples / 2; t intervals use it)",             \
+    dem::SeDegreesOfFreedom(m.mu))                                                                        \
+  X(phi_se_dof, "1", "degrees of freedom of phi_se", dem::SeDegreesOfFreedom(m.phi))                     \
+  X(Z_se_dof, "1", "degrees of freedom of Z_se", dem::SeDegreesOfFreedom(m.Z))                           \
+  X(nc_se_dof, "1", "degrees of freedom of nc_se", dem::SeDegreesOfFreedom(m.nc))                        \
+  X(F_se_dof, "1", "degrees of freedom of F_se", dem::SeDegreesOfFreedom(m.F))                           \
+  X(A_se_dof, "1", "degrees of freedom of A_se", dem::SeDegreesOfFreedom(m.A))
 
 struct MeasurementColumn {
   std::string_view name;

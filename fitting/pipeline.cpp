@@ -233,7 +233,7 @@ void AssessFit(LawFit& f, Law law, const FitOptions& fo, const UpstreamPrior* pr
       }
     };
   }
-  f.adequacy = AssessAdequacy(s.chi2, s.n - s.p, chi2_at, fo.confidence);
+  f.adequacy = AssessAdequacy(s.chi2, s.n - s.p, chi2_at, fo.confidence, f.data.sigma_dof);
 }
 
 struct Columns {
@@ -246,13 +246,18 @@ struct Columns {
 LawData Collect(const Columns& cols, const std::vector<std::size_t>& rows, const std::string& y,
                 const std::string& se, const std::string& what) {
   LawData d;
-  const bool has_K = cols.Has("K"), has_se = cols.Has(se);
+  const bool has_K = cols.Has("K"), has_se = cols.Has(se), has_dof = has_se && cols.Has(se + "_dof");
   for (std::size_t r : rows) {
     d.I.push_back(cols.Get("I", r));
     d.C.push_back(cols.Has("C") ? cols.Get("C", r) : 0.0);
     d.K.push_back(has_K ? cols.Get("K", r) : 0.0);
     d.y.push_back(cols.Get(y, r));
     if (has_se) d.sigma.push_back(cols.Get(se, r));
+    // A row without it (a file from before the column): its SE taken as exact.
+    if (has_dof) {
+      const double nu = cols.Get(se + "_dof", r);
+      d.sigma_dof.push_back(std::isfinite(nu) && nu > 0 ? nu : std::numeric_limits<double>::infinity());
+    }
     d.source.push_back(cols.ds.Where(r));
   }
   d.provenance = what + " (" + std::to_string(rows.size()) + " points" +

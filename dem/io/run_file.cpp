@@ -52,7 +52,8 @@ constexpr EstimateField kEstimates[] = {
 // Time series and measurement columns added after the first run-file format:
 // absent from older files, where they read as NaN (an empty CSV cell).
 bool IsAddedLater(std::string_view name) {
-  for (const char* later : {"alpha_l_cc", "A_filtered", "A_filtered_se", "beta", "beta_se", "corr_se"})
+  for (const char* later : {"alpha_l_cc", "A_filtered", "A_filtered_se", "beta", "beta_se", "corr_se", "mu_se_dof",
+                            "phi_se_dof", "Z_se_dof", "nc_se_dof", "F_se_dof", "A_se_dof"})
     if (name == later) return true;
   return false;
 }
@@ -155,6 +156,7 @@ void WriteSteady(H5::Group g, const Measurements& m) {
     Attr(q, "mean", e.mean);
     Attr(q, "se", e.se);
     Attr(q, "se_error", e.se_error);
+    Attr(q, "se_dof", SeDegreesOfFreedom(e));
     Attr(q, "effective_samples", e.effective_samples);
     AttrInt(q, "plateau_found", e.plateau_found);
     Attr(q, "se_blocking", e.se_blocking);

@@ -117,10 +117,11 @@ TEST(MeasurementsCsv, HeaderIsTheSchema) {
   for (std::size_t i = 0; i < cols.size(); ++i) EXPECT_EQ(cols[i], granrheo::kMeasurementColumns[i].name);
   // The literal list, independently of the schema header; alpha_l_cc
   // (the paper's centre-to-centre alpha_l) and A_filtered came later and go
-  // last, so that the first 24 columns keep their positions.
+  // last, so that the first 24 columns keep their positions; then the SE dof.
   EXPECT_EQ(io::MeasurementsCsvHeader(),
             "I,C,K,W,mu,mu_se,phi,phi_se,Z,Z_se,nc,nc_se,F,F_se,corr,alpha_l,A,A_se,syy,syy_se,"
-            "grains,strain,seed,banded,alpha_l_cc,A_filtered,A_filtered_se,beta,beta_se,corr_se");
+            "grains,strain,seed,banded,alpha_l_cc,A_filtered,A_filtered_se,beta,beta_se,corr_se,"
+            "mu_se_dof,phi_se_dof,Z_se_dof,nc_se_dof,F_se_dof,A_se_dof");
 }
 
 TEST(MeasurementsCsv, CreatesThenAppendsAndRoundTrips) {
@@ -434,7 +435,9 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
     H5::H5File f(h5.string(), H5F_ACC_RDWR);
     for (const char* name : {"/measurements/alpha_l_cc", "/timeseries/alpha_l_cc", "/measurements/A_filtered",
                              "/measurements/A_filtered_se", "/timeseries/A_filtered", "/measurements/beta",
-                             "/measurements/beta_se", "/measurements/corr_se"})
+                             "/measurements/beta_se", "/measurements/corr_se", "/measurements/mu_se_dof",
+                             "/measurements/phi_se_dof", "/measurements/Z_se_dof", "/measurements/nc_se_dof",
+                             "/measurements/F_se_dof", "/measurements/A_se_dof"})
       f.unlink(name);
   }
   const auto samples = io::ReadSamples(h5);
@@ -443,7 +446,7 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
   EXPECT_TRUE(std::isnan(samples[0].A_filtered));
   EXPECT_EQ(samples[3].phi, r.samples[3].phi);
   const std::string row = io::MeasurementsCsvRowOfRunFile(h5);
-  EXPECT_EQ(row.substr(row.size() - 6), ",,,,,,") << "the last six columns are empty: " << row;
+  EXPECT_EQ(row.substr(row.size() - 12), std::string(12, ',')) << "the last twelve columns are empty: " << row;
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), static_cast<long>(granrheo::kMeasurementColumns.size() - 1));
   {  // Another missing column is still an error naming it.
     H5::H5File f(h5.string(), H5F_ACC_RDWR);

@@ -144,3 +144,46 @@ TEST(Adequacy, PipelineAssessesWeightedFitsOnly) {
     EXPECT_NE(f.adequacy.Text().find("unweighted"), std::string::npos) << f.adequacy.Text();
   }
 }
+
+// The misfit test on estimated SEs (issue 22, item 3): a true straight line
+// of 48 points whose SEs are estimates on 6 dof (sigma_hat^2 = sigma^2
+// chi2_6 / 6, as from windows of ~12 effective samples) and carry that dof.
+// chi2(dof) calls the law a misfit far beyond its nominal 0.1%; the test
+// that allows for the dof stays within 2x nominal.
+TEST(Adequacy, MisfitTestAllowsForEstimatedSEs) {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> z;
+  std::chi_squared_distribution<double> chi6(6.0);
+  const int sets = 2000;
+  int misfit_dof = 0, misfit_chi2 = 0;
+  for (int k = 0; k < sets; ++k) {
+    LawData d;
+    for (int i = 0; i < 48; ++i) {
+      const double C = 10.0 * i / 47, m = 0.3 + 0.07 * C, sigma = 0.01;
+      d.C.push_back(C);
+      d.y.push_back(m + sigma * z(rng));
+      d.sigma.push_back(sigma * std::sqrt(chi6(rng) / 6));
+      d.sigma_dof.push_back(6);
+    }
+    FitOptions o;
+    o.profile_intervals = false;
+    const FitSummary s = FitLaw(Law::kQuasiStatic, d, o);
+    misfit_dof += MisfitPValue(s.chi2, s.n - s.p, d.sigma_dof) < 0.001;
+    misfit_chi2 += ChiSquareSurvival(s.chi2, s.n - s.p) < 0.001;
+  }
+  std::printf("misfit at p < 0.001: %.2f%% allowing for the dof, %.1f%% with chi2(dof)\n", 100.0 * misfit_dof / sets,
+              100.0 * misfit_chi2 / sets);
+  EXPECT_LE(misfit_dof, 4) << "2x nominal of 2000 is 4";
+  EXPECT_GT(misfit_chi2, 100);
+}
+
+TEST(Adequacy, MisfitPValueIsChiSquareForExactSEsAndItsNormalLimitAgrees) {
+  EXPECT_DOUBLE_EQ(MisfitPValue(50, 40, {}), ChiSquareSurvival(50, 40));
+  EXPECT_DOUBLE_EQ(MisfitPValue(50, 40, std::vector<double>(43, INFINITY)), ChiSquareSurvival(50, 40));
+  // Large dof on many points: Monte Carlo and normal limit of the same null.
+  const std::vector<double> nu_mc(1000, 20.0), nu_normal(30000, 20.0);
+  const double mean = 20.0 / 18;  // E t_20^2
+  // At chi2 equal to the null's mean both are ~0.5.
+  EXPECT_NEAR(MisfitPValue(997 * mean, 997, nu_mc), 0.5, 0.03);
+  EXPECT_NEAR(MisfitPValue(29997 * mean, 29997, nu_normal), 0.5, 0.03);
+}
