@@ -481,7 +481,8 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
   std::vector<std::string> notes;
   Eigen::VectorXd up(1);
   Eigen::MatrixXd up_cov(1, 1);
-  double up_dof = std::numeric_limits<double>::infinity();  // a measured F: its SE is taken as known
+  // A measured F's SE: on its F_se_dof where the file has it, else taken as known.
+  double up_dof = std::numeric_limits<double>::infinity();
   std::function<void(FitOptions&, const Eigen::VectorXd&)> apply;
   const bool law_f0 = o.kappa_f0 == KappaF0::kLaw && law_ok;
   if (law_f0) {
@@ -504,6 +505,8 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
                     (o.kappa_f0 == KappaF0::kLaw ? " (F0 fit unavailable)" : ""));
     up(0) = fo.fixed["F0"];
     up_cov(0, 0) = cols.Has("F_se") ? std::pow(cols.Get("F_se", *low), 2) : kNaN;
+    if (cols.Has("F_se_dof") && std::isfinite(cols.Get("F_se_dof", *low)) && cols.Get("F_se_dof", *low) > 0)
+      up_dof = cols.Get("F_se_dof", *low);
     apply = [](FitOptions& x, const Eigen::VectorXd& v) { x.fixed["F0"] = v(0); };
   }
   LawFit f = Run(spec.law, std::string(spec.name) + "_C" + G(c), d, fo, notes);
@@ -546,6 +549,15 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
     case RowSelection::kCohesive:
       rows = plan.Select([&](std::size_t r) { return plan.C(r) > o.cohesive_cmin; });
       what = name + ": cohesive points with C > " + G(o.cohesive_cmin);
+      if (o.mu_d_cmax > o.cohesive_cmin) {
+        // The same rows in mu_d and here: the staged SEs and the chi2 then
+        // count their noise twice and miss its correlation (not modelled).
+        const auto both = plan.Select([&](std::size_t r) { return plan.C(r) > o.cohesive_cmin && plan.C(r) <= o.mu_d_cmax; });
+        if (!both.empty())
+          notes.push_back(std::to_string(both.size()) + " rows (" + G(o.cohesive_cmin) + " < C <= " + G(o.mu_d_cmax) +
+                          ") are fitted both in mu_d and here (--mu-d-cmax above --cohesive-cmin): their noise "
+                          "enters twice and its correlation is not in the SEs or the chi2");
+      }
       break;
     case RowSelection::kAll:
       rows = plan.cols().rows;
@@ -578,7 +590,9 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
   }
   const LawData d = CollectFor(spec, plan, rows, what);
   if (spec.upstream == Upstream::kMuD) {
-    res->fits.push_back(FitOnMuD(spec, d, base, o, *res));
+    LawFit f = FitOnMuD(spec, d, base, o, *res);
+    f.notes.insert(f.notes.end(), notes.begin(), notes.end());
+    res->fits.push_back(std::move(f));
   } else {
     if (*spec.note) notes.emplace_back(spec.note);
     LawFit f = Run(spec.law, name, d, base, notes);

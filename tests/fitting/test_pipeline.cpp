@@ -342,3 +342,40 @@ TEST(Pipeline, AccelerationNeedsNoCohesionColumn) {
   for (int k = 0; k < 4; ++k) sxy += I[k] * A[k], sxx += I[k] * I[k];
   EXPECT_NEAR(aA->value, sxy / sxx, 1e-6 * sxy / sxx);
 }
+
+// --mu-d-cmax above --cohesive-cmin puts the same rows in mu_d and in the
+// staged mu: said, with the count, since the SEs and chi2 do not model it.
+TEST(Pipeline, RowsSharedByMuDAndTheStagedMuAreSaid) {
+  const Dataset ds = MakeSyntheticDataset(PaperSynthetic(2));
+  PipelineOptions po;
+  po.laws = {"mu"};
+  po.mu_d_cmax = 1;  // C = 0 and C = 1 rows in mu_d; C = 1 also in mu
+  const auto r = RunPipeline(ds, po);
+  const auto& mu = FitNamed(r, "mu");
+  bool said = false;
+  for (const auto& n : mu.notes) said = said || n.find("fitted both in mu_d and here") != std::string::npos;
+  EXPECT_TRUE(said);
+  // 10 I at K = 1e-3 and 10 at each of the two extra K for C = 1.
+  bool counted = false;
+  for (const auto& n : mu.notes) counted = counted || n.rfind("30 rows", 0) == 0;
+  EXPECT_TRUE(counted);
+  po.mu_d_cmax = 0;
+  for (const auto& n : FitNamed(RunPipeline(ds, po), "mu").notes)
+    EXPECT_EQ(n.find("fitted both"), std::string::npos) << n;
+}
+
+// A measured F0 (--kappa-f0 measured) brings its SE's dof when the file has
+// F_se_dof: the interval's Welch-Satterthwaite dof falls below the one for
+// an F0 whose SE is taken as known.
+TEST(Pipeline, MeasuredF0CarriesTheDofOfItsSE) {
+  Dataset ds = MakeSyntheticDataset(PaperSynthetic(3));
+  PipelineOptions po;
+  po.laws = {"kappa"};
+  po.kappa_f0 = KappaF0::kMeasured;
+  const double known = FitNamed(RunPipeline(ds, po), "kappa_C4").summary.parameters[0].dof;
+  ds.columns["F_se_dof"] = std::vector<double>(ds.rows(), 3.0);
+  ds.files[0].columns.push_back("F_se_dof");
+  const double estimated = FitNamed(RunPipeline(ds, po), "kappa_C4").summary.parameters[0].dof;
+  EXPECT_TRUE(std::isfinite(known) && std::isfinite(estimated)) << known << " " << estimated;
+  EXPECT_LT(estimated, known);
+}
