@@ -284,6 +284,9 @@ Estimate EstimateMean(std::span<const double> x, const BlockingOptions& options)
   e.se = options.se_method == SeMethod::kBlocking ? e.se_blocking : e.se_spectral;
   const double var = b.naive_se * b.naive_se * static_cast<double>(b.n);
   e.effective_samples = e.se > 0 ? var / (e.se * e.se) : static_cast<double>(b.n);
+  // The reported SE's own uncertainty: blocking's from its plateau, the
+  // spectral one's from its dof (SE^2 ~ chi2_nu / nu: sd(SE) / SE ~ 1/sqrt(2 nu)).
+  if (options.se_method == SeMethod::kSpectral) e.se_error = e.se / std::sqrt(2 * SeDegreesOfFreedom(e));
   return e;
 }
 

@@ -175,7 +175,7 @@ SteadyStart DetectSteadyStart(const std::vector<Sample>& samples,
 struct Estimate {
   double mean = 0;
   double se = 0;                 // by BlockingOptions::se_method
-  double se_error = 0;           // blocking's uncertainty of its own SE
+  double se_error = 0;           // the reported SE's own uncertainty (by the same method)
   double effective_samples = 0;  // var / se^2
   bool plateau_found = false;    // blocking found its plateau (diagnostic)
   double se_blocking = 0;        // both estimates, whichever is reported

@@ -535,3 +535,21 @@ TEST(SeDegreesOfFreedom, StudentTOnThemCoversWhereTheNormalQuantileDoesNot) {
     if (c.n <= 1000) EXPECT_LT(z, 0.90) << "the normal quantile should under-cover here";
   }
 }
+
+// se_error describes the SE that is reported: blocking's own when blocking
+// is the method, SE / sqrt(2 nu) on the spectral SE's dof otherwise.
+TEST(SeDegreesOfFreedom, SeErrorDescribesTheReportedSE) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g;
+  std::vector<double> x(2000);
+  double v = 0;
+  for (auto& xi : x) xi = v = 0.9 * v + g(rng);
+  gd::BlockingOptions spectral, blocking;
+  blocking.se_method = gd::SeMethod::kBlocking;
+  const gd::Estimate s = gd::EstimateMean(x, spectral), b = gd::EstimateMean(x, blocking);
+  EXPECT_DOUBLE_EQ(s.se, s.se_spectral);
+  EXPECT_NEAR(s.se_error, s.se / std::sqrt(2 * gd::SeDegreesOfFreedom(s)), 1e-15);
+  EXPECT_DOUBLE_EQ(b.se, b.se_blocking);
+  EXPECT_DOUBLE_EQ(b.se_error, gd::BlockAverageSeries(x, blocking).se_error);
+  EXPECT_NE(s.se_error, b.se_error);
+}
