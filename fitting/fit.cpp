@@ -16,6 +16,7 @@
 #include <Eigen/Dense>
 #include <ceres/ceres.h>
 
+#include "fitting/ceres_solve.hpp"
 #include "fitting/law_table.hpp"
 #include "fitting/laws.hpp"
 #include "fitting/profile.hpp"
@@ -156,30 +157,15 @@ SolveResult Solve(const Model& model, const Points& pts, const std::vector<doubl
     if (std::isfinite(lower[free[k]])) problem.SetParameterLowerBound(q.data(), k, lower[free[k]] / s);
     if (std::isfinite(upper[free[k]])) problem.SetParameterUpperBound(q.data(), k, upper[free[k]] / s);
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = o.max_iterations;
-  so.function_tolerance = o.function_tolerance;
-  so.gradient_tolerance = o.gradient_tolerance;
-  so.parameter_tolerance = o.parameter_tolerance;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  so.num_threads = 1;
+  const ceres::Solver::Options so = SolverOptionsFor(o);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   layout->Fill(q.data(), res.theta.data());
   res.objective = 2.0 * summary.final_cost;
   res.converged = summary.termination_type == ceres::CONVERGENCE;
   res.usable = summary.IsSolutionUsable() && std::isfinite(res.objective);
-  // A start that is already the minimum to rounding (warm-started profile
-  // refits of linear laws) gives no model decrease, which Ceres counts as
-  // invalid steps and reports as FAILURE. The point is still the minimum.
-  if (summary.termination_type == ceres::FAILURE && std::isfinite(summary.final_cost) &&
-      summary.final_cost <= summary.initial_cost &&
-      summary.message.find("invalid steps") != std::string::npos && !summary.iterations.empty() &&
-      summary.iterations.back().gradient_max_norm <= 1e-8 * std::max(1.0, summary.initial_cost)) {
-    res.converged = res.usable = true;
-  }
+  // Warm-started profile refits of linear laws start at the minimum.
+  if (std::isfinite(summary.final_cost) && StalledAtMinimum(summary)) res.converged = res.usable = true;
   res.iterations = static_cast<int>(summary.iterations.size());
   res.message = summary.message;
   return res;

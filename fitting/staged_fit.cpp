@@ -9,6 +9,8 @@
 #include <Eigen/Eigenvalues>
 #include <ceres/ceres.h>
 
+#include "fitting/ceres_solve.hpp"
+
 namespace granrheo::fitting {
 namespace {
 
@@ -154,25 +156,12 @@ PriorRefit RefitWithUpstreamPrior(Law law, const LawData& d, const FitOptions& o
     if (std::isfinite(lower[k])) problem.SetParameterLowerBound(q.data(), static_cast<int>(k), lower[k]);
     if (std::isfinite(upper[k])) problem.SetParameterUpperBound(q.data(), static_cast<int>(k), upper[k]);
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = o.max_iterations;
-  so.function_tolerance = o.function_tolerance;
-  so.gradient_tolerance = o.gradient_tolerance;
-  so.parameter_tolerance = o.parameter_tolerance;
-  so.logging_type = ceres::SILENT;
-  so.num_threads = 1;
   ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  ceres::Solve(SolverOptionsFor(o), &problem, &summary);
   out.message = summary.message;
-  // Started at the staged minimum, a step-free exit with zero gradient is a
-  // minimum too (Ceres calls it FAILURE, "invalid steps").
-  const bool stalled = summary.termination_type == ceres::FAILURE &&
-                       summary.message.find("invalid steps") != std::string::npos &&
-                       !summary.iterations.empty() &&
-                       summary.iterations.back().gradient_max_norm <= 1e-8 * std::max(1.0, summary.initial_cost);
-  out.ok = summary.IsSolutionUsable() && std::isfinite(summary.final_cost) &&
-           (summary.termination_type == ceres::CONVERGENCE || stalled);
+  // Started at the staged minimum, a step-free exit may be the minimum too.
+  out.ok = std::isfinite(summary.final_cost) &&
+           ((summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE) || StalledAtMinimum(summary));
   out.chi2 = 2.0 * summary.final_cost;
   Eigen::VectorXd du(prior_cols.size());
   for (std::size_t j = 0; j < prior_cols.size(); ++j) du(j) = q[prior_cols[j]] - prior.value(j);
