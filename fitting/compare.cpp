@@ -506,7 +506,7 @@ std::string ComparisonTable::Markdown() const {
        "|z| <= 1.96 (the paper value in the CI when it has no SE), tension |z| <= 2.97 (99.7%), disagrees "
        "beyond. Holm: the same verdict on Holm's step-down adjusted p over every constant with a z. "
        "Law adequacy: the chi2 test of each law (misfit: p < 0.001; a staged law's chi2 counts its "
-       "upstream fit's uncertainty) and the fractional scatter the law leaves beyond the SEs "
+       "upstream fit's uncertainty; with *_se_dof columns p allows for the SEs' own dof) and the fractional scatter the law leaves beyond the SEs "
        "(Paule-Mandel estimate, Q-profile interval). ∞: a profile end that did not close.\n";
   if (!settings.empty()) {
     o << "Settings:";
