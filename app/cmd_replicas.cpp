@@ -139,9 +139,10 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
                    "The replica check of the reported standard errors. Every run file in DIR is\n"
                    "re-analysed over its own steady window by each SE method (spectral, blocking);\n"
                    "runs that differ only in their seed are replicas of one case. Per case and\n"
-                   "quantity, sd / rms(SE) should be 1: it is printed with a chi-square interval\n"
-                   "and a verdict, then pooled over the cases. Writes DIR/replicas.csv and\n"
-                   "DIR/replicas.md.\n\n"
+                   "quantity, sd / rms(SE) should be 1: it is printed with an interval that also\n"
+                   "carries the noise of the SEs themselves (F on n - 1 and their own dof), a\n"
+                   "verdict and the coverage of each run's 1.96 SE interval, then pooled over the\n"
+                   "cases. Writes DIR/replicas.csv and DIR/replicas.md.\n\n"
                 << opts << "\n";
       return 0;
     }
