@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <random>
 
 #include "fitting/statistics.hpp"
 
@@ -67,52 +66,20 @@ std::string Pct(double s) {
 
 }  // namespace
 
-double MisfitPValue(double chi2, int dof, const std::vector<double>& nu) {
-  bool exact = true;
-  for (double v : nu) exact = exact && !std::isfinite(v);
-  if (exact) return ChiSquareSurvival(chi2, dof);
-  const std::size_t n = nu.size();
-  const double scale = double(dof) / n;
-  bool heavy = false;
-  for (double v : nu) heavy = heavy || v <= 8;
-  const std::size_t budget = 20000000;
-  if (!heavy && n * 10000 > budget) {
-    // Normal limit: E t^2 = nu/(nu - 2), var t^2 = 2 nu^2 (nu - 1)/((nu - 2)^2 (nu - 4)).
-    double m = 0, v = 0;
-    for (double x : nu) {
-      if (!std::isfinite(x)) {
-        m += 1, v += 2;
-        continue;
-      }
-      m += x / (x - 2);
-      v += 2 * x * x * (x - 1) / ((x - 2) * (x - 2) * (x - 4));
-    }
-    const double z = (chi2 / scale - m) / std::sqrt(v);
-    return 0.5 * std::erfc(z / std::sqrt(2.0));
+double MisfitPValue(const std::vector<double>& residuals, int dof, const std::vector<double>& nu) {
+  double x = 0;
+  for (std::size_t i = 0; i < residuals.size(); ++i) {
+    const double r = residuals[i];
+    const bool estimated = i < nu.size() && std::isfinite(nu[i]);
+    // t_nu -> the normal deviate of the same tail probability.
+    const double u = estimated ? StudentTToNormal(r, nu[i]) : r;
+    x += u * u;
   }
-  const std::size_t draws = std::max<std::size_t>(10000, std::min<std::size_t>(100000, budget / std::max<std::size_t>(n, 1)));
-  std::mt19937_64 rng(20261219);
-  std::normal_distribution<double> g;
-  std::vector<std::chi_squared_distribution<double>> chi;
-  for (double x : nu) chi.emplace_back(std::isfinite(x) ? x : 1.0);
-  // In batches of 1000, stopping once 100 draws lie above: p is then known
-  // to ~10%, and only fits near the misfit threshold draw them all.
-  std::size_t above = 0, k = 0;
-  while (k < draws && above < 100) {
-    for (std::size_t end = std::min(draws, k + 1000); k < end; ++k) {
-      double x = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        const double z = g(rng);
-        x += std::isfinite(nu[i]) ? z * z * nu[i] / chi[i](rng) : z * z;
-      }
-      above += scale * x >= chi2;
-    }
-  }
-  return (above + 1.0) / (k + 1.0);
+  return ChiSquareSurvival(x, dof);
 }
 
 Adequacy AssessAdequacy(double chi2, int dof, const ScatterChi2& chi2_at, double confidence,
-                        const std::vector<double>& sigma_dof) {
+                        const std::vector<double>& residuals, const std::vector<double>& sigma_dof) {
   Adequacy a;
   a.confidence = confidence;
   a.chi2 = chi2;
@@ -122,9 +89,10 @@ Adequacy AssessAdequacy(double chi2, int dof, const ScatterChi2& chi2_at, double
     return a;
   }
   a.assessed = true;
-  a.p = MisfitPValue(chi2, dof, sigma_dof);
   bool estimated = false;
   for (double v : sigma_dof) estimated = estimated || std::isfinite(v);
+  a.p = estimated && residuals.size() == sigma_dof.size() ? MisfitPValue(residuals, dof, sigma_dof)
+                                                          : ChiSquareSurvival(chi2, dof);
   if (estimated) a.note = "p allows for the SEs' own dof (t_nu residuals)";
   if (!chi2_at) return a;
   const double q_hi = ChiSquareQuantile(0.5 * (1 + confidence), dof);

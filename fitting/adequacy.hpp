@@ -42,20 +42,19 @@ struct Adequacy {
 using ScatterChi2 = std::function<std::optional<double>(double s)>;
 
 // chi2 and dof of the fit itself; chi2_at null: no scatter (p only).
-// sigma_dof: each point's SE dof (empty or all infinite: exact SEs), see
-// MisfitPValue.
+// residuals (weighted, as the chi2 sums them) and sigma_dof (each point's
+// SE dof; empty or all infinite: exact SEs): p by MisfitPValue.
 Adequacy AssessAdequacy(double chi2, int dof, const ScatterChi2& chi2_at, double confidence = 0.95,
-                        const std::vector<double>& sigma_dof = {});
+                        const std::vector<double>& residuals = {}, const std::vector<double>& sigma_dof = {});
 
-// P(X >= chi2) under the law, for weighted residuals whose SEs are
-// estimates: with sigma_hat_i^2 ~ sigma_i^2 chi2_nu_i / nu_i independent of
-// the residual, r_i / sigma_hat_i ~ t_nu_i, so the null is
-// X = (dof / n) sum_i t_nu_i^2 rather than chi2(dof) (the factor dof/n
-// spreads the fit's p parameters over the points). Its tail is drawn by
-// Monte Carlo (fixed seed: reproducible; in batches of 1000 until 100 draws
-// lie above chi2, at most 10^5 or 2 10^7 / n; the normal limit of the sum
-// when n * 10^4 would exceed 2 10^7 and every nu_i > 8).
-// Exact SEs (empty, or every nu_i infinite): chi2(dof)'s survival.
-double MisfitPValue(double chi2, int dof, const std::vector<double>& sigma_dof);
+// P of a misfit at least this large under the law, for weighted residuals
+// whose SEs are estimates. With sigma_hat_i^2 ~ sigma_i^2 chi2_nu_i / nu_i
+// independent of the residual, r_i / sigma_hat_i ~ t_nu_i: each is mapped to
+// the normal deviate of the same tail probability, u_i, and sum u_i^2 is
+// read on chi2(dof). Calibrated like chi2 on exact SEs, and a point on an SE
+// of 1 dof (t_1, Cauchy) cannot hide a misfit of all the others, as a null
+// of sum t_nu^2 (whose tail such a point dominates) did. Exact SEs (nu_i
+// infinite): u_i = r_i, i.e. chi2(dof).
+double MisfitPValue(const std::vector<double>& residuals, int dof, const std::vector<double>& sigma_dof);
 
 }  // namespace granrheo::fitting

@@ -233,7 +233,14 @@ void AssessFit(LawFit& f, Law law, const FitOptions& fo, const UpstreamPrior* pr
       }
     };
   }
-  f.adequacy = AssessAdequacy(s.chi2, s.n - s.p, chi2_at, fo.confidence, f.data.sigma_dof);
+  // Residuals scaled to the chi2 in use (a staged fit's counts its upstream
+  // prior; its residuals are the conditional ones).
+  double ss = 0;
+  for (double r : s.residuals) ss += r * r;
+  std::vector<double> residuals = s.residuals;
+  if (ss > 0 && std::isfinite(s.chi2))
+    for (double& r : residuals) r *= std::sqrt(s.chi2 / ss);
+  f.adequacy = AssessAdequacy(s.chi2, s.n - s.p, chi2_at, fo.confidence, residuals, f.data.sigma_dof);
 }
 
 struct Columns {

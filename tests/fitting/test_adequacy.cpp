@@ -168,7 +168,7 @@ TEST(Adequacy, MisfitTestAllowsForEstimatedSEs) {
     FitOptions o;
     o.profile_intervals = false;
     const FitSummary s = FitLaw(Law::kQuasiStatic, d, o);
-    misfit_dof += MisfitPValue(s.chi2, s.n - s.p, d.sigma_dof) < 0.001;
+    misfit_dof += MisfitPValue(s.residuals, s.n - s.p, d.sigma_dof) < 0.001;
     misfit_chi2 += ChiSquareSurvival(s.chi2, s.n - s.p) < 0.001;
   }
   std::printf("misfit at p < 0.001: %.2f%% allowing for the dof, %.1f%% with chi2(dof)\n", 100.0 * misfit_dof / sets,
@@ -177,13 +177,18 @@ TEST(Adequacy, MisfitTestAllowsForEstimatedSEs) {
   EXPECT_GT(misfit_chi2, 100);
 }
 
-TEST(Adequacy, MisfitPValueIsChiSquareForExactSEsAndItsNormalLimitAgrees) {
-  EXPECT_DOUBLE_EQ(MisfitPValue(50, 40, {}), ChiSquareSurvival(50, 40));
-  EXPECT_DOUBLE_EQ(MisfitPValue(50, 40, std::vector<double>(43, INFINITY)), ChiSquareSurvival(50, 40));
-  // Large dof on many points: Monte Carlo and normal limit of the same null.
-  const std::vector<double> nu_mc(1000, 20.0), nu_normal(30000, 20.0);
-  const double mean = 20.0 / 18;  // E t_20^2
-  // At chi2 equal to the null's mean both are ~0.5.
-  EXPECT_NEAR(MisfitPValue(997 * mean, 997, nu_mc), 0.5, 0.03);
-  EXPECT_NEAR(MisfitPValue(29997 * mean, 29997, nu_normal), 0.5, 0.03);
+TEST(Adequacy, MisfitPValueIsChiSquareForExactSEsAndKeepsItsPower) {
+  const std::vector<double> r = {1.5, -0.3, 2.2, -1.1, 0.4};
+  double chi2 = 0;
+  for (double x : r) chi2 += x * x;
+  EXPECT_DOUBLE_EQ(MisfitPValue(r, 3, {}), ChiSquareSurvival(chi2, 3));
+  EXPECT_DOUBLE_EQ(MisfitPValue(r, 3, std::vector<double>(5, INFINITY)), ChiSquareSurvival(chi2, 3));
+  // A law that misses every point by 4 of its SEs (SEs on 6 dof), with one
+  // point whose SE has 1 dof: still a misfit. (A null of sum t_nu^2 gave
+  // p = 0.013 on the quick profile's phi, chi2/dof 148, for that reason.)
+  std::vector<double> big(56, 4.0), nu(56, 6.0);
+  nu[0] = 1;
+  EXPECT_LT(MisfitPValue(big, 53, nu), 1e-6);
+  // Estimated SEs weigh the same residual less than exact ones.
+  EXPECT_GT(MisfitPValue(big, 53, nu), MisfitPValue(big, 53, {}));
 }
