@@ -360,8 +360,8 @@ TEST(Pipeline, RowsSharedByMuDAndTheStagedMuAreSaid) {
   for (const auto& n : mu.notes) counted = counted || n.rfind("30 rows", 0) == 0;
   EXPECT_TRUE(counted);
   po.mu_d_cmax = 0;
-  for (const auto& n : FitNamed(RunPipeline(ds, po), "mu").notes)
-    EXPECT_EQ(n.find("fitted both"), std::string::npos) << n;
+  const auto apart = RunPipeline(ds, po);  // kept: FitNamed returns a reference into it
+  for (const auto& n : FitNamed(apart, "mu").notes) EXPECT_EQ(n.find("fitted both"), std::string::npos) << n;
 }
 
 // A measured F0 (--kappa-f0 measured) brings its SE's dof when the file has
