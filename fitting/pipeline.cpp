@@ -198,8 +198,11 @@ void CalibrateStagedChi2(LawFit& f, Law law, const LawData& d, const FitOptions&
 }
 
 // chi^2 test and intrinsic scatter of a finished fit (fitting/adequacy.hpp).
-// `prior`: the staged fit's upstream prior, refitted with the scatter too.
-void AssessFit(LawFit& f, Law law, const FitOptions& fo, const UpstreamPrior* prior, const PipelineOptions& o) {
+// `staged`: the staged fit's upstream prior; the scatter refits use it when
+// the fit's chi^2 was calibrated with it (chi2_conditional set).
+void AssessFit(LawFit& f, Law law, const FitOptions& fo, const std::optional<UpstreamPrior>& staged,
+               const PipelineOptions& o) {
+  const UpstreamPrior* prior = staged && std::isfinite(f.chi2_conditional) ? &*staged : nullptr;
   const FitSummary& s = f.summary;
   if (!s.weighted || !s.converged) {
     f.adequacy.note = s.weighted ? "the fit did not converge" : "unweighted fit: no SEs to test against";
@@ -471,7 +474,7 @@ LawFit FitOnMuD(const LawSpec& spec, const LawData& d, const FitOptions& base,
   } else if (!o.propagate_upstream) {
     f.notes.push_back("SE and chi2 conditional on mu_d (upstream uncertainty not propagated)");
   }
-  AssessFit(f, spec.law, fo, prior && f.chi2_conditional == f.chi2_conditional ? &*prior : nullptr, o);
+  AssessFit(f, spec.law, fo, prior, o);
   return f;
 }
 
@@ -533,7 +536,7 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
     f.upstream_names = {"alphac"};
   }
   f.param_suffix = "_C" + G(c);
-  AssessFit(f, spec.law, fo, prior && f.chi2_conditional == f.chi2_conditional ? &*prior : nullptr, o);
+  AssessFit(f, spec.law, fo, prior, o);
   return f;
 }
 
@@ -603,7 +606,7 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
   } else {
     if (*spec.note) notes.emplace_back(spec.note);
     LawFit f = Run(spec.law, name, d, base, notes);
-    AssessFit(f, spec.law, base, nullptr, o);
+    AssessFit(f, spec.law, base, std::nullopt, o);
     res->fits.push_back(std::move(f));
   }
 }
