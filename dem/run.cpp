@@ -44,9 +44,16 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 }
 
 std::string Pm(const char* name, const Estimate& e) {
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%-8s %.5g +- %.2g (n_eff %.0f)%s", name, e.mean, e.se, e.effective_samples,
-                e.effective_samples >= kFewEffectiveSamples ? "" : " (few independent samples: SE uncertain)");
+  char buf[200];
+  if (!std::isfinite(e.se)) {
+    std::snprintf(buf, sizeof buf, "%-8s %.5g (not measured)", name, e.mean);
+    return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%-8s %.5g +- %.2g (95%%: +- %.2g, t on %.3g dof; n_eff %.0f)%s", name, e.mean,
+                e.se, Interval95(e), SeDegreesOfFreedom(e), e.effective_samples,
+                ShortWindow(e) ? " SHORT WINDOW: the SE is a rough guess"
+                : e.effective_samples >= kFewEffectiveSamples ? ""
+                                                              : " (few independent samples: SE uncertain)");
   return buf;
 }
 
@@ -134,6 +141,13 @@ void AnalyzeRun(RunResult& r) {
   if (!r.target_mu_met)
     r.warnings.push_back("target SE(mu)/mu <= " + std::to_string(o.target_mu_rel_se) + " not met");
   if (!r.target_phi_met) r.warnings.push_back("target SE(phi) <= " + std::to_string(o.target_phi_se) + " not met");
+  if (const auto shorts = ShortWindowQuantities(r.measurements); !shorts.empty()) {
+    std::string names;
+    for (const auto& q : shorts) names += (names.empty() ? "" : ", ") + q;
+    r.warnings.push_back("short window: " + names +
+                         " vary too slowly for the window (fewer than ~4 effective samples); their SEs are rough "
+                         "guesses (run longer)");
+  }
   if (r.measurements.mu.effective_samples < kFewEffectiveSamples)
     r.warnings.push_back("mu: the window holds fewer than " + std::to_string(int(kFewEffectiveSamples)) +
                          " effective samples; its SE is uncertain (run longer)");

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <gsl/gsl_cdf.h>
+
 namespace granrheo::dem {
 
 namespace {
@@ -167,7 +169,11 @@ BlockAverage BlockAverageSeries(std::span<const double> x, const BlockingOptions
 
 // ------------------------------------------------------ spectral estimate
 
-SpectralEstimate SpectralSE(std::span<const double> x, const SpectralOptions& options) {
+namespace {
+
+// correct_ar1_bias: see SpectralSE. Off for block-mean levels: there the
+// correction, convex in 1 - a, made the maximum over levels 10-18% high on AR(1).
+SpectralEstimate SpectralSEImpl(std::span<const double> x, const SpectralOptions& options, bool correct_ar1_bias) {
   const std::size_t n = x.size();
   if (n < 16) throw std::invalid_argument("spectral SE needs at least 16 samples, got " + std::to_string(n));
   SpectralEstimate out;
@@ -230,31 +236,57 @@ SpectralEstimate SpectralSE(std::span<const double> x, const SpectralOptions& op
   for (double v : best_phi) sum_phi += v;
   // Innovation variance on the residual degrees of freedom (as R's ar()).
   const double s2 = best_sigma2 * nn / std::max(1.0, nn - (best_p + 1));
-  const double s0 = s2 / ((1 - sum_phi) * (1 - sum_phi));
+  double one_minus = 1 - sum_phi;
+  // AR(1) with the mean removed: E[a_hat] ~ a - (1 + 3a) / n. The corrected
+  // 1 - a is floored at half the estimate so that a noisy short series
+  // cannot blow the SE up.
+  if (best_p == 1 && correct_ar1_bias) one_minus = std::max(0.5 * one_minus, one_minus - (1 + 3 * std::max(0.0, sum_phi)) / nn);
+  const double s0 = s2 / (one_minus * one_minus);
   out.order = best_p;
   out.se = std::sqrt(s0 / nn);
   out.correlation_time = 0.5 * s0 / var;
+  out.dof = std::max(1.0, 0.5 * std::min(nn, var / (out.se * out.se)));
+  out.level_samples = n;
   return out;
+}
+
+}  // namespace
+
+SpectralEstimate SpectralSE(std::span<const double> x, const SpectralOptions& options) {
+  return SpectralSEImpl(x, options, true);
 }
 
 SpectralEstimate MultiLevelSpectralSE(std::span<const double> x, int min_blocks) {
   SpectralEstimate best = SpectralSE(x);
+  double var = 0;
+  for (double v : x) var += (v - best.mean) * (v - best.mean);
+  var /= static_cast<double>(x.size());
+  if (!(best.se > 0)) return best;
+  // A level's SE less its own noise, 1/sqrt(m) for m block means: a coarser
+  // level must beat the kept SE by more than that. (The noise every level
+  // shares, ~1/sqrt(n_eff), does not count: penalising it too hid slow
+  // components and made phi's SE on real runs another 8% low.)
+  auto lowered = [&](double se, std::size_t m) {
+    const double noise = 1 / std::sqrt(static_cast<double>(m));
+    return se * std::max(0.0, 1 - noise);
+  };
+  double kept = best.se;  // the raw series' own SE is not lowered
   const std::size_t floor = static_cast<std::size_t>(std::max(16, min_blocks));
   std::vector<double> y(x.begin(), x.end());
   while (y.size() / 2 >= floor) {
     std::vector<double> next(y.size() / 2);
     for (std::size_t j = 0; j < next.size(); ++j) next[j] = 0.5 * (y[2 * j] + y[2 * j + 1]);
     y.swap(next);
-    const SpectralEstimate s = SpectralSE(y);
-    // The block means omit an odd tail; only their SE is used.
-    if (s.se > best.se) {
+    const SpectralEstimate s = SpectralSEImpl(y, {}, false);
+    // The block means omit an odd tail; only their SE and dof are used.
+    if (lowered(s.se, y.size()) > kept) {
+      kept = lowered(s.se, y.size());
       best.se = s.se;
       best.order = s.order;
+      best.dof = s.dof;
+      best.level_samples = s.level_samples;
     }
   }
-  double var = 0;
-  for (double v : x) var += (v - best.mean) * (v - best.mean);
-  var /= static_cast<double>(x.size());
   best.correlation_time = var > 0 ? 0.5 * best.se * best.se * static_cast<double>(x.size()) / var : 0.0;
   return best;
 }
@@ -268,8 +300,12 @@ SeMethod ParseSeMethod(const std::string& word) {
 }
 
 double SeDegreesOfFreedom(const Estimate& e) {
-  return std::isfinite(e.effective_samples) ? std::max(1.0, 0.5 * e.effective_samples) : 1.0;
+  return std::isfinite(e.se_dof) && e.se_dof > 1 ? e.se_dof : 1.0;
 }
+
+double Interval95(const Estimate& e) { return gsl_cdf_tdist_Pinv(0.975, SeDegreesOfFreedom(e)) * e.se; }
+
+bool ShortWindow(const Estimate& e) { return std::isfinite(e.se) && SeDegreesOfFreedom(e) < kShortWindowDof; }
 
 Estimate EstimateMean(std::span<const double> x, const BlockingOptions& options) {
   const BlockAverage b = BlockAverageSeries(x, options);
@@ -281,12 +317,20 @@ Estimate EstimateMean(std::span<const double> x, const BlockingOptions& options)
   const SpectralEstimate s = MultiLevelSpectralSE(x, options.spectral_min_blocks);
   e.se_spectral = s.se;
   e.correlation_time = s.correlation_time;
-  e.se = options.se_method == SeMethod::kBlocking ? e.se_blocking : e.se_spectral;
+  const bool spectral = options.se_method == SeMethod::kSpectral;
+  e.se = spectral ? e.se_spectral : e.se_blocking;
   const double var = b.naive_se * b.naive_se * static_cast<double>(b.n);
   e.effective_samples = e.se > 0 ? var / (e.se * e.se) : static_cast<double>(b.n);
-  // The reported SE's own uncertainty: blocking's from its plateau, the
-  // spectral one's from its dof (SE^2 ~ chi2_nu / nu: sd(SE) / SE ~ 1/sqrt(2 nu)).
-  if (options.se_method == SeMethod::kSpectral) e.se_error = e.se / std::sqrt(2 * SeDegreesOfFreedom(e));
+  if (spectral) {
+    e.se_dof = e.se > 0 ? s.dof : static_cast<double>(b.n);
+    // SE^2 ~ chi2_nu / nu: sd(SE) / SE ~ 1/sqrt(2 nu).
+    e.se_error = e.se / std::sqrt(2 * SeDegreesOfFreedom(e));
+  } else {
+    const std::size_t blocks = b.se > 0 ? static_cast<std::size_t>(std::llround(
+                                              static_cast<double>(b.n) / static_cast<double>(b.plateau_block_size)))
+                                        : b.n;
+    e.se_dof = std::max(1.0, static_cast<double>(blocks) - 1);
+  }
   return e;
 }
 
@@ -401,6 +445,15 @@ double MuRelativeSE(const std::vector<Sample>& samples, std::size_t start, std::
   return mu.mean != 0 ? std::abs(mu.se / mu.mean) : INFINITY;
 }
 
+std::vector<std::string> ShortWindowQuantities(const Measurements& m) {
+  std::vector<std::string> out;
+  const std::pair<const char*, const Estimate*> fitted[] = {{"mu", &m.mu}, {"phi", &m.phi}, {"Z", &m.Z},
+                                                           {"nc", &m.nc}, {"F", &m.F},   {"A", &m.A}};
+  for (const auto& [name, e] : fitted)
+    if (ShortWindow(*e)) out.emplace_back(name);
+  return out;
+}
+
 Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& samples,
                                  std::size_t start, std::size_t end,
                                  const BlockingOptions& blocking, const BandingOptions& banding) {
@@ -428,7 +481,7 @@ Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& 
     if (!x.empty() && std::all_of(x.begin(), x.end(), [](double v) { return std::isnan(v); })) {
       constexpr double nan = std::numeric_limits<double>::quiet_NaN();
       Estimate e;
-      e.mean = e.se = e.se_error = e.effective_samples = e.se_blocking = e.se_spectral = e.correlation_time = nan;
+      e.mean = e.se = e.se_error = e.effective_samples = e.se_blocking = e.se_spectral = e.correlation_time = e.se_dof = nan;
       return e;
     }
     return EstimateMean(x, blocking);

@@ -113,18 +113,32 @@ struct SpectralEstimate {
   double se = 0;
   int order = 0;                 // AR order chosen by AIC
   double correlation_time = 0;   // integrated, in samples: S(0) / (2 var)
+  // Degrees of freedom of `se`: half the effective samples of the series the
+  // SE was read from (var / SE^2, at least 1). For AR(1), S(0) = sigma^2 /
+  // (1 - a)^2 has var(log S0) ~ 4 / n_eff (from var(a) = (1 - a^2) / n),
+  // i.e. that of chi^2_nu / nu with nu = n_eff / 2.
+  double dof = 0;
+  std::size_t level_samples = 0;  // length of the series it was read from
 };
 
+// Short series: when AIC picks AR(1), its coefficient is corrected for the
+// small-sample bias of an estimate with the mean removed, E[a_hat] - a ~
+// -(1 + 3a) / n (Marriott & Pope 1954; Kendall 1954), which alone makes the
+// SE ~20% low on windows of 10 correlation times.
 // Throws std::invalid_argument for fewer than 16 samples or a non-finite value.
 SpectralEstimate SpectralSE(std::span<const double> x, const SpectralOptions& options = {});
 
-// The largest SpectralSE over the series and its block means (blocks of 2,
-// 4, ... samples, while at least `min_blocks` remain). A low-order AR fit to
-// the raw series can miss a slow component of small variance that dominates
-// the long-run variance (fast noise plus slow excursions, as mu shows in slow
+// SpectralSE of the series or of its block means (blocks of 2, 4, ...
+// samples, while at least `min_blocks` remain). A low-order AR fit to the raw
+// series can miss a slow component of small variance that dominates the
+// long-run variance (fast noise plus slow excursions, as mu shows in slow
 // cohesive flows); the block means filter the fast part out and expose it.
-// Costs ~8% too high an SE on white noise; the tests measure both sides.
-// Falls back to the single fit for series shorter than 2 * min_blocks.
+// A coarser level of m blocks is taken only when its SE, lowered by its own
+// noise (1 - 1/sqrt(m)), still exceeds the SE kept so far: the plain maximum
+// over levels picked noise and made the SE 4% high on white noise. The dof are those of the level used, counted on its own series:
+// behind a slow component the block means carry fewer effective samples
+// than the raw series. Falls back to the single fit for series shorter than
+// 2 * min_blocks.
 SpectralEstimate MultiLevelSpectralSE(std::span<const double> x, int min_blocks = 32);
 
 // ---------------------------------------------------------- steady state
@@ -175,6 +189,9 @@ SteadyStart DetectSteadyStart(const std::vector<Sample>& samples,
 struct Estimate {
   double mean = 0;
   double se = 0;                 // by BlockingOptions::se_method
+  // Degrees of freedom of `se` (SpectralEstimate::dof; blocks - 1 of the
+  // blocking plateau): 95% intervals are mean +- t_{0.975, se_dof} se.
+  double se_dof = 0;
   double se_error = 0;           // the reported SE's own uncertainty (by the same method)
   double effective_samples = 0;  // var / se^2
   bool plateau_found = false;    // blocking found its plateau (diagnostic)
@@ -186,14 +203,22 @@ struct Estimate {
 // Mean and SE of one series by `options` (both SEs computed).
 Estimate EstimateMean(std::span<const double> x, const BlockingOptions& options = {});
 
-// Degrees of freedom of an SE: max(1, effective_samples / 2). For AR(1) the
-// spectral estimate S(0) = sigma^2/(1 - a)^2 has var(log S0) ~ 4/n_eff
-// (from var(a) = (1 - a^2)/n), i.e. that of chi^2_nu/nu with nu = n_eff/2.
-// Student-t intervals on it cover 0.92-0.97 on AR(1) windows of 10-80
-// correlation times where +-1.96 SE covers 0.86-0.95
-// (tests/dem/test_steady_state.cpp). In the run file (se_dof) and the CSV
-// (<q>_se_dof), where the fitter's misfit test reads it.
+// Degrees of freedom of an SE: Estimate::se_dof, at least 1 (1 when unknown).
+// Student-t intervals on it cover 0.93-0.97 on white noise, AR(1) windows of
+// 10-80 correlation times and a fast + slow mixture, where +-1.96 SE covers
+// 0.87-0.96 (tests/validation/test_se_coverage_slow.cpp). In the run file
+// (se_dof) and the CSV (<q>_se_dof), where the fitter's misfit test reads it.
 double SeDegreesOfFreedom(const Estimate& e);
+
+// Half-width of the 95% interval of the mean: t_{0.975, se_dof} se.
+double Interval95(const Estimate& e);
+
+// A window too short for its own correlation: fewer than ~4 effective
+// samples (se_dof < 2). Its SE is a rough guess (a drift as slow as the
+// window reads as ~2 effective samples), so runs flag it (summary, run file
+// `short_window`, CSV `short_window`) rather than report it as if confident.
+constexpr double kShortWindowDof = 2;
+bool ShortWindow(const Estimate& e);
 
 struct BandingOptions {
   // A flow is banded when, in some slab b of the time-averaged velocity
@@ -234,6 +259,9 @@ struct Measurements {
   bool banded = false;
   bool profile_measured = false;      // false when samples carry no profile
 };
+
+// The fitted quantities (mu, phi, Z, nc, F, A) whose window is ShortWindow.
+std::vector<std::string> ShortWindowQuantities(const Measurements& m);
 
 // Statistics of samples[start, end). Throws std::invalid_argument when the
 // window is too short for blocking (fewer than 2 * min_blocks samples).

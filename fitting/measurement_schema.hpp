@@ -5,7 +5,7 @@
 //
 // CSV: a header line with these names (readers match by name, ignore extra
 // columns). HDF5: group "/measurements" holding one 1-D dataset per column,
-// all of the same length (one entry per run); doubles, except `banded`,
+// all of the same length (one entry per run); doubles, except `banded`, `short_window`,
 // `grains` and `seed`, which may also be stored as integers.
 //
 // All values are dimensionless (d = rho = P = 1). "_se" columns are standard
@@ -13,6 +13,8 @@
 // default, see dem/MEASUREMENTS.md); "_se_dof" columns their degrees of
 // freedom (dem::SeDegreesOfFreedom): an SE from few effective samples is
 // itself uncertain, and the fitter's misfit test allows for it.
+// `short_window` marks a run whose window was too short for the correlation
+// of one of the fitted quantities (dem::ShortWindow).
 
 #include <array>
 #include <string_view>
@@ -62,7 +64,9 @@ namespace granrheo {
   X(Z_se_dof, "1", "degrees of freedom of Z_se", dem::SeDegreesOfFreedom(m.Z))                           \
   X(nc_se_dof, "1", "degrees of freedom of nc_se", dem::SeDegreesOfFreedom(m.nc))                        \
   X(F_se_dof, "1", "degrees of freedom of F_se", dem::SeDegreesOfFreedom(m.F))                           \
-  X(A_se_dof, "1", "degrees of freedom of A_se", dem::SeDegreesOfFreedom(m.A))
+  X(A_se_dof, "1", "degrees of freedom of A_se", dem::SeDegreesOfFreedom(m.A))                           \
+  X(short_window, "1", "1 if mu, phi, Z, nc, F or A has fewer than ~4 effective samples (se_dof < 2), else 0", \
+    dem::ShortWindowQuantities(m).empty() ? 0 : 1)
 
 struct MeasurementColumn {
   std::string_view name;

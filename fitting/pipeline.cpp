@@ -338,6 +338,16 @@ class RowPlan {
     if (n_banded > 0)
       res->notes.push_back(std::to_string(n_banded) + " rows flagged banded " +
                            (o.drop_banded ? "dropped (--drop-banded)" : "kept"));
+    // Kept: their *_se_dof (< 2) already make the misfit test allow for
+    // their rough SEs; the note says where to run longer.
+    if (ds.HasColumn("short_window")) {
+      std::size_t n_short = 0;
+      for (std::size_t r : cols_.rows) n_short += ds.Column("short_window")[r] == 1;
+      if (n_short > 0)
+        res->notes.push_back(std::to_string(n_short) +
+                             " rows flagged short_window (fewer than ~4 effective samples of a fitted quantity; "
+                             "their SEs are rough guesses, kept on their se_dof)");
+    }
   }
 
   const Columns& cols() const { return cols_; }

@@ -44,7 +44,7 @@ std::vector<std::string> SplitCsvLine(std::string line) {
 }  // namespace
 
 bool IsIntegerColumn(std::string_view name) {
-  return name == "grains" || name == "seed" || name == "banded";
+  return name == "grains" || name == "seed" || name == "banded" || name == "short_window";
 }
 
 std::array<double, kMeasurementColumnCount> MeasurementValues(const Measurements& m) {

@@ -53,7 +53,7 @@ constexpr EstimateField kEstimates[] = {
 // absent from older files, where they read as NaN (an empty CSV cell).
 bool IsAddedLater(std::string_view name) {
   for (const char* later : {"alpha_l_cc", "A_filtered", "A_filtered_se", "beta", "beta_se", "corr_se", "mu_se_dof",
-                            "phi_se_dof", "Z_se_dof", "nc_se_dof", "F_se_dof", "A_se_dof"})
+                            "phi_se_dof", "Z_se_dof", "nc_se_dof", "F_se_dof", "A_se_dof", "short_window"})
     if (name == later) return true;
   return false;
 }
@@ -157,6 +157,7 @@ void WriteSteady(H5::Group g, const Measurements& m) {
     Attr(q, "se", e.se);
     Attr(q, "se_error", e.se_error);
     Attr(q, "se_dof", SeDegreesOfFreedom(e));
+    AttrInt(q, "short_window", ShortWindow(e));
     Attr(q, "effective_samples", e.effective_samples);
     AttrInt(q, "plateau_found", e.plateau_found);
     Attr(q, "se_blocking", e.se_blocking);

@@ -121,7 +121,7 @@ TEST(MeasurementsCsv, HeaderIsTheSchema) {
   EXPECT_EQ(io::MeasurementsCsvHeader(),
             "I,C,K,W,mu,mu_se,phi,phi_se,Z,Z_se,nc,nc_se,F,F_se,corr,alpha_l,A,A_se,syy,syy_se,"
             "grains,strain,seed,banded,alpha_l_cc,A_filtered,A_filtered_se,beta,beta_se,corr_se,"
-            "mu_se_dof,phi_se_dof,Z_se_dof,nc_se_dof,F_se_dof,A_se_dof");
+            "mu_se_dof,phi_se_dof,Z_se_dof,nc_se_dof,F_se_dof,A_se_dof,short_window");
 }
 
 TEST(MeasurementsCsv, CreatesThenAppendsAndRoundTrips) {
@@ -437,7 +437,7 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
                              "/measurements/A_filtered_se", "/timeseries/A_filtered", "/measurements/beta",
                              "/measurements/beta_se", "/measurements/corr_se", "/measurements/mu_se_dof",
                              "/measurements/phi_se_dof", "/measurements/Z_se_dof", "/measurements/nc_se_dof",
-                             "/measurements/F_se_dof", "/measurements/A_se_dof"})
+                             "/measurements/F_se_dof", "/measurements/A_se_dof", "/measurements/short_window"})
       f.unlink(name);
   }
   const auto samples = io::ReadSamples(h5);
@@ -446,7 +446,7 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
   EXPECT_TRUE(std::isnan(samples[0].A_filtered));
   EXPECT_EQ(samples[3].phi, r.samples[3].phi);
   const std::string row = io::MeasurementsCsvRowOfRunFile(h5);
-  EXPECT_EQ(row.substr(row.size() - 12), std::string(12, ',')) << "the last twelve columns are empty: " << row;
+  EXPECT_EQ(row.substr(row.size() - 13), std::string(13, ',')) << "the last thirteen columns are empty: " << row;
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), static_cast<long>(granrheo::kMeasurementColumns.size() - 1));
   {  // Another missing column is still an error naming it.
     H5::H5File f(h5.string(), H5F_ACC_RDWR);

@@ -134,8 +134,8 @@ TEST(CommittedTargetWindow, NeverStopsAtThePilotAndCoversOnALooseTarget) {
     ASSERT_GT(stop, kPilot);
     at_pilot_old += old == kPilot;
     const gd::Estimate e = Head(x, stop), o = Head(x, old);
-    covered += std::fabs(e.mean) <= 1.959963984540054 * e.se;
-    covered_old += std::fabs(o.mean) <= 1.959963984540054 * o.se;
+    covered += std::fabs(e.mean) <= gd::Interval95(e);
+    covered_old += std::fabs(o.mean) <= gd::Interval95(o);
   }
   std::printf("coverage %.3f (factor alone: %.3f, %.0f%% at the pilot)\n", double(covered) / reps,
               double(covered_old) / reps, 100.0 * at_pilot_old / reps);

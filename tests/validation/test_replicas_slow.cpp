@@ -13,7 +13,10 @@
 // uncertain), and on an AMD EPYC VM, whose -march=native trajectories differ,
 // phi pooled at 1.32 [1.13, 1.62] ("SE low"; 2.3 at I = 0.1, C = 10). At 5
 // strain there: mu 0.82, phi 1.21 [1.03, 1.48], Z 1.00, n_c 1.28; phi's and
-// n_c's SEs are still ~20% low in cells this small (issue 22, item 2).
+// n_c's SEs are still ~20% low in cells this small (issue 22, item 2). With
+// the noise-lowered level choice and the AR(1) bias correction (same VM):
+// mu 0.83, phi 1.24 [0.99, 1.56], Z 1.03, n_c 1.29 [1.08, 1.59]; penalising
+// each level's shared noise as well gave phi 1.32 and n_c 1.32.
 #include <future>
 #include <string>
 #include <vector>
