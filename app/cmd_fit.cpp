@@ -79,6 +79,7 @@ std::vector<std::pair<std::string, std::string>> Settings(int argc, char** argv,
           {"confidence", Shortest(p.fit.confidence)},
           {"intervals", p.fit.profile_intervals ? "profile" : "student-t"},
           {"propagate_upstream", p.propagate_upstream ? "true" : "false"},
+          {"pool_replica_se", p.pool_replica_se ? "true" : "false"},
           {"mu_d_cmax", Shortest(p.mu_d_cmax)},
           {"cohesive_cmin", Shortest(p.cohesive_cmin)},
           {"figure_K", p.figure_K ? Shortest(*p.figure_K) : "most rows"},
@@ -126,6 +127,7 @@ int granrheo::app::RunFit(int argc, char** argv) {
        "lowest I of a C counts as quasi-static if <= this (default: the lowest I in the data)")
       ("kappa-f0", po::value(&kappa_f0)->default_value(kappa_f0),
        "F0(C) in F = F0 + kappa A: law (1 + alphac C, fitted) or measured (F at the lowest I)")
+      ("no-pool-replicas", "weight each replica (rows of one case, other seeds) by its own SE instead of the pool of theirs (fitting/README.md)")
       ("no-propagate", "staged fits: SEs and chi2 conditional on the upstream values (no delta-method propagation, no upstream prior in the misfit test)")
       ("drop-banded", "drop rows with banded != 0 before fitting")
       ("paper-se-missing", po::value(&paper_se_missing)->default_value(paper_se_missing),
@@ -193,6 +195,7 @@ int granrheo::app::RunFit(int argc, char** argv) {
   else if (kappa_f0 == "measured") popt.kappa_f0 = gf::KappaF0::kMeasured;
   else return BadInput("--kappa-f0: '" + kappa_f0 + "' is not law or measured");
   popt.propagate_upstream = vm.count("no-propagate") == 0;
+  popt.pool_replica_se = vm.count("no-pool-replicas") == 0;
   popt.drop_banded = vm.count("drop-banded") > 0;
   gf::ComparisonOptions copt;
   if (paper_se_missing == "none") copt.missing_paper_se = gf::MissingPaperSe::kNoVerdict;

@@ -1,6 +1,7 @@
 #include "fitting/pipeline.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -253,8 +254,36 @@ struct Columns {
   bool Has(const std::string& c) const { return ds.HasColumn(c); }
 };
 
+// Replicas of one case share one SE: the dof-weighted pool of theirs
+// (PipelineOptions::pool_replica_se). Rows without finite dof are left alone.
+// Returns the number of cases pooled.
+std::size_t PoolReplicaSigmas(const Columns& cols, const std::vector<std::size_t>& rows, LawData& d) {
+  if (d.sigma.size() != rows.size() || d.sigma_dof.size() != rows.size()) return 0;
+  const bool has_grains = cols.Has("grains");
+  std::map<std::array<double, 4>, std::vector<std::size_t>> cases;  // (I, C, K, grains) -> points
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (!std::isfinite(d.sigma_dof[i]) || !(d.sigma[i] > 0)) continue;
+    cases[{d.I[i], d.C[i], d.K[i], has_grains ? cols.Get("grains", rows[i]) : 0.0}].push_back(i);
+  }
+  std::size_t pooled = 0;
+  for (const auto& [key, points] : cases) {
+    if (points.size() < 2) continue;
+    double num = 0, dof = 0;
+    for (std::size_t i : points) {
+      num += d.sigma_dof[i] * d.sigma[i] * d.sigma[i];
+      dof += d.sigma_dof[i];
+    }
+    for (std::size_t i : points) {
+      d.sigma[i] = std::sqrt(num / dof);
+      d.sigma_dof[i] = dof;
+    }
+    ++pooled;
+  }
+  return pooled;
+}
+
 LawData Collect(const Columns& cols, const std::vector<std::size_t>& rows, const std::string& y,
-                const std::string& se, const std::string& what) {
+                const std::string& se, const std::string& what, bool pool_replicas) {
   LawData d;
   const bool has_K = cols.Has("K"), has_se = cols.Has(se), has_dof = has_se && cols.Has(se + "_dof");
   for (std::size_t r : rows) {
@@ -270,8 +299,10 @@ LawData Collect(const Columns& cols, const std::vector<std::size_t>& rows, const
     }
     d.source.push_back(cols.ds.Where(r));
   }
+  const std::size_t pooled = pool_replicas ? PoolReplicaSigmas(cols, rows, d) : 0;
   d.provenance = what + " (" + std::to_string(rows.size()) + " points" +
-                 (has_se ? ", sigma from " + se : ", unweighted") + ")";
+                 (has_se ? ", sigma from " + se : ", unweighted") +
+                 (pooled ? ", pooled over the replicas of " + std::to_string(pooled) + " cases" : "") + ")";
   return d;
 }
 
@@ -423,6 +454,7 @@ class RowPlan {
   const std::vector<double>& c_values() const { return c_values_; }
   const std::vector<std::size_t>& low_rows() const { return low_rows_; }
   const std::vector<std::string>& low_notes() const { return low_notes_; }
+  const PipelineOptions& options() const { return o_; }
   // Lowest-I row of c_values()[k], if it counts as quasi-static.
   std::optional<std::size_t> Lowest(std::size_t k) const {
     const auto it = lowest_.find(k);
@@ -443,7 +475,7 @@ class RowPlan {
 
 LawData CollectFor(const LawSpec& spec, const RowPlan& plan, const std::vector<std::size_t>& rows,
                    const std::string& what) {
-  LawData d = Collect(plan.cols(), rows, spec.y_column, spec.SigmaColumn(), what);
+  LawData d = Collect(plan.cols(), rows, spec.y_column, spec.SigmaColumn(), what, plan.options().pool_replica_se);
   if (*spec.aux_column)
     for (std::size_t r : rows) d.aux.push_back(plan.cols().Get(spec.aux_column, r));
   return d;

@@ -65,6 +65,14 @@ struct PipelineOptions {
   // (fitting/staged_fit.hpp); false: the conditional chi^2.
   bool propagate_upstream = true;
 
+  // Replicas (rows of one case: same I, C, K and grains, other seeds) are
+  // weighted by their pooled SE, sigma^2 = sum nu_i s_i^2 / sum nu_i on
+  // sum nu_i dof, where the rows carry <y>_se_dof. Weights 1/s_i^2 from each
+  // run's own SE favour the replicas whose SE came out small, and their chi^2
+  // runs high (24 seeds at a slow cohesive corner: chi2/dof 1.71 about the
+  // weighted mean). false: each row on its own SE.
+  bool pool_replica_se = true;
+
   // Each weighted law's intrinsic scatter beyond the SEs, with its interval
   // (fitting/adequacy.hpp): ~100 refits per law. false: chi^2 test only.
   bool intrinsic_scatter = true;

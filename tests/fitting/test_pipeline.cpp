@@ -379,3 +379,43 @@ TEST(Pipeline, MeasuredF0CarriesTheDofOfItsSE) {
   EXPECT_TRUE(std::isfinite(known) && std::isfinite(estimated)) << known << " " << estimated;
   EXPECT_LT(estimated, known);
 }
+
+// Replicas of one case share their pooled SE (dof-weighted), said in the
+// provenance; rows without dof, or a case run once, keep their own.
+TEST(Pipeline, ReplicaSEsArePooledOnTheirDof) {
+  Dataset ds;
+  SourceFile src{"pool", "test", {}, 0};
+  src.columns = {"I", "C", "K", "mu", "mu_se", "mu_se_dof"};
+  for (const auto& c : src.columns) ds.columns[c];
+  auto add = [&](double I, double mu, double se, double dof) {
+    ds.columns["I"].push_back(I);
+    ds.columns["C"].push_back(0);
+    ds.columns["K"].push_back(1e-3);
+    ds.columns["mu"].push_back(mu);
+    ds.columns["mu_se"].push_back(se);
+    ds.columns["mu_se_dof"].push_back(dof);
+    ds.row_file.push_back(0);
+    ds.row_line.push_back(static_cast<int>(ds.row_line.size() + 2));
+  };
+  const double Is[] = {1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3};
+  for (double I : Is) add(I, 0.3 + 0.65 / (1 + 0.05 / I), 0.004, 8);
+  add(0.1, 0.3 + 0.65 / 1.5, 0.001, 2);  // a replica of I = 0.1 with a small SE on 2 dof
+  src.rows = ds.row_file.size();
+  ds.files.push_back(src);
+  PipelineOptions po;
+  po.laws = {"mu_d"};
+  po.intrinsic_scatter = false;
+  const auto pooled = RunPipeline(ds, po);
+  ASSERT_EQ(pooled.fits.size(), 1u);
+  const LawData& d = pooled.fits[0].data;
+  const double expect = std::sqrt((8 * 0.004 * 0.004 + 2 * 0.001 * 0.001) / 10);
+  EXPECT_NEAR(d.sigma[4], expect, 1e-15);
+  EXPECT_NEAR(d.sigma[6], expect, 1e-15);
+  EXPECT_EQ(d.sigma_dof[6], 10);
+  EXPECT_EQ(d.sigma[0], 0.004);  // run once: its own
+  EXPECT_NE(d.provenance.find("pooled over the replicas of 1 cases"), std::string::npos) << d.provenance;
+  po.pool_replica_se = false;
+  const auto own = RunPipeline(ds, po);
+  EXPECT_EQ(own.fits[0].data.sigma[6], 0.001);
+  EXPECT_EQ(own.fits[0].data.provenance.find("pooled"), std::string::npos);
+}
