@@ -11,11 +11,11 @@ set grid
 set datafile commentschars '#'
 K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
-mu0 = 0.269892
-mu2 = 1.24084
-I0 = 0.843802
-b = 0.561908
-I1 = 0.0608557
+mu0 = 0.263903
+mu2 = 0.866541
+I0 = 0.40172
+b = 0.533372
+I1 = 0.0552073
 model(x, c, i) = (mu0 + (mu2 - mu0)/(1 + I0/x)) * (1 + b*(c*sqrt(K)/x)/(1 + I1/x))
 plot 'fig2a.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'C = 0', \
      model(x, 0, 0) with lines lc 1 notitle, \

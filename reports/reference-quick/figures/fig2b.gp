@@ -10,8 +10,8 @@ set grid
 set datafile commentschars '#'
 K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
-qs_a = 0.281346
-qs_s = 0.0759697
+qs_a = 0.285397
+qs_s = 0.0744274
 model(x, c, i) = qs_a + qs_s*x
 plot 'fig2b.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'DEM', \
      model(x, 0, 0) with lines lc 1 lw 2 title 'qs_a + qs_s C'

@@ -10,8 +10,8 @@ set grid
 set datafile commentschars '#'
 K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
-b = 0.561908
-I1 = 0.0608557
+b = 0.533372
+I1 = 0.0552073
 model(x, c, i) = 1 + b*(c*x/i)/(1 + I1/i)
 plot 'fig2c.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'C = 2, I = 0.052', \
      model(x, 2, 0.052) with lines lc 1 notitle, \

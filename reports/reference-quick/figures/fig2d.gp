@@ -11,18 +11,18 @@ set key below noenhanced
 set grid
 set datafile commentschars '#'
 K = 0.001
-b = 0.561908
-I1 = 0.0608557
+b = 0.533372
+I1 = 0.0552073
 model(x, y) = 1 + b*y/(1 + I1*y/(x*sqrt(K)))
 set arrow from 1, graph 0 to 1, graph 1 nohead lc 'white' lw 2 front
 set arrow from graph 0, first 1 to graph 1, first 1 nohead lc 'white' lw 2 front
 set xrange [0.25:20]
 set yrange [0.0263523:126.491]
 set palette rgb 33,13,10
-set cbrange [1:4.00366]
+set cbrange [1:4.02246]
 set cblabel 'g' noenhanced
 clip(v) = v < 0 ? 0 : v > 1 ? 1 : v
-frac(v) = clip((v - 1) / (4.00366 - 1))
+frac(v) = clip((v - 1) / (4.02246 - 1))
 rgb(f) = int(255*clip(abs(2*f - 0.5)))*65536 + int(255*clip(sin(pi*f)))*256 + int(255*clip(cos(pi/2*f)))
 set urange [-0.60206:1.30103]
 set vrange [-1.57918:2.10206]

@@ -11,9 +11,9 @@ set grid
 set datafile commentschars '#'
 K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
-phi0 = 0.798588
-bphi = 0.242099
-cphi = 0.00912804
+phi0 = 0.798112
+bphi = 0.230859
+cphi = 0.00970069
 model(x, c, i) = (phi0 - bphi*x)*(1 - cphi*c)
 plot 'fig3b.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'C = 0', \
      model(x, 0, 0) with lines lc 1 notitle, \

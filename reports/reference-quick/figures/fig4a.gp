@@ -11,7 +11,7 @@ set grid
 set datafile commentschars '#'
 K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
-alphac = 0.25376
+alphac = 0.25643
 model(x, c, i) = 1 + alphac*c
 plot 'fig4a.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'C = 0', \
      model(x, 0, 0) with lines lc 1 notitle, \

@@ -11,7 +11,7 @@ set grid
 set datafile commentschars '#'
 K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
-aA_f = 5.03344
+aA_f = 5.09441
 model(x, c, i) = aA_f*x
 plot 'fig5a_filtered.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'C = 0', \
      model(x, 0, 0) with lines lc 1 notitle, \
