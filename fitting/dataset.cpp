@@ -5,13 +5,16 @@
 #include <H5Cpp.h>
 
 #include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -316,7 +319,15 @@ Dataset ReadDataset(const std::string& path) {
 Dataset ReadDatasets(const std::vector<std::string>& paths) {
   if (paths.empty()) throw DatasetError("--data", 0, "", "no input file given");
   Dataset all;
-  for (const auto& p : paths) all.Append(ReadDataset(p));
+  std::vector<std::filesystem::path> seen;
+  for (const auto& p : paths) {
+    std::error_code ec;
+    const auto canonical = std::filesystem::weakly_canonical(p, ec);
+    if (!ec && std::find(seen.begin(), seen.end(), canonical) != seen.end())
+      throw DatasetError(p, 0, "", "given twice: its rows would be counted twice (halving their variance)");
+    if (!ec) seen.push_back(canonical);
+    all.Append(ReadDataset(p));
+  }
   return all;
 }
 
@@ -404,6 +415,27 @@ void ValidateForLaws(const Dataset& ds, const std::vector<std::string>& laws) {
         throw DatasetError(ds.files[ds.row_file[r]].path, ds.row_line[r], c, problem);
     }
   if (ds.rows() == 0) throw DatasetError("--data", 0, "", "no data rows");
+  RejectDuplicateRows(ds);
+}
+
+void RejectDuplicateRows(const Dataset& ds) {
+  // Compared on every column all files carry, bit for bit (NaN included).
+  std::vector<const std::vector<double>*> cols;
+  for (const auto& [name, values] : ds.columns)
+    if (ds.HasColumn(name)) cols.push_back(&values);
+  if (cols.empty()) return;
+  std::map<std::vector<std::uint64_t>, std::size_t> first;
+  for (std::size_t r = 0; r < ds.rows(); ++r) {
+    std::vector<std::uint64_t> key;
+    key.reserve(cols.size());
+    for (const auto* c : cols) key.push_back(std::bit_cast<std::uint64_t>((*c)[r]));
+    const auto [it, fresh] = first.emplace(std::move(key), r);
+    if (!fresh)
+      throw DatasetError(ds.files[ds.row_file[r]].path, ds.row_line[r], "",
+                         "the same row as " + ds.Where(it->second) +
+                             " (every column equal): a run counted twice halves its variance and sharpens every "
+                             "verdict; remove one");
+  }
 }
 
 void WriteCsv(const Dataset& ds, const std::string& path) {

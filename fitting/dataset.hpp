@@ -93,6 +93,11 @@ std::string EmptyRequiredValues(const Dataset& ds, const std::string& law);
 // finite and > 0. Throws DatasetError naming the first bad file/line/column.
 // Unknown law names throw std::invalid_argument.
 void ValidateForLaws(const Dataset& ds, const std::vector<std::string>& laws);
+// Throws DatasetError naming both rows when two rows are equal in every
+// column the files share (the same file given twice, a row pasted twice):
+// fitted twice, a run's weight doubles and every SE shrinks by sqrt(2).
+// ValidateForLaws calls it.
+void RejectDuplicateRows(const Dataset& ds);
 
 // Splits one CSV line (RFC 4180 quoting, no embedded newlines). Throws
 // std::invalid_argument on an unterminated quote.

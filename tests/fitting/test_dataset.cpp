@@ -307,3 +307,31 @@ TEST(Dataset, UnknownLawIsRejected) {
   const Dataset ds = ReadCsv(kDir + "good_small.csv");
   EXPECT_THROW(ValidateForLaws(ds, {"mu_dd"}), std::invalid_argument);
 }
+
+// The same file twice, or a row pasted twice, is refused with both places
+// named: fitted twice, a run's weight doubles and every SE shrinks by sqrt(2).
+TEST(Dataset, DuplicatedRowsAndFilesAreRefused) {
+  TempDir t;
+  const std::string head = "I,C,K,mu,mu_se\n";
+  const auto a = t.Write("a.csv", head + "0.01,0,0.001,0.31,0.003\n0.1,0,0.001,0.42,0.004\n");
+  try {
+    ReadDatasets({a, a});
+    FAIL() << "the same file twice was read";
+  } catch (const DatasetError& e) {
+    EXPECT_NE(std::string(e.what()).find("given twice"), std::string::npos) << e.what();
+  }
+  const auto dup = t.Write("dup.csv", head + "0.01,0,0.001,0.31,0.003\n0.1,0,0.001,0.42,0.004\n0.01,0,0.001,0.31,0.003\n");
+  try {
+    ValidateForLaws(ReadCsv(dup), {"mu_d"});
+    FAIL() << "a duplicated row was accepted";
+  } catch (const DatasetError& e) {
+    EXPECT_EQ(e.line(), 4);
+    EXPECT_NE(std::string(e.what()).find("dup.csv:2"), std::string::npos) << e.what();
+  }
+  // A copy under another name is caught by its rows.
+  const auto copy = t.Write("copy.csv", head + "0.01,0,0.001,0.31,0.003\n");
+  EXPECT_THROW(ValidateForLaws(ReadDatasets({a, copy}), {"mu_d"}), DatasetError);
+  // Replicas differ in their values: accepted.
+  const auto rep = t.Write("rep.csv", head + "0.01,0,0.001,0.31,0.003\n0.01,0,0.001,0.312,0.003\n");
+  EXPECT_NO_THROW(ValidateForLaws(ReadCsv(rep), {"mu_d"}));
+}
