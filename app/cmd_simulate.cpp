@@ -11,6 +11,7 @@
 #include <H5Cpp.h>
 
 #include <boost/program_options.hpp>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -261,6 +262,7 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   std::string size_sampling = gd::SizeSamplingName(scene.size_sampling);
   std::string config_path, coulomb = "repulsive", se_method = gd::SeMethodName(run.blocking.se_method);
   std::uint64_t seed = 1;
+  std::string seed_text;
   bool& quiet = request.quiet;
   bool& dry_run = request.dry_run;
 
@@ -271,7 +273,8 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
       ("K", po::value(&scene.K)->default_value(scene.K, Text(scene.K)), "stiffness number P/k, 0 < K < 0.1 (paper: 1e-5 .. 1e-3)")
       ("grains", po::value(&scene.grains)->default_value(scene.grains, Text(scene.grains)),
        "number of grains, >= 100 (default 2000 so a run takes minutes; PAPER: 10000)")
-      ("seed", po::value(&seed)->default_value(seed, Text(seed)), "random seed (same seed and --threads: same result)")
+      // Read as text: boost's unsigned parse takes "-1" as 2^64 - 1.
+      ("seed", po::value(&seed_text)->default_value(Text(seed)), "random seed, a whole number >= 0 (same seed and --threads: same result)")
       ("polydispersity", po::value(&scene.polydispersity)->default_value(scene.polydispersity, Text(scene.polydispersity)), "diameters uniform in [(1-p) d, (1+p) d]")
       ("size-sampling", po::value(&size_sampling)->default_value(size_sampling, Text(size_sampling)),
        "diameters: 'stratified' (one draw per 1/N slice of the range: every seed has the distribution) or "
@@ -411,6 +414,13 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
     return BadInput(PoMessage(e) + where);
   }
 
+  {
+    const char* b = seed_text.data();
+    const char* e = b + seed_text.size();
+    const auto [end, ec] = std::from_chars(b, e, seed);
+    if (seed_text.empty() || ec != std::errc() || end != e)
+      return BadInput("--seed '" + seed_text + "': a whole number from 0 to 18446744073709551615 is expected");
+  }
   scene.seed = seed;
   if (coulomb == "repulsive") scene.coulomb_base = gd::CoulombBase::kRepulsive;
   else if (coulomb == "total") scene.coulomb_base = gd::CoulombBase::kTotal;
@@ -440,6 +450,11 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   if (!out_path.empty()) {
     if (const std::string bad = CheckOutputPath("--out", out_path); !bad.empty()) return BadInput(bad);
   }
+  // Frames live only in the run file: without one they would be computed and lost.
+  if (run.frame_every_strain > 0 && out_path.empty())
+    return BadInput("--snapshots " + Text(run.frame_every_strain) +
+                    ": frames are kept in the run file's /frames group; give --out FILE.h5 (or --snapshot PREFIX "
+                    "for one final frame as files)");
   if (!csv_path.empty()) {
     if (const std::string bad = CheckOutputPath("--csv", csv_path); !bad.empty()) return BadInput(bad);
     if (const std::string bad = gd::io::CheckMeasurementsCsv(csv_path); !bad.empty())

@@ -594,6 +594,19 @@ int granrheo::app::RunSweep(int argc, char** argv) {
   } catch (const po::error& e) {
     return BadInput(e.what());
   }
+  // `sweep --snapshots 0.5` (simulate's form, a strain interval) would leave
+  // "0.5" to every simulate run as a stray word: say what the switch is.
+  for (std::size_t i = 0; snapshots && i < passthrough.size(); ++i) {
+    const std::string& w = passthrough[i];
+    char* end = nullptr;
+    std::strtod(w.c_str(), &end);
+    const bool number = !w.empty() && end == w.c_str() + w.size();
+    const bool a_value = i > 0 && passthrough[i - 1].rfind("--", 0) == 0 &&
+                         passthrough[i - 1].find('=') == std::string::npos;
+    if (number && !a_value)
+      return BadInput("--snapshots " + w + ": sweep's --snapshots is a switch (each case's final configuration in "
+                      "DIR/snapshots/); frames every strain interval are not available through sweep");
+  }
   for (const auto& w : passthrough) {
     for (const std::string_view own : {"--out", "--csv", "--seed", "--dry-run", "--snapshot", "--warm-start"}) {
       if (HasFlag({w}, own)) return BadInput(w + ": set by the sweep itself (use --dir, --seeds, --snapshots)");

@@ -187,6 +187,24 @@ TEST_F(Simulate, StrainZeroIsReportedAsTheFlag) {
   EXPECT_EQ(r.err.find("window_strain"), std::string::npos) << r.err;
 }
 
+// A negative seed is refused (boost's unsigned parse read -1 as 2^64 - 1,
+// and the run file then disagreed with itself).
+TEST_F(Simulate, NegativeSeedIsRefused) {
+  const Result r = Run("--seed -1 --grains 200 --dry-run");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--seed '-1'"), std::string::npos) << r.err;
+  EXPECT_EQ(Run("--seed 18446744073709551615 --grains 200 --dry-run").code, 0);
+  EXPECT_EQ(Run("--seed 1.5 --grains 200 --dry-run").code, 2);
+}
+
+// Frames without a run file to keep them in are refused, also in a dry run.
+TEST_F(Simulate, SnapshotsWithoutOutAreRefused) {
+  const Result r = Run("--snapshots 0.5 --grains 200 --dry-run");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("give --out"), std::string::npos) << r.err;
+  EXPECT_EQ(Run("--snapshots 0.5 --grains 200 --out f.h5 --dry-run").code, 0);
+}
+
 // A malformed INI line, an unknown key and a bad value: file and line named.
 TEST_F(Simulate, ConfigErrorsNameFileAndLine) {
   Write("m.ini", "# comment\nI = 0.1\ngrains 200\n");

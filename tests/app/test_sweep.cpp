@@ -53,6 +53,14 @@ TEST_F(Sweep, OneRunFilePerPointAndADatasetOfThemAll) {
   EXPECT_EQ(from_csv.Column("C")[2], 1.0);
 }
 
+// `sweep --snapshots 0.5` (simulate's form) is refused before any run, with
+// no directory left behind, instead of failing in every simulate run.
+TEST_F(Sweep, SnapshotsWithANumberIsRefusedUpFront) {
+  EXPECT_EQ(Run(std::string("--I 0.2 --dir out --snapshots 0.5") + kTiny), 2);
+  EXPECT_NE(Err().find("is a switch"), std::string::npos) << Err();
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 // --snapshots: every case's final configuration in DIR/snapshots/<case>.*;
 // a --snapshot of its own would make every case write one file, so it is refused.
 TEST_F(Sweep, SnapshotsWriteOneSetPerCase) {
