@@ -428,7 +428,8 @@ int granrheo::app::RunReport(int argc, char** argv) {
       ("help,h", "show this help")
       ("dir", po::value(&in_dir), "the directory (also the first positional argument)")
       ("data", po::value(&data_files)->multitoken(), "measurement files (CSV or HDF5) instead of DIR's")
-      ("out", po::value(&out), "output directory (default: DIR)")
+      ("out", po::value(&out), "output directory (default: DIR when it is a reproduce output, DIR/runs/ present; "
+                               "otherwise required)")
       ("keep-banded", po::bool_switch(&keep_banded), "fit banded (inhomogeneous) runs too (default: dropped, as the paper)");
   po::positional_options_description pos;
   pos.add("dir", 1);
@@ -460,6 +461,11 @@ int granrheo::app::RunReport(int argc, char** argv) {
   }
   for (const auto& f : data_files)
     if (!fs::exists(f)) return bad("--data: '" + f + "' does not exist");
+  // In place only over a reproduce output (DIR/runs/): a directory of bare
+  // measurements (data/reference/quick) would get ~70 report files mixed in.
+  if (out.empty() && !fs::is_directory(dir / "runs"))
+    return bad("--out OUT is needed: '" + in_dir + "' is not a reproduce output (no runs/), and the report's ~70 "
+               "files would be written into it");
   const fs::path out_dir = out.empty() ? dir : fs::path(out);
   std::error_code ec;
   fs::create_directories(out_dir, ec);

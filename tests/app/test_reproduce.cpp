@@ -318,4 +318,11 @@ TEST_F(Reproduce, ReportFromMeasurementsGivesTheSameTableWithoutSimulating) {
   EXPECT_NE(Slurp(dir_ / "mine" / "report.md").find("mu = beta F not checked"), std::string::npos);
   EXPECT_EQ(RunCommand("report nosuchdir"), 2);
   EXPECT_NE(Err().find("'nosuchdir' is not a directory"), std::string::npos) << Err();
+  // A directory of bare measurements is not written into without --out.
+  fs::create_directories(dir_ / "bare");
+  fs::copy_file(dir_ / "rep" / "runs" / "measurements.csv", dir_ / "bare" / "measurements.csv");
+  EXPECT_EQ(RunCommand("report bare"), 2);
+  EXPECT_NE(Err().find("--out OUT is needed"), std::string::npos) << Err();
+  EXPECT_FALSE(fs::exists(dir_ / "bare" / "report.md"));
+  EXPECT_EQ(RunCommand("report bare --out bare-report"), 0) << Err();
 }
