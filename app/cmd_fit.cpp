@@ -127,6 +127,8 @@ int granrheo::app::RunFit(int argc, char** argv) {
        "lowest I of a C counts as quasi-static if <= this (default: the lowest I in the data)")
       ("kappa-f0", po::value(&kappa_f0)->default_value(kappa_f0),
        "F0(C) in F = F0 + kappa A: law (1 + alphac C, fitted) or measured (F at the lowest I)")
+      ("unweighted", "fit laws whose SE column is missing, unweighted (every point equal, no misfit test); "
+                     "without it such a fit is refused")
       ("no-pool-replicas", "weight each replica (rows of one case, other seeds) by its own SE instead of the pool of theirs (fitting/README.md)")
       ("no-propagate", "staged fits: SEs and chi2 conditional on the upstream values (no delta-method propagation, no upstream prior in the misfit test)")
       ("drop-banded", "drop rows with banded != 0 before fitting")
@@ -272,6 +274,21 @@ int granrheo::app::RunFit(int argc, char** argv) {
     return 1;
   }
 
+  // An unweighted fit moves the constants (b: 0.56 -> 0.71 on the quick
+  // data) and loses its misfit test; one table cell saying so was too quiet.
+  if (vm.count("unweighted") == 0) {
+    std::string laws, columns;
+    for (const auto& f : result.fits) {
+      if (f.summary.weighted) continue;
+      laws += (laws.empty() ? "" : ", ") + f.law;
+      for (const auto& c : gf::SigmaColumns(f.law.rfind("kappa_C", 0) == 0 ? "kappa" : f.law))
+        if (columns.find(c) == std::string::npos) columns += (columns.empty() ? "" : ", ") + c;
+    }
+    if (!laws.empty())
+      return BadInput("no standard errors for " + laws + " (column " + columns +
+                      " missing): the fit would be unweighted, every point equal and no misfit test; add the "
+                      "column, or pass --unweighted to fit so");
+  }
   if (verbose) {
     for (const auto& f : result.fits) {
       std::cout << f.summary.FullReport();

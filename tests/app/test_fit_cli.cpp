@@ -223,7 +223,7 @@ TEST_F(FitCli, SeveralDataFilesAreOneDatasetAndNoWordIsDropped) {
   const std::string a = Write("a.csv", "I,C,K,mu,phi\n0.01,0,0.001,0.3,0.8\n0.02,0,0.001,0.32,0.79\n"
                                        "0.05,0,0.001,0.36,0.78\n");
   const std::string b = Write("b.csv", "I,C,K,mu,phi\n0.1,0,0.001,0.42,0.77\n0.2,0,0.001,0.5,0.73\n");
-  const Result r = Run("--data " + a + " " + b + " --laws mu_d");
+  const Result r = Run("--data " + a + " " + b + " --laws mu_d --unweighted");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("a.csv (csv, 3 rows)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("b.csv (csv, 2 rows)"), std::string::npos) << r.out;
@@ -255,4 +255,17 @@ TEST_F(FitCli, LargeFilesRunWithoutACrash) {
     ASSERT_EQ(r.code, 0) << rows << " rows\n" << r.err;
     EXPECT_NE(r.out.find("| phi | " + std::to_string(rows) + " | 3 |"), std::string::npos) << r.out;
   }
+}
+
+// A law without its SE column is not fitted unweighted behind the user's
+// back: refused, naming the law and the column, unless --unweighted.
+TEST_F(FitCli, MissingSeColumnIsRefusedUnlessUnweightedIsAsked) {
+  const std::string a = Write("nose.csv", "I,C,K,mu\n0.01,0,0.001,0.3\n0.02,0,0.001,0.32\n0.05,0,0.001,0.36\n"
+                                          "0.1,0,0.001,0.42\n0.2,0,0.001,0.5\n");
+  const Result r = Run("--data " + a + " --laws mu_d");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.err.find("no standard errors for mu_d (column mu_se missing)"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("| mu_d |"), std::string::npos) << "no table is printed";
+  const Result ok = Run("--data " + a + " --laws mu_d --unweighted");
+  EXPECT_EQ(ok.code, 0) << ok.err;
 }
