@@ -281,7 +281,7 @@ int granrheo::app::RunFit(int argc, char** argv) {
     for (const auto& f : result.fits) {
       if (f.summary.weighted) continue;
       laws += (laws.empty() ? "" : ", ") + f.law;
-      for (const auto& c : gf::SigmaColumns(f.law.rfind("kappa_C", 0) == 0 ? "kappa" : f.law))
+      for (const auto& c : gf::SigmaColumns(gf::LawName(f.summary.law)))
         if (columns.find(c) == std::string::npos) columns += (columns.empty() ? "" : ", ") + c;
     }
     if (!laws.empty())

@@ -246,7 +246,6 @@ SpectralEstimate SpectralSEImpl(std::span<const double> x, const SpectralOptions
   out.se = std::sqrt(s0 / nn);
   out.correlation_time = 0.5 * s0 / var;
   out.dof = std::max(1.0, 0.5 * std::min(nn, var / (out.se * out.se)));
-  out.level_samples = n;
   return out;
 }
 
@@ -284,7 +283,6 @@ SpectralEstimate MultiLevelSpectralSE(std::span<const double> x, int min_blocks)
       best.se = s.se;
       best.order = s.order;
       best.dof = s.dof;
-      best.level_samples = s.level_samples;
     }
   }
   best.correlation_time = var > 0 ? 0.5 * best.se * best.se * static_cast<double>(x.size()) / var : 0.0;

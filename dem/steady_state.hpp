@@ -118,7 +118,6 @@ struct SpectralEstimate {
   // (1 - a)^2 has var(log S0) ~ 4 / n_eff (from var(a) = (1 - a^2) / n),
   // i.e. that of chi^2_nu / nu with nu = n_eff / 2.
   double dof = 0;
-  std::size_t level_samples = 0;  // length of the series it was read from
 };
 
 // Short series: when AIC picks AR(1), its coefficient is corrected for the
