@@ -34,6 +34,7 @@
 #include "dem/io/run_file.hpp"
 #include "dem/io/snapshot.hpp"
 #include "dem/run.hpp"
+#include "dem/run_parameters.hpp"
 #include "granrheo/version.hpp"
 
 namespace po = boost::program_options;
@@ -56,24 +57,12 @@ std::string WarmStartNote(const std::string& path, double donor_I) {
 }
 
 // Validate() messages start with the field name ("I = -1: must be > 0"):
-// prefix the flag that sets it.
+// name the flag that sets it (the parameter table knows which).
 std::string FlagFor(const std::string& message) {
-  static const std::map<std::string, std::string> kFlags = {
-      {"window_strain", "--strain"},
-      {"sample_strain", "--sample-strain"},
-      {"max_transient_strain", "--max-transient-strain"},
-      {"target_mu_rel_se", "--target-se"},
-      {"target_phi_se", "--target-se-phi"},
-      {"min_window_strain", "--min-window"},
-      {"check_strain", "--check-strain"},
-      {"profile_bins", "--profile-bins"},
-      {"steady.min_transient_strain", "--min-transient-strain"},
-      {"steady.transient_safety_factor", "--transient-safety"},
-  };
-  const std::string field = message.substr(0, message.find(' '));
+  const std::string field = message.substr(0, message.find_first_of(" :"));
   std::string flag;
-  if (const auto it = kFlags.find(field); it != kFlags.end()) {
-    flag = it->second;
+  if (const gd::ParameterRow* row = gd::ParameterOfMessage(message); row && row->flag) {
+    flag = std::string("--") + row->flag;
   } else {
     flag = "--" + field;
     for (char& c : flag)
@@ -103,35 +92,50 @@ std::string Gigabytes(double bytes) {
   return buf;
 }
 
-// Options whose value must be an integer (boost's own message only says the
-// argument is invalid).
-bool IsIntegerOption(std::string name) {
-  while (!name.empty() && name.front() == '-') name.erase(0, 1);
-  static const std::set<std::string> kInts = {"grains", "seed", "steps-per-collision", "threads", "profile-bins"};
-  return kInts.count(name) > 0;
+std::string PoMessage(const po::error& e) { return e.what(); }
+
+// The key of an INI line ("" for blanks, comments and sections).
+std::string ConfigKeyOf(const std::string& line) {
+  std::string t = line.substr(0, line.find('#'));
+  const auto a = t.find_first_not_of(" \t\r");
+  if (a == std::string::npos || t[a] == '[') return std::string();
+  t = t.substr(a);
+  t = t.substr(0, std::min(t.find('='), t.find_last_not_of(" \t\r") + 1));
+  while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.pop_back();
+  return t;
 }
 
-std::string PoMessage(const po::error& e) {
-  std::string m = e.what();
-  if (const auto* v = dynamic_cast<const po::invalid_option_value*>(&e); v && IsIntegerOption(v->get_option_name()))
-    m += ": an integer is expected";
-  return m;
+// 1-based line of `key` in an INI file's lines (the last one when `last`), 0 if absent.
+// boost names a key under a [section] "section.key": the key is looked for too.
+std::size_t ConfigLineOf(const std::vector<std::string>& lines, std::string key, bool last) {
+  while (!key.empty() && key.front() == '-') key.erase(0, 1);
+  std::size_t found = 0;
+  for (const std::string& k : {key, key.find('.') == std::string::npos ? std::string() : key.substr(key.find('.') + 1)}) {
+    for (std::size_t i = 0; !k.empty() && i < lines.size(); ++i)
+      if (ConfigKeyOf(lines[i]) == k) {
+        found = i + 1;
+        if (!last) break;
+      }
+    if (found) break;
+  }
+  return found;
+}
+
+std::vector<std::string> ConfigLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  return lines;
 }
 
 // Reads an INI file as parse_config_file does, but names the file and line
 // of any error (boost names neither). Stores into vm.
 std::string ParseConfig(const std::string& path, const po::options_description& all, po::variables_map& vm) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return "--config: '" + path + "' is a directory, not an INI file";
   std::ifstream in(path);
   if (!in) return "--config: cannot read '" + path + "'";
-  std::vector<std::string> lines;
-  for (std::string l; std::getline(in, l);) lines.push_back(l);
-  auto key_of = [](const std::string& line) {
-    std::string t = line.substr(0, line.find('#'));
-    const auto a = t.find_first_not_of(" \t\r");
-    if (a == std::string::npos) return std::string();
-    t = t.substr(a);
-    return t.substr(0, std::min(t.find('='), t.find_last_not_of(" \t\r") + 1));
-  };
+  const std::vector<std::string> lines = ConfigLines(path);
   for (std::size_t i = 0; i < lines.size(); ++i) {
     std::string t = lines[i].substr(0, lines[i].find('#'));
     const auto a = t.find_first_not_of(" \t\r");
@@ -152,24 +156,16 @@ std::string ParseConfig(const std::string& path, const po::options_description& 
     std::ifstream again(path);
     po::store(po::parse_config_file(again, all, /*allow_unregistered=*/false), vm);
   } catch (const po::error& e) {
-    // Find the line of the offending option.
     std::string name;
     if (const auto* ve = dynamic_cast<const po::error_with_option_name*>(&e)) name = ve->get_option_name();
-    while (!name.empty() && name.front() == '-') name.erase(0, 1);
     std::string where = "--config: " + path;
     // The first line of that option; the last one when it is given twice.
     const bool last = dynamic_cast<const po::multiple_occurrences*>(&e) != nullptr;
-    std::size_t found = 0;
-    for (std::size_t i = 0; !name.empty() && i < lines.size(); ++i) {
-      std::string k = key_of(lines[i]);
-      while (!k.empty() && (k.back() == ' ' || k.back() == '\t')) k.pop_back();
-      if (k == name) {
-        found = i + 1;
-        if (!last) break;
-      }
-    }
-    if (found) where += ":" + std::to_string(found);
-    return where + ": " + PoMessage(e);
+    if (const std::size_t line = ConfigLineOf(lines, name, last)) where += ":" + std::to_string(line);
+    std::string hint;
+    if (name.find('.') != std::string::npos)
+      hint = " (a [section] line prefixes its name to the keys below it; simulate's keys take no section)";
+    return where + ": " + PoMessage(e) + hint;
   }
   return {};
 }
@@ -251,78 +247,46 @@ class ProgressPrinter {
 
 }  // namespace
 
-int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request) {
-  request = SimulateRequest{};
-  gd::Scene& scene = request.scene;
-  scene.grains = 2000;  // CLI default: a run of minutes; the paper used 10,000
-  gd::SimulationOptions& sim = request.sim;
-  gd::RunOptions& run = request.run;
-  std::string& out_path = request.out_path;
-  std::string& csv_path = request.csv_path;
-  std::string size_sampling = gd::SizeSamplingName(scene.size_sampling);
-  std::string config_path, coulomb = "repulsive", se_method = gd::SeMethodName(run.blocking.se_method);
-  std::uint64_t seed = 1;
-  std::string seed_text;
-  bool& quiet = request.quiet;
-  bool& dry_run = request.dry_run;
+namespace {
 
-  po::options_description scene_opts("Scene (dimensionless, d = rho = P = 1; defaults are the paper's unless noted)");
-  scene_opts.add_options()
-      ("I", po::value(&scene.I)->default_value(scene.I, Text(scene.I)), "inertial number gammadot d sqrt(rho/P), > 0 (paper: 5e-3 .. 0.3)")
-      ("C", po::value(&scene.C)->default_value(scene.C, Text(scene.C)), "cohesion number f0/(P d), >= 0 (paper: 0 .. 10)")
-      ("K", po::value(&scene.K)->default_value(scene.K, Text(scene.K)), "stiffness number P/k, 0 < K < 0.1 (paper: 1e-5 .. 1e-3)")
-      ("grains", po::value(&scene.grains)->default_value(scene.grains, Text(scene.grains)),
-       "number of grains, >= 100 (default 2000 so a run takes minutes; PAPER: 10000)")
-      // Read as text: boost's unsigned parse takes "-1" as 2^64 - 1.
-      ("seed", po::value(&seed_text)->default_value(Text(seed)), "random seed, a whole number >= 0 (same seed and --threads: same result)")
-      ("polydispersity", po::value(&scene.polydispersity)->default_value(scene.polydispersity, Text(scene.polydispersity)), "diameters uniform in [(1-p) d, (1+p) d]")
-      ("size-sampling", po::value(&size_sampling)->default_value(size_sampling, Text(size_sampling)),
-       "diameters: 'stratified' (one draw per 1/N slice of the range: every seed has the distribution) or "
-       "'random' (N independent draws; the mean d^2 then varies ~1% between seeds at 400 grains)")
-      ("restitution", po::value(&scene.restitution)->default_value(scene.restitution, Text(scene.restitution)), "normal restitution e_n")
-      ("friction", po::value(&scene.friction)->default_value(scene.friction, Text(scene.friction)), "contact friction mu_p")
-      ("kt-over-k", po::value(&scene.kt_over_k)->default_value(scene.kt_over_k, Text(scene.kt_over_k)), "tangential stiffness k_t / k")
-      ("coulomb-base", po::value(&coulomb)->default_value(coulomb, Text(coulomb)),
-       "normal force bounding friction: 'repulsive' (adhesion excluded) or 'total'")
-      ("steps-per-collision", po::value(&scene.steps_per_collision)->default_value(scene.steps_per_collision, Text(scene.steps_per_collision)), "dt = t_c / this, >= 10")
-      ("barostat-gain", po::value(&scene.barostat_gain)->default_value(scene.barostat_gain, Text(scene.barostat_gain)), "hdot/h = gain gammadot (syy - P)/P")
-      ("barostat-max-rate", po::value(&scene.barostat_max_rate)->default_value(scene.barostat_max_rate, Text(scene.barostat_max_rate)), "cap on |hdot/h| / gammadot");
+// One option per settable row of the parameter table, read as text and set
+// through the row: a flag takes exactly the text it is given, and every
+// error names the flag.
+void AddParameterOptions(po::options_description& d, gd::ParameterSection section, const gd::RunParameters& base) {
+  for (const gd::ParameterRow& row : gd::RunParameterTable()) {
+    if (!row.flag || row.section != section) continue;
+    d.add_options()(row.flag, po::value<std::string>()->default_value(gd::ValueText(row.get(base))), row.help);
+  }
+}
 
-  po::options_description run_opts("Run and statistics");
-  run_opts.add_options()
-      ("strain", po::value(&run.window_strain)->default_value(run.window_strain, Text(run.window_strain)),
-       "averaging window after steady state, in shear strain (PAPER: 15)")
-      ("sample-strain", po::value(&run.sample_strain)->default_value(run.sample_strain, Text(run.sample_strain)), "strain between samples")
-      ("min-transient-strain", po::value(&run.steady.min_transient_strain)->default_value(run.steady.min_transient_strain, Text(run.steady.min_transient_strain)),
-       "never average before this strain")
-      ("transient-safety", po::value(&run.steady.transient_safety_factor)->default_value(run.steady.transient_safety_factor, Text(run.steady.transient_safety_factor)),
-       "steady start = this x the strain MSER detects")
-      ("max-transient-strain", po::value(&run.max_transient_strain)->default_value(run.max_transient_strain, Text(run.max_transient_strain)),
-       "give up waiting for steady state after this strain (result flagged)")
-      ("target-se", po::value(&run.target_mu_rel_se)->default_value(run.target_mu_rel_se, Text(run.target_mu_rel_se)),
-       "stop early once SE(mu)/mu <= this (0 = off: full window), two-stage: after a pilot of --min-window strain "
-       "the run commits to the window that brings every target's SE to it (SE ~ W^-1/2) with >= 20 effective "
-       "samples, and runs to it (stopping where the SE first looks small picks lucky windows). "
-       "The summary says whether each target was met")
-      ("target-se-phi", po::value(&run.target_phi_se)->default_value(run.target_phi_se, Text(run.target_phi_se)),
-       "stop early once SE(phi) <= this, absolute (0 = off)")
-      ("min-window", po::value(&run.min_window_strain)->default_value(run.min_window_strain, Text(run.min_window_strain)),
-       "with --target-se: the pilot window, strain")
-      ("check-strain", po::value(&run.check_strain)->default_value(run.check_strain, Text(run.check_strain)), "re-detect steady state every this strain")
-      ("se-method", po::value(&se_method)->default_value(se_method, Text(se_method)),
-       "SE of every mean: 'spectral' (AR spectral density at zero over the series and its block means) or "
-       "'blocking' (Flyvbjerg-Petersen plateau; low by 15-30% on short windows). Both are stored in --out")
-      ("profile-bins", po::value(&run.profile_bins)->default_value(run.profile_bins, Text(run.profile_bins)), "velocity-profile slabs for the banding check")
-      ("threads", po::value(&sim.threads)->default_value(sim.threads, Text(sim.threads)), "OpenMP threads (0 = all cores from 10,000 grains, else 1: threads do not pay below)")
-      ("skin", po::value(&sim.skin)->default_value(sim.skin, Text(sim.skin)), "Verlet skin, d")
-      ("accel-filter-time", po::value(&sim.accel_filter_time)->default_value(sim.accel_filter_time, Text(sim.accel_filter_time)),
-       "time constant of the low-pass filter on each grain's acceleration behind A_filtered, t_i = d sqrt(rho/P) "
-       "(0 = off); >> the collision time, it gives the rigid-grain limit")
-      ("max-overlap", po::value(&sim.max_overlap)->default_value(sim.max_overlap, Text(sim.max_overlap)), "stop as blown up when an overlap exceeds this, d (0 = max(0.1, 20 K): the largest contact forces reach ~10 P d)");
+bool OnCommandLine(int argc, char** argv, const std::string& flag) {
+  const std::string f = "--" + flag;
+  for (int i = 1; i < argc; ++i)
+    if (const std::string_view w = argv[i]; w == f || (w.starts_with(f) && w[f.size()] == '=')) return true;
+  return false;
+}
 
-  po::options_description io_opts("Input and output");
-  io_opts.add_options()
-      ("out", po::value(&out_path), "HDF5 run file to write (parameters, version, series, means, final state)")
+// Sets every row given on the command line or in the INI file; "" or what is wrong.
+std::string SetParameters(const po::variables_map& vm, int argc, char** argv, const std::string& config_path,
+                          gd::RunParameters& p) {
+  for (const gd::ParameterRow& row : gd::RunParameterTable()) {
+    if (!row.flag || !vm.count(row.flag) || vm[row.flag].defaulted()) continue;
+    const std::string& text = vm[row.flag].as<std::string>();
+    const std::string why = row.set(p, text);
+    if (why.empty()) continue;
+    if (!config_path.empty() && !OnCommandLine(argc, argv, row.flag)) {
+      const std::size_t line = ConfigLineOf(ConfigLines(config_path), row.flag, /*last=*/false);
+      return "--config: " + config_path + (line ? ":" + std::to_string(line) : "") + ": " + row.flag + " = '" + text +
+             "': " + why;
+    }
+    return std::string("--") + row.flag + " '" + text + "': " + why;
+  }
+  return "";
+}
+
+void AddIoOptions(po::options_description& io, granrheo::app::SimulateRequest& request, std::string& config_path) {
+  io.add_options()
+      ("out", po::value(&request.out_path), "HDF5 run file to write (parameters, version, series, means, final state)")
       ("snapshot", po::value(&request.snapshot_prefix),
        "write the final configuration to PREFIX.vtp (ParaView: grains as points with radius, contacts as "
        "lines coloured by force), PREFIX.xyz (extended XYZ for Ovito) and PREFIX.contacts.csv (the contact "
@@ -331,16 +295,13 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
        "start from the final state of a finished run file (another I; same grains, C, K, sizes and contact "
        "parameters) instead of preparing a packing: velocities are rescaled to this I. Skips the preparation "
        "and shortens the transient; recorded in --out (/run warm_start)")
-      ("snapshots", po::value(&run.frame_every_strain)->default_value(run.frame_every_strain, Text(run.frame_every_strain)),
-       "keep a frame (grains and contact forces) at strain 0, every this much strain and at the end, in --out's "
-       "/frames group (h5py: one group per frame); 'granrheo export' writes them for Ovito and ParaView (0 = none)")
-      ("csv", po::value(&csv_path),
+      ("csv", po::value(&request.csv_path),
        "measurements CSV to add this case's row to (created with header if absent); a row of the same "
        "case (I, C, K, seed) is replaced, never duplicated; concurrent writers take turns (file lock)")
       ("config", po::value(&config_path),
        "INI file of the same options as 'name = value' (no leading --); flags given on the command line win")
-      ("quiet", po::bool_switch(&quiet), "no progress on stderr (progress only shows on a terminal anyway)")
-      ("dry-run", po::bool_switch(&dry_run), "check every option and output path, then exit 0 without running")
+      ("quiet", po::bool_switch(&request.quiet), "no progress on stderr (progress only shows on a terminal anyway)")
+      ("dry-run", po::bool_switch(&request.dry_run), "check every option and output path, then exit 0 without running")
       ("resume", po::bool_switch(&request.resume),
        "continue the interrupted run from its checkpoint (same options; the result is bit-identical to an "
        "uninterrupted run at the same --threads)")
@@ -353,7 +314,22 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
       ("progress-every", po::value(&request.progress_every_seconds)->default_value(request.progress_every_seconds, Text(request.progress_every_seconds)),
        "seconds between progress lines on stdout (when it is not a terminal) and in the log")
       ("help,h", "show this help");
+}
 
+}  // namespace
+
+int granrheo::app::ParseSimulateOptions(int argc, char** argv, SimulateRequest& request) {
+  request = granrheo::app::DefaultSimulateRequest();
+  const gd::RunParameters defaults = request.params;
+  std::string config_path;
+
+  po::options_description scene_opts("Scene (dimensionless, d = rho = P = 1; defaults are the paper's unless noted)");
+  AddParameterOptions(scene_opts, gd::ParameterSection::kScene, defaults);
+  po::options_description run_opts("Run and statistics");
+  AddParameterOptions(run_opts, gd::ParameterSection::kRun, defaults);
+  po::options_description io_opts("Input and output");
+  AddParameterOptions(io_opts, gd::ParameterSection::kOutput, defaults);
+  AddIoOptions(io_opts, request, config_path);
   po::options_description all;
   all.add(scene_opts).add(run_opts).add(io_opts);
 
@@ -413,65 +389,59 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
     std::string where = vm.count("config") ? " (command line or --config file)" : "";
     return BadInput(PoMessage(e) + where);
   }
+  if (const std::string bad = SetParameters(vm, argc, argv, config_path, request.params); !bad.empty())
+    return BadInput(bad);
+  return -1;
+}
 
-  {
-    const char* b = seed_text.data();
-    const char* e = b + seed_text.size();
-    const auto [end, ec] = std::from_chars(b, e, seed);
-    if (seed_text.empty() || ec != std::errc() || end != e)
-      return BadInput("--seed '" + seed_text + "': a whole number from 0 to 18446744073709551615 is expected");
-  }
-  scene.seed = seed;
-  if (coulomb == "repulsive") scene.coulomb_base = gd::CoulombBase::kRepulsive;
-  else if (coulomb == "total") scene.coulomb_base = gd::CoulombBase::kTotal;
-  else return BadInput("--coulomb-base: '" + coulomb + "' is not 'repulsive' or 'total'");
-  if (size_sampling == "stratified") scene.size_sampling = gd::SizeSampling::kStratified;
-  else if (size_sampling == "random") scene.size_sampling = gd::SizeSampling::kRandom;
-  else return BadInput("--size-sampling: '" + size_sampling + "' is not 'stratified' or 'random'");
-  try {
-    run.blocking.se_method = gd::ParseSeMethod(se_method);
-  } catch (const std::invalid_argument& e) {
-    return BadInput(std::string("--se-method: ") + e.what());
-  }
-  if (const std::string bad = sim.Validate(scene); !bad.empty()) return BadInput(FlagFor(bad));
-  if (const std::string bad = run.Validate(); !bad.empty()) return BadInput(FlagFor(bad));
-  if (sim.threads < 0) return BadInput("--threads: must be >= 0");
+granrheo::app::SimulateRequest granrheo::app::DefaultSimulateRequest() {
+  SimulateRequest r;
+  r.params.scene.grains = 2000;  // CLI default: a run of minutes; the paper used 10,000
+  return r;
+}
+
+std::string granrheo::app::CheckSimulateRequest(SimulateRequest& request) {
+  const gd::Scene& scene = request.params.scene;
+  const gd::SimulationOptions& sim = request.params.simulation;
+  const gd::RunOptions& run = request.params.run;
+  const std::string& out_path = request.out_path;
+  const std::string& csv_path = request.csv_path;
+  if (const std::string bad = sim.Validate(scene); !bad.empty()) return FlagFor(bad);
+  if (const std::string bad = run.Validate(); !bad.empty()) return FlagFor(bad);
   const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
   const double threads = sim.threads > 0 ? sim.threads : static_cast<double>(cores > 0 ? cores : 1);
   if (const double need = (kBytesPerGrain + kBytesPerGrainThread * threads) * scene.grains,
       have = PhysicalMemoryBytes();
       have > 0 && need > have)
-    return BadInput("--grains " + Text(scene.grains) + ": needs about " + Gigabytes(need) +
-                    " of memory; this machine has " + Gigabytes(have));
+    return "--grains " + Text(scene.grains) + ": needs about " + Gigabytes(need) + " of memory; this machine has " +
+           Gigabytes(have);
   for (const auto& [flag, v] : {std::pair{"--checkpoint-every", request.checkpoint_every_seconds},
                                 std::pair{"--checkpoint-strain", request.checkpoint_every_strain},
                                 std::pair{"--progress-every", request.progress_every_seconds}})
-    if (!(v >= 0) || !std::isfinite(v)) return BadInput(std::string(flag) + " " + Text(v) + ": must be >= 0");
+    if (!(v >= 0) || !std::isfinite(v)) return std::string(flag) + " " + Text(v) + ": must be >= 0";
   if (!out_path.empty()) {
-    if (const std::string bad = CheckOutputPath("--out", out_path); !bad.empty()) return BadInput(bad);
+    if (const std::string bad = CheckOutputPath("--out", out_path); !bad.empty()) return bad;
   }
   // Frames live only in the run file: without one they would be computed and lost.
   if (run.frame_every_strain > 0 && out_path.empty())
-    return BadInput("--snapshots " + Text(run.frame_every_strain) +
-                    ": frames are kept in the run file's /frames group; give --out FILE.h5 (or --snapshot PREFIX "
-                    "for one final frame as files)");
+    return "--snapshots " + Text(run.frame_every_strain) +
+           ": frames are kept in the run file's /frames group; give --out FILE.h5 (or --snapshot PREFIX "
+           "for one final frame as files)";
   if (!csv_path.empty()) {
-    if (const std::string bad = CheckOutputPath("--csv", csv_path); !bad.empty()) return BadInput(bad);
-    if (const std::string bad = gd::io::CheckMeasurementsCsv(csv_path); !bad.empty())
-      return BadInput("--csv: " + bad);
+    if (const std::string bad = CheckOutputPath("--csv", csv_path); !bad.empty()) return bad;
+    if (const std::string bad = gd::io::CheckMeasurementsCsv(csv_path); !bad.empty()) return "--csv: " + bad;
   }
   if (!request.snapshot_prefix.empty())
     for (const char* ext : {".vtp", ".xyz", ".contacts.csv"})
       if (const std::string bad = CheckOutputPath("--snapshot", request.snapshot_prefix + ext); !bad.empty())
-        return BadInput(bad);
+        return bad;
   if (!out_path.empty() && !csv_path.empty() && fs::absolute(out_path) == fs::absolute(csv_path))
-    return BadInput("--out and --csv name the same file");
+    return "--out and --csv name the same file";
   if (!request.warm_start_path.empty()) {
     std::error_code ec;
-    if (!fs::is_regular_file(request.warm_start_path, ec))
-      return BadInput("--warm-start " + request.warm_start_path + ": no such file");
+    if (!fs::is_regular_file(request.warm_start_path, ec)) return "--warm-start " + request.warm_start_path + ": no such file";
     if (!out_path.empty() && fs::absolute(out_path) == fs::absolute(request.warm_start_path))
-      return BadInput("--warm-start and --out name the same file");
+      return "--warm-start and --out name the same file";
     // The donor must be this scene but for I (and the seed): same grains,
     // sizes, C, K and contact parameters.
     try {
@@ -479,24 +449,56 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
           request.warm_start_path, scene, sim, run, [](const gd::io::RecordedParameter& p) {
             return p.group == "scene" && p.name != "I" && p.name != "W" && p.name != "seed" && p.name != "shear_rate";
           });
-      if (!diff.empty()) return BadInput("--warm-start " + request.warm_start_path + ": " + diff);
+      if (!diff.empty()) return "--warm-start " + request.warm_start_path + ": " + diff;
     } catch (const std::exception& e) {
-      return BadInput("--warm-start " + request.warm_start_path + ": " + e.what());
+      return "--warm-start " + request.warm_start_path + ": " + e.what();
     }
   }
 
   if (request.checkpoint_path.empty()) request.checkpoint_path = DefaultCheckpointPath(request);
   request.log_path = DefaultLogPath(request);
   if (!request.checkpoint_path.empty()) {
-    if (const std::string bad = CheckOutputPath("--checkpoint", request.checkpoint_path); !bad.empty())
-      return BadInput(bad);
+    if (const std::string bad = CheckOutputPath("--checkpoint", request.checkpoint_path); !bad.empty()) return bad;
   } else if (request.resume) {
-    return BadInput("--resume: nothing to resume from (give --out, --csv or --checkpoint)");
+    return "--resume: nothing to resume from (give --out, --csv or --checkpoint)";
   }
   if (!request.log_path.empty()) {
-    if (const std::string bad = CheckOutputPath("log file", request.log_path); !bad.empty()) return BadInput(bad);
+    if (const std::string bad = CheckOutputPath("log file", request.log_path); !bad.empty()) return bad;
   }
+  return "";
+}
+
+int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request) {
+  if (const int code = ParseSimulateOptions(argc, argv, request); code != -1) return code;
+  if (const std::string bad = CheckSimulateRequest(request); !bad.empty()) return BadInput(bad);
+  request.command_line = "granrheo";
+  for (int i = 0; i < argc; ++i) request.command_line += std::string(" ") + argv[i];
   return -1;
+}
+
+std::vector<std::string> granrheo::app::SimulateWords(const SimulateRequest& r) {
+  const SimulateRequest d = DefaultSimulateRequest();
+  std::vector<std::string> w;
+  for (const gd::ParameterRow& row : gd::RunParameterTable()) {
+    if (!row.flag) continue;
+    if (const auto v = row.get(r.params); v != row.get(d.params))
+      w.insert(w.end(), {std::string("--") + row.flag, gd::ValueText(v)});
+  }
+  for (const auto& [flag, path] : {std::pair{"--out", &r.out_path}, std::pair{"--csv", &r.csv_path},
+                                   std::pair{"--snapshot", &r.snapshot_prefix},
+                                   std::pair{"--warm-start", &r.warm_start_path}})
+    if (!path->empty()) w.insert(w.end(), {flag, *path});
+  if (!r.checkpoint_path.empty() && r.checkpoint_path != DefaultCheckpointPath(r))
+    w.insert(w.end(), {"--checkpoint", r.checkpoint_path});
+  for (const auto& [flag, v, dv] :
+       {std::tuple{"--checkpoint-every", r.checkpoint_every_seconds, d.checkpoint_every_seconds},
+        std::tuple{"--checkpoint-strain", r.checkpoint_every_strain, d.checkpoint_every_strain},
+        std::tuple{"--progress-every", r.progress_every_seconds, d.progress_every_seconds}})
+    if (v != dv) w.insert(w.end(), {flag, gd::ExactText(v)});
+  if (r.quiet) w.push_back("--quiet");
+  if (r.dry_run) w.push_back("--dry-run");
+  if (r.resume) w.push_back("--resume");
+  return w;
 }
 
 namespace {
@@ -510,8 +512,8 @@ std::string WithExtension(const std::string& path, const std::string& ext) {
 std::string granrheo::app::DefaultCheckpointPath(const SimulateRequest& r) {
   if (!r.out_path.empty()) return WithExtension(r.out_path, ".ckpt.h5");
   if (!r.csv_path.empty())
-    return WithExtension(r.csv_path, ".I" + Text(r.scene.I) + "_C" + Text(r.scene.C) + "_K" + Text(r.scene.K) +
-                                         "_s" + Text(r.scene.seed) + ".ckpt.h5");
+    return WithExtension(r.csv_path, ".I" + Text(r.params.scene.I) + "_C" + Text(r.params.scene.C) + "_K" +
+                                         Text(r.params.scene.K) + "_s" + Text(r.params.scene.seed) + ".ckpt.h5");
   return {};
 }
 
@@ -537,10 +539,17 @@ const char* SignalName(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTE
 int granrheo::app::RunSimulate(int argc, char** argv) {
   SimulateRequest request;
   if (const int code = ParseSimulate(argc, argv, request); code >= 0) return code;
-  if (request.dry_run) return 0;
-  const gd::Scene& scene = request.scene;
-  const gd::SimulationOptions& sim = request.sim;
-  gd::RunOptions& run = request.run;
+  return RunSimulateRequest(std::move(request));
+}
+
+int granrheo::app::RunSimulateRequest(SimulateRequest request) {
+  if (request.dry_run) {
+    std::cout << kName << ": dry run: every option and output path checks out; nothing was run\n";
+    return 0;
+  }
+  const gd::Scene& scene = request.params.scene;
+  const gd::SimulationOptions& sim = request.params.simulation;
+  gd::RunOptions& run = request.params.run;
   const std::string& out_path = request.out_path;
   const std::string& csv_path = request.csv_path;
   const std::string& ckpt_path = request.checkpoint_path;
@@ -566,8 +575,7 @@ int granrheo::app::RunSimulate(int argc, char** argv) {
       if (e.path().filename().string().starts_with(prefix)) fs::remove(e.path(), ec);
   }
 
-  std::string command = "granrheo";
-  for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
+  const std::string& command = request.command_line;
   // The command to continue this run after an interruption.
   std::string resume_command = command;
   if (!request.resume) resume_command += " --resume";

@@ -85,23 +85,23 @@ struct Case {
   std::uint64_t seed;
   std::string name;  // run file name
   fs::path file;
-  std::vector<std::string> words;  // simulate's arguments
-  granrheo::app::SimulateRequest request;
+  granrheo::app::SimulateRequest request;  // checked (CheckSimulateRequest)
   double cost = 0;  // expected, relative
   // --warm-start: the case of the same C, K and seed at the next higher I,
   // whose final state this one starts from (none for the highest I).
   std::optional<std::size_t> donor;
 
   std::string Label() const {
-    return "I = " + Text(I) + ", C = " + Text(C) + ", K = " + Text(K) + ", seed = " + Text(seed);
+    return "I = " + gd::ExactText(I) + ", C = " + gd::ExactText(C) + ", K = " + gd::ExactText(K) + ", seed = " + Text(seed);
   }
 };
 
 // Expected cost in grain-steps: the strain to run (window plus the least
 // transient) over gammadot dt. Low I and stiff grains (small K) cost most.
 double ExpectedCost(const granrheo::app::SimulateRequest& r) {
-  const gd::PhysicalParameters p = gd::DeriveParameters(r.scene);
-  return r.scene.grains * (r.run.window_strain + r.run.steady.min_transient_strain) / (p.shear_rate * p.dt);
+  const gd::Scene& scene = r.params.scene;
+  const gd::PhysicalParameters p = gd::DeriveParameters(scene);
+  return scene.grains * (r.params.run.window_strain + r.params.run.steady.min_transient_strain) / (p.shear_rate * p.dt);
 }
 
 bool HasFlag(const std::vector<std::string>& words, std::string_view flag) {
@@ -117,27 +117,18 @@ std::vector<char*> Argv(std::vector<std::string>& words) {
   return argv;
 }
 
-// `granrheo simulate WORDS` in this process.
-int SimulateInProcess(std::vector<std::string> words) {
-  words.insert(words.begin(), "simulate");
-  auto argv = Argv(words);
-  return granrheo::app::RunSimulate(static_cast<int>(words.size()), argv.data());
-}
-
-// --warm-start: start from the donor's run file when it is there (the donor
-// ended well; one that failed wrote none, and the case starts cold).
-void AddWarmStartIfDonorDone(const Case& c, const std::vector<Case>& cases, std::vector<std::string>& words) {
+// The request a case runs with now: quiet; resumed when an earlier sweep
+// left its checkpoint; warm-started from its donor's run file when the donor
+// ended well (one that failed wrote none, and the case starts cold).
+granrheo::app::SimulateRequest RequestToRun(const Case& c, const std::vector<Case>& cases) {
+  granrheo::app::SimulateRequest r = c.request;
+  r.quiet = true;
   std::error_code ec;
-  if (!c.donor || !fs::exists(cases[*c.donor].file, ec)) return;
-  words.push_back("--warm-start");
-  words.push_back(cases[*c.donor].file.string());
-}
-
-// A case interrupted in an earlier sweep left its checkpoint: continue it.
-void AddResumeIfInterrupted(const Case& c, std::vector<std::string>& words) {
-  std::error_code ec;
-  if (!c.request.checkpoint_path.empty() && fs::exists(c.request.checkpoint_path, ec) && !HasFlag(words, "--resume"))
-    words.push_back("--resume");
+  if (!r.checkpoint_path.empty() && fs::exists(r.checkpoint_path, ec)) r.resume = true;
+  if (c.donor && fs::exists(cases[*c.donor].file, ec)) r.warm_start_path = cases[*c.donor].file.string();
+  r.command_line = "granrheo simulate";
+  for (const auto& w : granrheo::app::SimulateWords(r)) r.command_line += " " + w;
+  return r;
 }
 
 int CountCores() {
@@ -203,11 +194,9 @@ class ProcessRunner : public Runner {
   fs::path LogOf(std::size_t k) const override { return log_dir_ / (fs::path(cases_[k].name).stem().string() + ".log"); }
 
   void Start(std::size_t slot, std::size_t k) override {
+    // The typed request as exact words (shortest round-trip numbers).
     std::vector<std::string> words = {"granrheo", "simulate"};
-    words.insert(words.end(), cases_[k].words.begin(), cases_[k].words.end());
-    if (!HasFlag(words, "--quiet")) words.push_back("--quiet");
-    AddResumeIfInterrupted(cases_[k], words);
-    AddWarmStartIfDonorDone(cases_[k], cases_, words);
+    for (auto& w : granrheo::app::SimulateWords(RequestToRun(cases_[k], cases_))) words.push_back(std::move(w));
     auto argv = Argv(words);  // built before fork: the child only calls async-signal-safe functions
     const std::string log = LogOf(k).string();
     std::cout << std::flush;
@@ -314,10 +303,7 @@ void MpiWorker(const std::vector<Case>& cases, const fs::path& log_dir) {
     MPI_Recv(&index, 1, MPI_INT, 0, kTagCase, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (index < 0) return;
     const Case& c = cases[static_cast<std::size_t>(index)];
-    auto words = c.words;
-    if (!HasFlag(words, "--quiet")) words.push_back("--quiet");
-    AddResumeIfInterrupted(c, words);
-    AddWarmStartIfDonorDone(c, cases, words);
+    granrheo::app::SimulateRequest request = RequestToRun(c, cases);
     const std::string log = (log_dir / (fs::path(c.name).stem().string() + ".log")).string();
     std::cout << std::flush;
     std::cerr << std::flush;
@@ -330,7 +316,13 @@ void MpiWorker(const std::vector<Case>& cases, const fs::path& log_dir) {
     }
     int code = 1;
     try {
-      code = SimulateInProcess(words);
+      // The donor and the checkpoint are known only now: checked again, as a child would.
+      if (const std::string bad = granrheo::app::CheckSimulateRequest(request); !bad.empty()) {
+        std::cerr << "granrheo simulate: " << bad << "\n";
+        code = 2;
+      } else {
+        code = granrheo::app::RunSimulateRequest(std::move(request));
+      }
     } catch (const std::exception& e) {
       std::cerr << kName << ": case " << c.name << ": " << e.what() << "\n";
     }
@@ -507,7 +499,8 @@ int PlanRuns(const std::vector<Case>& cases, const std::vector<std::size_t>& min
     }
     std::string diff;
     try {
-      diff = gd::io::FirstParameterDifference(c.file, c.request.scene, c.request.sim, c.request.run);
+      diff = gd::io::FirstParameterDifference(c.file, c.request.params.scene, c.request.params.simulation,
+                                              c.request.params.run);
     } catch (const std::exception& e) {
       diff = e.what();
     }
@@ -608,7 +601,7 @@ int granrheo::app::RunSweep(int argc, char** argv) {
                       "DIR/snapshots/); frames every strain interval are not available through sweep");
   }
   for (const auto& w : passthrough) {
-    for (const std::string_view own : {"--out", "--csv", "--seed", "--dry-run", "--snapshot", "--warm-start"}) {
+    for (const std::string_view own : {"--out", "--csv", "--seed", "--dry-run", "--snapshot", "--warm-start", "--checkpoint"}) {
       if (HasFlag({w}, own)) return BadInput(w + ": set by the sweep itself (use --dir, --seeds, --snapshots)");
     }
   }
@@ -641,27 +634,42 @@ int granrheo::app::RunSweep(int argc, char** argv) {
   if (snapshots && (fs::create_directories(snapshot_dir, ec), ec || !fs::is_directory(snapshot_dir)))
     return BadInput("--snapshots: cannot create directory '" + snapshot_dir.string() + "'");
 
+  // simulate's options, read once into a typed request that every case copies.
+  granrheo::app::SimulateRequest base;
+  {
+    std::vector<std::string> words = passthrough;
+    words.insert(words.begin(), "simulate");
+    auto av = Argv(words);
+    if (granrheo::app::ParseSimulateOptions(static_cast<int>(words.size()), av.data(), base) != -1) {
+      std::cerr << kName << ": the simulate options are refused (message above); nothing was run\n";
+      return 2;
+    }
+  }
+
   // The grid, each case checked as simulate would check it, before any runs.
   std::vector<Case> cases;
+  std::map<std::string, std::string> label_of_name;
   for (double K : plan.K)
     for (double C : plan.C)
       for (double I : plan.I)
         for (std::uint64_t seed : plan.seeds) {
-          Case c{cases.size(), I, C, K, seed, CaseFileName(I, C, K, seed), {}, {}, {}, 0};
+          Case c{cases.size(), I, C, K, seed, CaseFileName(I, C, K, seed), {}, {}, 0};
           c.file = fs::path(dir) / c.name;
-          c.words = passthrough;
-          for (const std::string& x : {std::string("--I"), Text(I), std::string("--C"), Text(C), std::string("--K"),
-                                       Text(K), std::string("--seed"), Text(seed), std::string("--out"), c.file.string()})
-            c.words.push_back(x);
-          if (snapshots) {
-            c.words.push_back("--snapshot");
-            c.words.push_back((snapshot_dir / fs::path(c.name).stem()).string());
+          // Two values that print alike (6 digits) would share one run file.
+          if (const auto [it, fresh] = label_of_name.emplace(c.name, c.Label()); !fresh) {
+            std::cerr << kName << ": cases " << it->second << " and " << c.Label() << " would both be written to "
+                      << c.name << " (file names keep 6 significant digits); nothing was run\n";
+            return 2;
           }
-          std::vector<std::string> words = c.words;
-          words.insert(words.begin(), "simulate");
-          auto av = Argv(words);
-          if (ParseSimulate(static_cast<int>(words.size()), av.data(), c.request) != -1) {
-            std::cerr << kName << ": case " << c.Label() << " is refused (message above); nothing was run\n";
+          c.request = base;
+          c.request.params.scene.I = I;
+          c.request.params.scene.C = C;
+          c.request.params.scene.K = K;
+          c.request.params.scene.seed = seed;
+          c.request.out_path = c.file.string();
+          if (snapshots) c.request.snapshot_prefix = (snapshot_dir / fs::path(c.name).stem()).string();
+          if (const std::string bad = granrheo::app::CheckSimulateRequest(c.request); !bad.empty()) {
+            std::cerr << kName << ": case " << c.Label() << " is refused: " << bad << "; nothing was run\n";
             return 2;
           }
           c.cost = ExpectedCost(c.request);

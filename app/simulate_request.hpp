@@ -4,17 +4,14 @@
 // request) before running any of it.
 
 #include <string>
+#include <vector>
 
-#include "dem/run.hpp"
-#include "dem/scene.hpp"
-#include "dem/simulation.hpp"
+#include "dem/run_parameters.hpp"
 
 namespace granrheo::app {
 
 struct SimulateRequest {
-  dem::Scene scene;
-  dem::SimulationOptions sim;
-  dem::RunOptions run;
+  dem::RunParameters params;  // scene, simulation and run options (dem/run_parameters.hpp)
   std::string out_path, csv_path;
   // --snapshot PREFIX: the final configuration as PREFIX.vtp (ParaView: grains
   // and contact forces) and PREFIX.xyz (Ovito).
@@ -29,7 +26,13 @@ struct SimulateRequest {
   bool resume = false;
   double checkpoint_every_seconds = 300, checkpoint_every_strain = 0;
   double progress_every_seconds = 60;
+  // As recorded in the run file and the log: the words typed, or the words
+  // SimulateWords gives for a request built in code (a sweep's case).
+  std::string command_line;
 };
+
+// simulate's defaults: the table's, but 2000 grains (a run of minutes).
+SimulateRequest DefaultSimulateRequest();
 
 // Where simulate keeps the checkpoint and the log of `request` when not told
 // otherwise: beside --out (run.h5 -> run.ckpt.h5, run.log), else beside --csv
@@ -42,5 +45,23 @@ std::string DefaultLogPath(const SimulateRequest& request);
 // -1 when `request` is complete and valid; otherwise the exit code: 0 after
 // --help, 2 after reporting the bad input on stderr.
 int ParseSimulate(int argc, char** argv, SimulateRequest& request);
+
+// ParseSimulate's first half: the flags and the INI file read into `request`
+// (from DefaultSimulateRequest()), without the checks below. Same returns.
+int ParseSimulateOptions(int argc, char** argv, SimulateRequest& request);
+
+// The checks ParseSimulate makes after reading the flags, for a request built
+// in code (a sweep's case): "" or what is wrong, naming the flag. Fills the
+// default checkpoint and log paths.
+std::string CheckSimulateRequest(SimulateRequest& request);
+
+// The arguments (after "simulate") that ParseSimulate reads back into the
+// same request: every parameter that differs from DefaultSimulateRequest()
+// in shortest round-trip text, and the outputs. For child processes.
+std::vector<std::string> SimulateWords(const SimulateRequest& request);
+
+// Runs a checked request (ParseSimulate or CheckSimulateRequest), as
+// RunSimulate does after parsing; returns the exit code.
+int RunSimulateRequest(SimulateRequest request);
 
 }  // namespace granrheo::app

@@ -8,6 +8,8 @@
 
 namespace granrheo::dem {
 
+const char* CoulombBaseName(CoulombBase b) { return b == CoulombBase::kTotal ? "total" : "repulsive"; }
+
 const char* SizeSamplingName(SizeSampling s) { return s == SizeSampling::kRandom ? "random" : "stratified"; }
 
 std::string Scene::Validate(int min_steps_per_collision) const {

@@ -15,6 +15,7 @@ enum class CoulombBase {
   kRepulsive,  // f_n = k*delta + damping (adhesion excluded). Default.
   kTotal,      // f_n = repulsive - f0 (clamped at 0): adhesion weakens friction.
 };
+const char* CoulombBaseName(CoulombBase b);  // "repulsive", "total"
 
 // How the grains' diameters are drawn from the uniform distribution.
 enum class SizeSampling {

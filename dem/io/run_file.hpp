@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "dem/run.hpp"
+#include "dem/run_parameters.hpp"
 
 namespace H5 { class Group; }
 
@@ -59,17 +60,11 @@ double ReadAttribute(const std::filesystem::path& path, const std::string& objec
 std::string ReadStringAttribute(const std::filesystem::path& path, const std::string& object,
                                 const std::string& attribute);
 
-// One scene or run parameter as the run file records it, under /<group>.
-struct RecordedParameter {
-  using Value = std::variant<double, long long, std::uint64_t, std::string>;
-  std::string group;  // "scene" or "run"
-  std::string name;   // attribute name, e.g. "grains", "steady.min_transient_strain"
-  Value value;
-  std::string Text() const;  // shortest round-trip digits; strings quoted
-};
+using dem::RecordedParameter;  // dem/run_parameters.hpp
 
 // Every parameter of a request (scene, simulation options as used, run
-// options) in the order written; derived scene parameters included.
+// options) in the order written; derived scene parameters included: the rows
+// of RunParameterTable().
 std::vector<RecordedParameter> RecordedParameters(const Scene& scene, const SimulationOptions& simulation,
                                                   const RunOptions& run);
 

@@ -223,6 +223,30 @@ TEST_F(Simulate, ConfigErrorsNameFileAndLine) {
   EXPECT_EQ(Left(), (std::vector<std::string>{"m.ini", "u.ini", "v.ini"}));
 }
 
+// Messages name the flag, not the field behind it; an INI under a [section]
+// names the line; a directory is no INI file (issue 21, trap 8).
+TEST_F(Simulate, MessagesNameWhatTheUserWrote) {
+  Result r = Run("--snapshots -1 --grains 200 --out f.h5 --dry-run");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--snapshots -1: must be >= 0"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("frame-every"), std::string::npos) << r.err;
+  Write("sec.ini", "grains = 200\n[run]\nstrain = 1\n");
+  r = Run("--config sec.ini --dry-run");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("sec.ini:3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("[section]"), std::string::npos) << r.err;
+  std::filesystem::create_directories(dir_ / "work" / "cfgdir");
+  r = Run("--config cfgdir --dry-run");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+  Write("bad.ini", "grains = 200\nseed = -4\n");
+  r = Run("--config bad.ini --dry-run");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bad.ini:2: seed = '-4'"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir_ / "work" / "cfgdir");
+  EXPECT_EQ(Left(), (std::vector<std::string>{"bad.ini", "sec.ini"}));
+}
+
 TEST_F(Simulate, ForeignCsvIsRefusedBeforeRunningAndKeptIntact) {
   const std::string foreign = "a,b,c\n1,2,3\n";
   Write("m.csv", foreign);

@@ -53,6 +53,25 @@ TEST_F(Sweep, OneRunFilePerPointAndADatasetOfThemAll) {
   EXPECT_EQ(from_csv.Column("C")[2], 1.0);
 }
 
+// A value of many digits runs and is recorded as given: cases reach simulate
+// as typed requests (child processes: shortest round-trip words), not as
+// 6-digit text (`--I 0.0123456789` ran and recorded I = 0.0123457).
+TEST_F(Sweep, ValuesReachTheRunExactly) {
+  ASSERT_EQ(Run(std::string("--I 0.0123456789 --C 0.333333333333 --dir out --jobs 2") + kTiny), 0) << Err();
+  const fs::path file = dir_ / "out" / "I0.0123457_C0.333333_K0.001_s1.h5";
+  ASSERT_TRUE(fs::exists(file));
+  H5::H5File f(file.string(), H5F_ACC_RDONLY);
+  double I = 0, C = 0;
+  f.openGroup("/scene").openAttribute("I").read(H5::PredType::NATIVE_DOUBLE, &I);
+  f.openGroup("/scene").openAttribute("C").read(H5::PredType::NATIVE_DOUBLE, &C);
+  EXPECT_EQ(I, 0.0123456789);
+  EXPECT_EQ(C, 0.333333333333);
+  // Two values that name one file are refused before anything runs.
+  EXPECT_EQ(Run(std::string("--I 0.0123456789,0.01234568 --dir other") + kTiny), 2);
+  EXPECT_NE(Err().find("would both be written to I0.0123457_C0_K0.001_s1.h5"), std::string::npos) << Err();
+  EXPECT_FALSE(fs::exists(dir_ / "other" / "I0.0123457_C0_K0.001_s1.h5"));
+}
+
 // `sweep --snapshots 0.5` (simulate's form) is refused before any run, with
 // no directory left behind, instead of failing in every simulate run.
 TEST_F(Sweep, SnapshotsWithANumberIsRefusedUpFront) {

@@ -77,7 +77,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Check([&] { return io::ReadTimeSeries(path, "mu"); });
   Check([&] { return io::ReadTimeSeries(path, "velocity_profile"); });
   Check([&] { return io::ReadSamples(path); });
-  Check([&] { return io::FirstParameterDifference(path, q.scene, q.sim, q.run); });
-  Check([&] { return io::ReadCheckpoint(path, q.scene, q.sim, q.run); });
+  Check([&] { return io::FirstParameterDifference(path, q.params.scene, q.params.simulation, q.params.run); });
+  Check([&] { return io::ReadCheckpoint(path, q.params.scene, q.params.simulation, q.params.run); });
   return 0;
 }
