@@ -30,8 +30,12 @@ std::string PerC(const std::string& stem, double C) {
   return stem + b;
 }
 
+// mu_d(I) from the fitted law's own functor (fitting/laws.hpp), not retyped.
 double MuD(const DerivedColumn::Get& col, const DerivedColumn::Get& k) {
-  return k("mu0") + (k("mu2") - k("mu0")) / (1 + k("I0") / col("I"));
+  static const gf::Model model = gf::LawModel(gf::Law::kMuD);
+  std::vector<double> theta;
+  for (const auto& name : model.parameter_names) theta.push_back(k(name));
+  return model.eval(theta.data(), gf::ModelPoint{col("I"), 0, 0, 0}, nullptr);
 }
 double Beta(const DerivedColumn::Get& col) { return col("nc") * col("alpha_l") * col("corr"); }
 double MuS(const DerivedColumn::Get& col, const DerivedColumn::Get& k) {
@@ -117,52 +121,86 @@ double ColumnValue(const gf::Dataset& ds, std::size_t r, const std::string& colu
   return d->value(col, constant);
 }
 
+namespace {
+
+// Where a figure's points lie on its law's inputs (FigureLaw::at).
+gf::ModelPoint AtIofCurve(double x, double, double c, double, double K) { return {x, std::isnan(c) ? 0 : c, K, 0}; }
+gf::ModelPoint AtC(double x, double, double, double, double K) { return {0, x, K, 0}; }
+gf::ModelPoint AtCofCurve(double, double, double c, double, double K) { return {0, c, K, 0}; }
+gf::ModelPoint AtSqrtK(double x, double, double c, double i, double) { return {i, c, x * x, 0}; }
+gf::ModelPoint AtCW(double x, double y, double, double, double K) { return {x * std::sqrt(K) / y, x, K, 0}; }
+
+const std::vector<std::pair<std::string, double>> kGHeld = {{"mu0", 1.0}, {"mu2", 1.0}};  // g = mu / mu_d
+
+}  // namespace
+
+std::vector<std::string> LawConstants(const FigureLaw& law) {
+  std::vector<std::string> out;
+  for (const auto& name : gf::LawModel(law.law).parameter_names) {
+    bool held = false;
+    for (const auto& [h, v] : law.held) held = held || h == name;
+    if (!held) out.push_back(name);
+  }
+  return out;
+}
+
 const std::vector<FigureSpec>& ReportFigures() {
   using R = FigureRows;
   using V = FigureCurves;
+  using L = FigureLaw;
   // n_c is ours: contact ends per unit area (1/d^2); the paper's n_c = phi Z
   // differs by a constant factor (dem/MEASUREMENTS.md).
   static const std::vector<FigureSpec> kFigures = {
-      {"2a", "Fig. 2a: friction mu(I) per C, law mu_d(I) g(I,C,K)", "I", "mu", "I", "mu", R::kAtFigureK, V::kPerC,
-       true, false, "(mu0 + (mu2 - mu0)/(1 + I0/x)) * (1 + b*(c*sqrt(K)/x)/(1 + I1/x))",
-       {"mu0", "mu2", "I0", "b", "I1"}, "mu_d g"},
-      {"2b", "Fig. 2b: friction at the lowest I against C, linear fit", "C", "mu", "C", "mu(I_min)",
-       R::kLowestIAtFigureK, V::kOne, false, false, "qs_a + qs_s*x", {"qs_a", "qs_s"}, "qs_a + qs_s C"},
-      {"2c", "Fig. 2c: friction enhancement g = mu/mu_d(I) against sqrt(K) at fixed I and C, law g",
-       "sqrtK", "g", "sqrt(K)", "g = mu / mu_d(I)", R::kStiffnessSeries, V::kPerIC, false, false,
-       "1 + b*(c*x/i)/(1 + I1/i)", {"b", "I1"}, "g"},
-      {"2d", "Fig. 2d: regime map, markers coloured by the measured g = mu/mu_d(I), background the law g(C, W)",
-       "C", "W", "C", "W = C sqrt(K) / I", R::kAtFigureK, V::kOne, true, true,
-       "1 + b*y/(1 + I1*y/(x*sqrt(K)))", {"b", "I1"}, "g(C, W)", FigureStyle::kRegimeMap, "g",
-       "set arrow from 1, graph 0 to 1, graph 1 nohead lc 'white' lw 2 front\n"
-       "set arrow from graph 0, first 1 to graph 1, first 1 nohead lc 'white' lw 2 front\n",
-       "x with lines dt 2 lw 2 lc 'white' title 'C = W'"},
-      {"4d", "Fig. 4d: contact forces at the lowest and highest I, smallest and largest C; colour log10 |f|/(P d), "
-             "width 1, 2, 3 for |f| < 1, < 3, >= 3",
-       "", "", "x / d", "y / d", R::kAtFigureK, V::kOne, false, false, "", {}, "", FigureStyle::kForceChains},
-      {"3a", "Fig. 3a: contact density n_c (contact ends per area) against I per C", "I", "nc", "I", "n_c"},
-      {"3b", "Fig. 3b: solid fraction phi(I) per C, law (phi0 - bphi I)(1 - cphi C)", "I", "phi", "I", "phi",
-       R::kAtFigureK, V::kPerC, true, false, "(phi0 - bphi*x)*(1 - cphi*c)", {"phi0", "bphi", "cphi"}, "phi law"},
-      {"3c", "Fig. 3c: coordination number Z against I per C", "I", "Z", "I", "Z"},
-      {"4a", "Fig. 4a: force fluctuation F against I per C, F0(C) = 1 + alphac C", "I", "F", "I", "F",
-       R::kAtFigureK, V::kPerC, true, false, "1 + alphac*c", {"alphac"}, "F0(C)"},
-      {"4b", "Fig. 4b: force fluctuation F against contact density n_c per C (paper: F n_c constant)", "nc", "F",
-       "n_c", "F"},
-      {"4c", "Fig. 4c: correlation of contact force and branch vector against I per C", "I", "corr",
-       "I", "corr"},
-      {"5a", "Fig. 5a: micro-acceleration A against I per C, A = aA I", "I", "A", "I", "A", R::kAtFigureK, V::kPerC,
-       true, false, "aA*x", {"aA"}, "aA I"},
-      {"5a_filtered", "Fig. 5a, rigid-grain A (filtered over accel_filter_time) against I per C, A_f = aA_f I",
-       "I", "A_filtered", "I", "A (filtered)", R::kAtFigureK, V::kPerC, true, false, "aA_f*x", {"aA_f"}, "aA_f I"},
-      {"5b", "Fig. 5b: force fluctuation F against acceleration fluctuation A per C (paper: F = F0(C) + kappa A)",
-       "A", "F", "A", "F"},
-      {"6a", "Fig. 6a: measured mu against mu^s + mu^i = beta (F0(C) + kappa A), per C", "mu_si", "mu",
-       "mu^s + mu^i", "mu", R::kAtFigureK, V::kPerC, false, false, "", {}, "", FigureStyle::kErrorBars, "", "",
-       "x with lines lc 'black' title 'mu = mu^s + mu^i'"},
-      {"6b", "Fig. 6b: static component mu^s = beta F0(C) against I per C (SE from beta's)", "I", "mu_s", "I",
-       "mu^s"},
-      {"6c", "Fig. 6c: inertial component mu^i = kappa beta A against I per C (SE from beta's and A's)", "I", "mu_i",
-       "I", "mu^i"},
+      {.id = "2a", .title = "Fig. 2a: friction mu(I) per C, law mu_d(I) g(I,C,K)", .x = "I", .y = "mu",
+       .xlabel = "I", .ylabel = "mu", .logx = true,
+       .law = L{.law = gf::Law::kMuCohesive, .at = AtIofCurve, .title = "mu_d g"}},
+      {.id = "2b", .title = "Fig. 2b: friction at the lowest I against C, linear fit", .x = "C", .y = "mu",
+       .xlabel = "C", .ylabel = "mu(I_min)", .rows = R::kLowestIAtFigureK, .curves = V::kOne,
+       .law = L{.law = gf::Law::kQuasiStatic, .at = AtC, .title = "qs_a + qs_s C"}},
+      {.id = "2c", .title = "Fig. 2c: friction enhancement g = mu/mu_d(I) against sqrt(K) at fixed I and C, law g",
+       .x = "sqrtK", .y = "g", .xlabel = "sqrt(K)", .ylabel = "g = mu / mu_d(I)", .rows = R::kStiffnessSeries,
+       .curves = V::kPerIC, .law = L{.law = gf::Law::kMuCohesive, .at = AtSqrtK, .held = kGHeld, .title = "g"}},
+      {.id = "2d", .title = "Fig. 2d: regime map, markers coloured by the measured g = mu/mu_d(I), background the law g(C, W)",
+       .x = "C", .y = "W", .xlabel = "C", .ylabel = "W = C sqrt(K) / I", .curves = V::kOne, .logx = true,
+       .logy = true, .law = L{.law = gf::Law::kMuCohesive, .at = AtCW, .held = kGHeld, .title = "g(C, W)"},
+       .style = FigureStyle::kRegimeMap, .colour = "g",
+       .extra = "set arrow from 1, graph 0 to 1, graph 1 nohead lc 'white' lw 2 front\n"
+                "set arrow from graph 0, first 1 to graph 1, first 1 nohead lc 'white' lw 2 front\n",
+       .extra_plot = "x with lines dt 2 lw 2 lc 'white' title 'C = W'"},
+      {.id = "4d", .title = "Fig. 4d: contact forces at the lowest and highest I, smallest and largest C; colour "
+                            "log10 |f|/(P d), width 1, 2, 3 for |f| < 1, < 3, >= 3",
+       .x = "", .y = "", .xlabel = "x / d", .ylabel = "y / d", .curves = V::kOne, .style = FigureStyle::kForceChains},
+      {.id = "3a", .title = "Fig. 3a: contact density n_c (contact ends per area) against I per C", .x = "I", .y = "nc",
+       .xlabel = "I", .ylabel = "n_c"},
+      {.id = "3b", .title = "Fig. 3b: solid fraction phi(I) per C, law (phi0 - bphi I)(1 - cphi C)", .x = "I",
+       .y = "phi", .xlabel = "I", .ylabel = "phi", .logx = true,
+       .law = L{.law = gf::Law::kPhi, .at = AtIofCurve, .title = "phi law"}},
+      {.id = "3c", .title = "Fig. 3c: coordination number Z against I per C", .x = "I", .y = "Z", .xlabel = "I",
+       .ylabel = "Z"},
+      {.id = "4a", .title = "Fig. 4a: force fluctuation F against I per C, F0(C) = 1 + alphac C", .x = "I", .y = "F",
+       .xlabel = "I", .ylabel = "F", .logx = true,
+       .law = L{.law = gf::Law::kF0, .at = AtCofCurve, .title = "F0(C)"}},
+      {.id = "4b", .title = "Fig. 4b: force fluctuation F against contact density n_c per C (paper: F n_c constant)",
+       .x = "nc", .y = "F", .xlabel = "n_c", .ylabel = "F"},
+      {.id = "4c", .title = "Fig. 4c: correlation of contact force and branch vector against I per C", .x = "I",
+       .y = "corr", .xlabel = "I", .ylabel = "corr"},
+      {.id = "5a", .title = "Fig. 5a: micro-acceleration A against I per C, A = aA I", .x = "I", .y = "A",
+       .xlabel = "I", .ylabel = "A", .logx = true,
+       .law = L{.law = gf::Law::kAcceleration, .at = AtIofCurve, .title = "aA I"}},
+      {.id = "5a_filtered",
+       .title = "Fig. 5a, rigid-grain A (filtered over accel_filter_time) against I per C, A_f = aA_f I",
+       .x = "I", .y = "A_filtered", .xlabel = "I", .ylabel = "A (filtered)", .logx = true,
+       .law = L{.law = gf::Law::kAccelerationFiltered, .at = AtIofCurve, .title = "aA_f I"}},
+      {.id = "5b", .title = "Fig. 5b: force fluctuation F against acceleration fluctuation A per C (paper: F = F0(C) "
+                            "+ kappa A)",
+       .x = "A", .y = "F", .xlabel = "A", .ylabel = "F"},
+      {.id = "6a", .title = "Fig. 6a: measured mu against mu^s + mu^i = beta (F0(C) + kappa A), per C",
+       .x = "mu_si", .y = "mu", .xlabel = "mu^s + mu^i", .ylabel = "mu",
+       .extra_plot = "x with lines lc 'black' title 'mu = mu^s + mu^i'"},
+      {.id = "6b", .title = "Fig. 6b: static component mu^s = beta F0(C) against I per C (SE from beta's)", .x = "I",
+       .y = "mu_s", .xlabel = "I", .ylabel = "mu^s"},
+      {.id = "6c", .title = "Fig. 6c: inertial component mu^i = kappa beta A against I per C (SE from beta's and A's)",
+       .x = "I", .y = "mu_i", .xlabel = "I", .ylabel = "mu^i"},
   };
   return kFigures;
 }
@@ -297,14 +335,118 @@ std::pair<double, double> LogRange(const std::vector<Curve>& curves, bool x) {
 }
 
 // "Fig. 2a: friction ..." -> "Fig. 2a:\n friction ..." (gnuplot's \n in a
-// double-quoted string), so that long titles fit the plot's width.
+// double-quoted string), the rest wrapped at spaces to fit the plot's width
+// (Fig. 2d's title ran off both sides).
 std::string TwoLineTitle(const std::string& title) {
   const auto colon = title.find(": ");
-  return colon == std::string::npos ? title : title.substr(0, colon + 1) + "\\n" + title.substr(colon + 2);
+  if (colon == std::string::npos) return title;
+  std::string out = title.substr(0, colon + 1), line;
+  std::istringstream words(title.substr(colon + 2));
+  for (std::string w; words >> w;) {
+    if (!line.empty() && line.size() + 1 + w.size() > 72) {
+      out += "\\n" + line;
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + w;
+  }
+  return out + "\\n" + line;
+}
+
+// ---------------------------------------------------------- the law's lines
+
+// The law's parameter vector from a table of constants (held ones set);
+// nullopt, and `missing` filled, when a constant is absent.
+std::optional<std::vector<double>> LawTheta(const FigureLaw& law, const std::map<std::string, double>& constants,
+                                            std::vector<std::string>* missing) {
+  std::vector<double> theta;
+  for (const auto& name : gf::LawModel(law.law).parameter_names) {
+    std::optional<double> v;
+    for (const auto& [h, hv] : law.held)
+      if (h == name) v = hv;
+    if (!v)
+      if (const auto it = constants.find(name); it != constants.end()) v = it->second;
+    if (!v) missing->push_back(name);
+    theta.push_back(v.value_or(NAN));
+  }
+  if (!missing->empty()) return std::nullopt;
+  return theta;
+}
+
+std::vector<double> Grid(double lo, double hi, bool log, int n) {
+  std::vector<double> g;
+  for (int k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / (n - 1);
+    g.push_back(log ? lo * std::pow(hi / lo, t) : lo + (hi - lo) * t);
+  }
+  return g;
+}
+
+// One line of the law: which curve, at whose constants, its points.
+struct LawLine {
+  std::size_t curve;
+  bool paper;
+  std::vector<std::pair<double, double>> xy;
+};
+
+// The law along x for every curve, at the fitted and at the paper's
+// constants (each when all its constants are there).
+std::vector<LawLine> LawLines(const FigureSpec& f, const std::vector<Curve>& curves, const FigureInput& in,
+                              const std::optional<std::vector<double>>& fitted,
+                              const std::optional<std::vector<double>>& paper) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto& c : curves)
+    for (const auto& p : c.points) lo = std::min(lo, p.x), hi = std::max(hi, p.x);
+  if (!(hi > lo)) hi = lo + 1, lo = f.logx ? lo : lo - 1;  // one point: a short line around it
+  const gf::Model model = gf::LawModel(f.law->law);
+  std::vector<LawLine> lines;
+  for (std::size_t k = 0; k < curves.size(); ++k)
+    for (const bool is_paper : {false, true}) {
+      const auto& theta = is_paper ? paper : fitted;
+      if (!theta) continue;
+      LawLine line{k, is_paper, {}};
+      for (const double x : Grid(lo, hi, f.logx, 120)) {
+        const double y = model.eval(theta->data(), f.law->at(x, NAN, curves[k].c, curves[k].i, *in.K), nullptr);
+        if (std::isfinite(y) && (!f.logy || y > 0)) line.xy.emplace_back(x, y);
+      }
+      if (!line.xy.empty()) lines.push_back(std::move(line));
+    }
+  return lines;
+}
+
+// figID.law.dat, one block per line (gnuplot 'index k'), in `lines`' order.
+void WriteLawLines(const FigureSpec& f, const std::vector<Curve>& curves, const std::vector<LawLine>& lines,
+                   const fs::path& file) {
+  std::ostringstream o;
+  o << "# " << f.title << "\n# the law " << gf::LawName(f.law->law) << " (fitting/laws.hpp) along " << f.x
+    << "; columns: " << f.x << " " << f.y << "\n";
+  for (std::size_t n = 0; n < lines.size(); ++n) {
+    if (n) o << "\n\n";
+    o << "# " << CurveTitle(curves[lines[n].curve]) << ", " << (lines[n].paper ? "the paper's" : "fitted")
+      << " constants\n";
+    for (const auto& [x, y] : lines[n].xy) o << Num(x) << " " << Num(y) << "\n";
+  }
+  WriteText(file, o.str());
+}
+
+// The regime map's background: the law on a 100 x 100 grid over the axes.
+void WriteLawMap(const FigureSpec& f, const std::vector<Curve>& curves, const FigureInput& in,
+                 const std::vector<double>& theta, const fs::path& file) {
+  const auto [x0, x1] = LogRange(curves, true);
+  const auto [y0, y1] = LogRange(curves, false);
+  const gf::Model model = gf::LawModel(f.law->law);
+  std::ostringstream o;
+  o << "# " << f.title << "\n# the law " << gf::LawName(f.law->law) << " at the fitted constants; columns: " << f.x
+    << " " << f.y << " " << f.colour << "\n";
+  for (const double x : Grid(x0, x1, true, 100))
+    for (const double y : Grid(y0, y1, true, 100)) {
+      const double v = model.eval(theta.data(), f.law->at(x, y, NAN, NAN, *in.K), nullptr);
+      if (std::isfinite(v)) o << Num(x) << " " << Num(y) << " " << Num(v) << "\n";
+    }
+  WriteText(file, o.str());
 }
 
 std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves, const FigureInput& in,
-                          bool with_model) {
+                          const std::vector<LawLine>& lines, bool map_background) {
   const std::string id = std::string("fig") + f.id;
   const bool all_k = f.rows == FigureRows::kStiffnessSeries;
   std::ostringstream g;
@@ -315,15 +457,12 @@ std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves,
     << (f.logx ? "set logscale x\n" : "") << (f.logy ? "set logscale y\n" : "")
     << (f.style == FigureStyle::kRegimeMap ? "set key below noenhanced\n" : "set key outside right noenhanced\n")
     << "set grid\n"
-    << "set datafile commentschars '#'\nK = " << Num(*in.K) << "\n";
+    << "set datafile commentschars '#'\n";
   if (f.style == FigureStyle::kErrorBars)
     g << "set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame\n";
-  if (with_model) {
-    for (const auto& c : f.constants) g << c << " = " << Num(in.fitted.at(c)) << "\n";
-    g << (f.style == FigureStyle::kRegimeMap ? "model(x, y) = " : "model(x, c, i) = ") << f.model << "\n";
-  }
   g << f.extra;
   std::vector<std::string> items;
+  const std::string law_title = f.law ? f.law->title : "";
   if (f.style == FigureStyle::kRegimeMap) {
     const auto [x0, x1] = LogRange(curves, true);
     const auto [y0, y1] = LogRange(curves, false);
@@ -333,16 +472,13 @@ std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves,
     g << "set xrange [" << Num(x0) << ":" << Num(x1) << "]\nset yrange [" << Num(y0) << ":" << Num(y1)
       << "]\nset palette rgb 33,13,10\nset cbrange [1:" << Num(cmax) << "]\nset cblabel '" << f.colour
       << "' noenhanced\n";
-    if (with_model) {
+    if (map_background) {
       // gnuplot 5.4 drew only one of two palette-coloured elements here, so the
       // background computes the same colours (rgbformulae 33, 13, 10) itself.
       g << "clip(v) = v < 0 ? 0 : v > 1 ? 1 : v\nfrac(v) = clip((v - 1) / (" << Num(cmax) << " - 1))\n"
-        << "rgb(f) = int(255*clip(abs(2*f - 0.5)))*65536 + int(255*clip(sin(pi*f)))*256 + int(255*clip(cos(pi/2*f)))\n"
-        // '++' samples (u, v) uniformly: sample the log10 of the ranges.
-        << "set urange [" << Num(std::log10(x0)) << ":" << Num(std::log10(x1)) << "]\nset vrange ["
-        << Num(std::log10(y0)) << ":" << Num(std::log10(y1)) << "]\nset isosamples 80, 80\n";
-      items.push_back("'++' using (10**$1):(10**$2):(rgb(frac(model(10**$1, 10**$2)))) with points pt 5 ps 1.1 "
-                      "lc rgb variable title '" + std::string(f.model_title) + " (background)'");
+        << "rgb(f) = int(255*clip(abs(2*f - 0.5)))*65536 + int(255*clip(sin(pi*f)))*256 + int(255*clip(cos(pi/2*f)))\n";
+      items.push_back("'" + id + ".law.dat' using 1:2:(rgb(frac($3))) with points pt 5 ps 1.5 lc rgb variable title '" +
+                      law_title + " at the fitted constants (background)'");
     }
     items.push_back("'" + id + ".dat' using 1:2:6 with points pt 7 ps 2 lc palette title 'DEM'");
     items.push_back("'" + id + ".dat' using 1:2 with points pt 6 ps 2 lc 'black' notitle");
@@ -351,13 +487,23 @@ std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves,
       const bool labelled = curves.size() > 1 || !std::isnan(curves[k].c);
       items.push_back("'" + id + ".dat' index " + std::to_string(k) + " using 1:2:3 with yerrorbars pt 7 lc " +
                       std::to_string(k + 1) + " title '" + (labelled ? CurveTitle(curves[k]) : "DEM") + "'");
-      if (with_model) {
-        const std::string c = std::isnan(curves[k].c) ? "0" : Num(curves[k].c);
-        const std::string i = std::isnan(curves[k].i) ? "0" : Num(curves[k].i);
-        items.push_back("model(x, " + c + ", " + i + ") with lines lc " + std::to_string(k + 1) +
-                        (curves.size() == 1 ? " lw 2 title '" + std::string(f.model_title) + "'" : " notitle"));
+      for (std::size_t n = 0; n < lines.size(); ++n) {
+        if (lines[n].curve != k) continue;
+        const std::string who = lines[n].paper ? "paper: " : "fit: ";
+        items.push_back("'" + id + ".law.dat' index " + std::to_string(n) + " using 1:2 with lines lc " +
+                        std::to_string(k + 1) + (lines[n].paper ? " dt 2" : " lw 2") +
+                        (curves.size() == 1 ? " title '" + who + law_title + "'" : " notitle"));
       }
     }
+    // Several curves: one key entry per line style instead of one per line.
+    if (curves.size() > 1)
+      for (const bool paper : {false, true}) {
+        bool any = false;
+        for (const auto& l : lines) any = any || l.paper == paper;
+        if (any)
+          items.push_back(std::string("keyentry with lines lc 'black'") + (paper ? " dt 2" : " lw 2") + " title '" +
+                          (paper ? "paper: " : "fit: ") + law_title + "'");
+      }
   }
   if (*f.extra_plot) items.push_back(f.extra_plot);
   g << "plot ";
@@ -565,17 +711,29 @@ FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const fs::pa
   if (dropped > 0)
     r.notes.push_back(std::to_string(dropped) + " run(s) left out: a value not finite" +
                       (f.logx || f.logy ? std::string(" or not positive on a log axis (e.g. C = 0)") : ""));
-  std::vector<std::string> missing;
-  for (const auto& c : f.constants)
-    if (!in.fitted.count(c)) missing.push_back(c);
-  const bool with_model = *f.model && missing.empty();
-  if (!missing.empty()) {
-    std::string m;
-    for (const auto& c : missing) m += (m.empty() ? "" : ", ") + c;
-    r.notes.push_back("model line not drawn: no fitted value for " + m);
-  }
   WriteFigureData(f, curves, fig_dir / (id + ".dat"));
-  WriteText(fig_dir / (id + ".gp"), GnuplotScript(f, curves, in, with_model));
+  std::vector<LawLine> lines;
+  bool map_background = false;
+  if (f.law) {
+    auto named = [](const std::vector<std::string>& v) {
+      std::string m;
+      for (const auto& c : v) m += (m.empty() ? "" : ", ") + c;
+      return m;
+    };
+    std::vector<std::string> no_fit, no_paper;
+    const auto fitted = LawTheta(*f.law, in.fitted, &no_fit);
+    const auto paper = LawTheta(*f.law, in.paper, &no_paper);
+    if (!fitted) r.notes.push_back("fitted law not drawn: no fitted value for " + named(no_fit));
+    if (f.style == FigureStyle::kRegimeMap) {
+      if (fitted) WriteLawMap(f, curves, in, *fitted, fig_dir / (id + ".law.dat"));
+      map_background = fitted.has_value();
+    } else {
+      if (!paper) r.notes.push_back("the paper's law not drawn: the paper gives no " + named(no_paper));
+      lines = LawLines(f, curves, in, fitted, paper);
+      if (!lines.empty()) WriteLawLines(f, curves, lines, fig_dir / (id + ".law.dat"));
+    }
+  }
+  WriteText(fig_dir / (id + ".gp"), GnuplotScript(f, curves, in, lines, map_background));
   RenderInto(r, in, fig_dir, id);
   return r;
 }

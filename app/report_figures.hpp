@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "fitting/dataset.hpp"
+#include "fitting/fit.hpp"
 
 namespace granrheo::app {
 
@@ -32,6 +33,21 @@ enum class FigureStyle {
   kForceChains,  // contact networks of a few runs (FigureInput::snapshot_dir)
 };
 
+// The law a figure draws over its points: the functor the fit used
+// (fitting/laws.hpp, through fitting::LawModel), evaluated here, once at the
+// fitted constants (solid) and once at the paper's (dashed). No formula is
+// written a second time for the plot.
+struct FigureLaw {
+  fitting::Law law;
+  // The law's inputs at figure point x (y: a regime map's second axis) on
+  // the curve of C = c and I = i (NaN where the curve has none), figure K.
+  fitting::ModelPoint (*at)(double x, double y, double c, double i, double K);
+  // Parameters held at a value instead of a constant: g is the cohesive
+  // law with mu_d = 1 (mu0 = mu2 = 1).
+  std::vector<std::pair<std::string, double>> held = {};
+  const char* title = "";  // the key's name of the law, e.g. "mu_d g"
+};
+
 struct FigureSpec {
   const char* id;  // "2a": figures/fig2a.{dat,gp,png}
   const char* title;
@@ -42,15 +58,14 @@ struct FigureSpec {
   FigureRows rows = FigureRows::kAtFigureK;
   FigureCurves curves = FigureCurves::kPerC;
   bool logx = false, logy = false;
-  // gnuplot expression in x, c (the curve's C) and i (its I), "" for none.
-  const char* model = "";
-  std::vector<std::string> constants = {};  // fitted constants `model` needs
-  const char* model_title = "";
+  std::optional<FigureLaw> law = std::nullopt;  // drawn over the points (figID.law.dat)
   FigureStyle style = FigureStyle::kErrorBars;
   const char* colour = "";  // kRegimeMap: column of the markers' colour
   const char* extra = "";   // gnuplot lines added before `plot` (reference lines)
   const char* extra_plot = "";  // an extra plot element, e.g. "x title 'y = x'"
 };
+// The constants a figure's law needs from a table (its parameters but the held ones).
+std::vector<std::string> LawConstants(const FigureLaw& law);
 const std::vector<FigureSpec>& ReportFigures();
 
 // The paper's figures the report does not draw, each with the reason (the
@@ -91,6 +106,7 @@ struct FigureInput {
   const fitting::Dataset* data = nullptr;  // may be null or empty
   std::optional<double> K;                 // the figure K
   std::map<std::string, double> fitted;    // fitted constants by name
+  std::map<std::string, double> paper;     // the paper's constants by name (data/paper/constants.csv)
   std::string gnuplot;                     // executable, "" when none
   std::string no_gnuplot;                  // why there is none
   // Where the runs' final configurations are (sweep --snapshots): one

@@ -46,6 +46,22 @@ std::map<std::string, double> FittedValues(const std::optional<gf::ComparisonTab
   return out;
 }
 
+// The paper's constants the figures draw their dashed lines with: the
+// table's paper column, and any other the constants file holds.
+std::map<std::string, double> PaperValues(const std::optional<gf::ComparisonTable>& t) {
+  std::map<std::string, double> out;
+  if (!t) return out;
+  try {
+    if (!t->paper_path.empty())
+      for (const auto& c : gf::ReadPaperConstants(t->paper_path).constants) out[c.name] = c.value;
+  } catch (const std::exception&) {
+    // The table's own paper column below is then all there is.
+  }
+  for (const auto& p : t->parameters)
+    if (p.paper && std::isfinite(*p.paper)) out[p.name] = *p.paper;
+  return out;
+}
+
 std::string Machine() {
   struct utsname u {};
   std::string m = "unknown";
@@ -213,7 +229,9 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
   o << "\n## Figures\n\nData and gnuplot scripts are in `figures/` (`cd figures && gnuplot figNN.gp`). The figures "
        "show the runs at K = " << (K ? Num(*K) : std::string("n/a"))
     << " (the K with most runs, as the paper's Figs. 2-6), except Fig. 2c, which draws the stiffness series at "
-       "every K; runs at other K enter the fits (b, I1, phi). Model lines use the fitted constants above. "
+       "every K; runs at other K enter the fits (b, I1, phi). Each law is drawn twice from the functor the fit used "
+       "(fitting/laws.hpp; the points in figures/figNN.law.dat): solid at the fitted constants above, dashed at the "
+       "paper's (data/paper/constants.csv), so that our curve and the paper's can be compared by eye. "
        "Quantities the runs do not measure are computed per run from measured columns and fitted constants:\n\n";
   for (const auto& d : DerivedColumns()) o << "- `" << d.name << "`: " << d.meaning << "\n";
   o << "\n";
@@ -380,6 +398,7 @@ std::vector<FigureResult> WriteReport(const fs::path& dir, const ReportInput& in
   fin.data = in.data;
   fin.K = in.data ? FigureK(*in.data, in.figure_K) : std::nullopt;
   fin.fitted = FittedValues(in.table);
+  fin.paper = PaperValues(in.table);
   fin.snapshot_dir = in.snapshot_dir;
   const auto K = fin.K;
   std::vector<FigureResult> figs;
