@@ -8,10 +8,7 @@ set ylabel 'mu(I_min)' noenhanced
 set key outside right noenhanced
 set grid
 set datafile commentschars '#'
-K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
-qs_a = 0.285397
-qs_s = 0.0744274
-model(x, c, i) = qs_a + qs_s*x
 plot 'fig2b.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'DEM', \
-     model(x, 0, 0) with lines lc 1 lw 2 title 'qs_a + qs_s C'
+     'fig2b.law.dat' index 0 using 1:2 with lines lc 1 lw 2 title 'fit: qs_a + qs_s C', \
+     'fig2b.law.dat' index 1 using 1:2 with lines lc 1 dt 2 title 'paper: qs_a + qs_s C'

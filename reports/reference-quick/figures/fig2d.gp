@@ -2,7 +2,7 @@
 # re-render: cd figures && gnuplot fig2d.gp
 set terminal pngcairo size 800,560 font ',11'
 set output 'fig2d.png'
-set title "Fig. 2d:\nregime map, markers coloured by the measured g = mu/mu_d(I), background the law g(C, W) (K = 0.001)" noenhanced
+set title "Fig. 2d:\nregime map, markers coloured by the measured g = mu/mu_d(I), background\nthe law g(C, W) (K = 0.001)" noenhanced
 set xlabel 'C' noenhanced
 set ylabel 'W = C sqrt(K) / I' noenhanced
 set logscale x
@@ -10,10 +10,6 @@ set logscale y
 set key below noenhanced
 set grid
 set datafile commentschars '#'
-K = 0.001
-b = 0.533372
-I1 = 0.0552073
-model(x, y) = 1 + b*y/(1 + I1*y/(x*sqrt(K)))
 set arrow from 1, graph 0 to 1, graph 1 nohead lc 'white' lw 2 front
 set arrow from graph 0, first 1 to graph 1, first 1 nohead lc 'white' lw 2 front
 set xrange [0.25:20]
@@ -24,10 +20,7 @@ set cblabel 'g' noenhanced
 clip(v) = v < 0 ? 0 : v > 1 ? 1 : v
 frac(v) = clip((v - 1) / (4.02246 - 1))
 rgb(f) = int(255*clip(abs(2*f - 0.5)))*65536 + int(255*clip(sin(pi*f)))*256 + int(255*clip(cos(pi/2*f)))
-set urange [-0.60206:1.30103]
-set vrange [-1.57918:2.10206]
-set isosamples 80, 80
-plot '++' using (10**$1):(10**$2):(rgb(frac(model(10**$1, 10**$2)))) with points pt 5 ps 1.1 lc rgb variable title 'g(C, W) (background)', \
+plot 'fig2d.law.dat' using 1:2:(rgb(frac($3))) with points pt 5 ps 1.5 lc rgb variable title 'g(C, W) at the fitted constants (background)', \
      'fig2d.dat' using 1:2:6 with points pt 7 ps 2 lc palette title 'DEM', \
      'fig2d.dat' using 1:2 with points pt 6 ps 2 lc 'black' notitle, \
      x with lines dt 2 lw 2 lc 'white' title 'C = W'

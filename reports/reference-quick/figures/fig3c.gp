@@ -8,7 +8,6 @@ set ylabel 'Z' noenhanced
 set key outside right noenhanced
 set grid
 set datafile commentschars '#'
-K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
 plot 'fig3c.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'C = 0', \
      'fig3c.dat' index 1 using 1:2:3 with yerrorbars pt 7 lc 2 title 'C = 0.5', \

@@ -2,13 +2,12 @@
 # re-render: cd figures && gnuplot fig4b.gp
 set terminal pngcairo size 800,560 font ',11'
 set output 'fig4b.png'
-set title "Fig. 4b:\nforce fluctuation F against contact density n_c per C (paper: F n_c constant) (K = 0.001)" noenhanced
+set title "Fig. 4b:\nforce fluctuation F against contact density n_c per C (paper: F n_c\nconstant) (K = 0.001)" noenhanced
 set xlabel 'n_c' noenhanced
 set ylabel 'F' noenhanced
 set key outside right noenhanced
 set grid
 set datafile commentschars '#'
-K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
 plot 'fig4b.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'C = 0', \
      'fig4b.dat' index 1 using 1:2:3 with yerrorbars pt 7 lc 2 title 'C = 0.5', \

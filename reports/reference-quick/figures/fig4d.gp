@@ -7,7 +7,7 @@ set palette rgb 33,13,10
 set cbrange [-2:1]
 set cblabel 'log10 |f| / (P d)'
 unset key
-set multiplot layout 2,2 title "Fig. 4d:\ncontact forces at the lowest and highest I, smallest and largest C; colour log10 |f|/(P d), width 1, 2, 3 for |f| < 1, < 3, >= 3 (K = 0.001)" noenhanced
+set multiplot layout 2,2 title "Fig. 4d:\ncontact forces at the lowest and highest I, smallest and largest C;\ncolour log10 |f|/(P d), width 1, 2, 3 for |f| < 1, < 3, >= 3 (K = 0.001)" noenhanced
 set title 'I = 0.005, C = 0'
 set xlabel 'x / d'
 set ylabel 'y / d'

@@ -9,19 +9,24 @@ set logscale x
 set key outside right noenhanced
 set grid
 set datafile commentschars '#'
-K = 0.001
 set offsets graph 0.03, graph 0.03, graph 0.05, graph 0.05  # no point on the frame
-aA = 13.1622
-model(x, c, i) = aA*x
 plot 'fig5a.dat' index 0 using 1:2:3 with yerrorbars pt 7 lc 1 title 'C = 0', \
-     model(x, 0, 0) with lines lc 1 notitle, \
+     'fig5a.law.dat' index 0 using 1:2 with lines lc 1 lw 2 notitle, \
+     'fig5a.law.dat' index 1 using 1:2 with lines lc 1 dt 2 notitle, \
      'fig5a.dat' index 1 using 1:2:3 with yerrorbars pt 7 lc 2 title 'C = 0.5', \
-     model(x, 0.5, 0) with lines lc 2 notitle, \
+     'fig5a.law.dat' index 2 using 1:2 with lines lc 2 lw 2 notitle, \
+     'fig5a.law.dat' index 3 using 1:2 with lines lc 2 dt 2 notitle, \
      'fig5a.dat' index 2 using 1:2:3 with yerrorbars pt 7 lc 3 title 'C = 1', \
-     model(x, 1, 0) with lines lc 3 notitle, \
+     'fig5a.law.dat' index 4 using 1:2 with lines lc 3 lw 2 notitle, \
+     'fig5a.law.dat' index 5 using 1:2 with lines lc 3 dt 2 notitle, \
      'fig5a.dat' index 3 using 1:2:3 with yerrorbars pt 7 lc 4 title 'C = 2', \
-     model(x, 2, 0) with lines lc 4 notitle, \
+     'fig5a.law.dat' index 6 using 1:2 with lines lc 4 lw 2 notitle, \
+     'fig5a.law.dat' index 7 using 1:2 with lines lc 4 dt 2 notitle, \
      'fig5a.dat' index 4 using 1:2:3 with yerrorbars pt 7 lc 5 title 'C = 5', \
-     model(x, 5, 0) with lines lc 5 notitle, \
+     'fig5a.law.dat' index 8 using 1:2 with lines lc 5 lw 2 notitle, \
+     'fig5a.law.dat' index 9 using 1:2 with lines lc 5 dt 2 notitle, \
      'fig5a.dat' index 5 using 1:2:3 with yerrorbars pt 7 lc 6 title 'C = 10', \
-     model(x, 10, 0) with lines lc 6 notitle
+     'fig5a.law.dat' index 10 using 1:2 with lines lc 6 lw 2 notitle, \
+     'fig5a.law.dat' index 11 using 1:2 with lines lc 6 dt 2 notitle, \
+     keyentry with lines lc 'black' lw 2 title 'fit: aA I', \
+     keyentry with lines lc 'black' dt 2 title 'paper: aA I'
