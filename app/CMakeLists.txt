@@ -1,10 +1,15 @@
 # The one command, granrheo: subcommands map flags onto library calls.
 # Everything but main() is granrheo_app_lib, so the fuzz targets
 # (tests/fuzz) can call the subcommands' parsers (e.g. ParseSimulate).
+# app/workflow: what runs a case or a campaign (checkpoints, resume, warm
+# starts, outputs and their rescue); the commands in app/ parse, call it and print.
+file(GLOB GRANRHEO_WORKFLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/workflow/*.cpp)
+add_library(granrheo_workflow STATIC ${GRANRHEO_WORKFLOW_SOURCES})
+target_link_libraries(granrheo_workflow PUBLIC granrheo_dem granrheo_fitting)
 file(GLOB GRANRHEO_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM GRANRHEO_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(granrheo_app_lib STATIC ${GRANRHEO_APP_SOURCES})
-target_link_libraries(granrheo_app_lib PUBLIC granrheo_dem granrheo_fitting Boost::program_options)
+target_link_libraries(granrheo_app_lib PUBLIC granrheo_workflow granrheo_dem granrheo_fitting Boost::program_options)
 if(MPI_C_FOUND)
   target_link_libraries(granrheo_app_lib PUBLIC MPI::MPI_C)
   # The C API only: keep mpi.h from pulling in the deprecated C++ bindings.

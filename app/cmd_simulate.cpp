@@ -8,10 +8,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <H5Cpp.h>
 
 #include <boost/program_options.hpp>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -29,13 +27,11 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/simulate_request.hpp"
-#include "dem/io/checkpoint.hpp"
+#include "app/workflow/run_case.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
-#include "dem/io/snapshot.hpp"
 #include "dem/run.hpp"
 #include "dem/run_parameters.hpp"
-#include "granrheo/version.hpp"
 
 namespace po = boost::program_options;
 namespace gd = granrheo::dem;
@@ -49,31 +45,9 @@ using granrheo::app::Text;
 
 int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
-// What the run file records as /run warm_start (NaN: the donor's I unknown,
-// after a resume that did not reload the donor).
-std::string WarmStartNote(const std::string& path, double donor_I) {
-  return "warm start from " + fs::absolute(path).string() +
-         (std::isnan(donor_I) ? std::string() : " (I = " + Text(donor_I) + ")");
-}
-
 // Validate() messages start with the field name ("I = -1: must be > 0"):
 // name the flag that sets it (the parameter table knows which).
-std::string FlagFor(const std::string& message) {
-  const std::string field = message.substr(0, message.find_first_of(" :"));
-  std::string flag;
-  if (const gd::ParameterRow* row = gd::ParameterOfMessage(message); row && row->flag) {
-    flag = std::string("--") + row->flag;
-  } else {
-    flag = "--" + field;
-    for (char& c : flag)
-      if (c == '_') c = '-';
-  }
-  // "field = value: reason" -> "--flag value: reason" (the internal name is
-  // not what the user typed).
-  const std::string eq = field + " = ";
-  if (message.compare(0, eq.size(), eq) == 0) return flag + " " + message.substr(eq.size());
-  return flag + ": " + message;
-}
+std::string FlagFor(const std::string& message) { return gd::WithFlagName(message); }
 
 // Rough peak memory of a run, per grain: particle arrays, pair list with
 // histories, neighbour and cell lists (measured: peak RSS 20.7 MB at 200
@@ -180,40 +154,6 @@ extern "C" void OnStopSignal(int sig) {
   // often comes twice (timeout(1), batch systems signal the process and its
   // group), and the run stops at the next sample anyway.
   if (sig == SIGINT) std::signal(sig, SIG_DFL);
-}
-
-// The log beside the outputs: command line, version, progress, summary.
-class RunLog {
- public:
-  void Open(const std::string& path) {
-    if (path.empty()) return;
-    out_.open(path, std::ios::app);
-    path_ = path;
-  }
-  bool open() const { return out_.is_open(); }
-  const std::string& path() const { return path_; }
-  void Line(const std::string& text) {
-    if (!out_) return;
-    out_ << text;
-    if (text.empty() || text.back() != '\n') out_ << '\n';
-    out_.flush();
-  }
-
- private:
-  std::ofstream out_;
-  std::string path_;
-};
-
-std::string ProgressLine(const gd::RunProgress& p) {
-  char buf[200];
-  if (p.eta_seconds >= 0) {
-    std::snprintf(buf, sizeof buf, "progress: strain %.3g / %.3g (steady from %.3g), elapsed %.0f s, ETA %.0f s",
-                  p.strain, p.planned_strain, p.steady_strain, p.elapsed_seconds, p.eta_seconds);
-  } else {
-    std::snprintf(buf, sizeof buf, "progress: strain %.3g / %.3g, elapsed %.0f s", p.strain, p.planned_strain,
-                  p.elapsed_seconds);
-  }
-  return buf;
 }
 
 class ProgressPrinter {
@@ -501,41 +441,6 @@ std::vector<std::string> granrheo::app::SimulateWords(const SimulateRequest& r) 
   return w;
 }
 
-namespace {
-
-std::string WithExtension(const std::string& path, const std::string& ext) {
-  return fs::path(path).replace_extension(ext).string();
-}
-
-}  // namespace
-
-std::string granrheo::app::DefaultCheckpointPath(const SimulateRequest& r) {
-  if (!r.out_path.empty()) return WithExtension(r.out_path, ".ckpt.h5");
-  if (!r.csv_path.empty())
-    return WithExtension(r.csv_path, ".I" + Text(r.params.scene.I) + "_C" + Text(r.params.scene.C) + "_K" +
-                                         Text(r.params.scene.K) + "_s" + Text(r.params.scene.seed) + ".ckpt.h5");
-  return {};
-}
-
-std::string granrheo::app::DefaultLogPath(const SimulateRequest& r) {
-  const std::string& beside = !r.out_path.empty() ? r.out_path : r.csv_path;
-  if (beside.empty()) return {};
-  const std::string log = WithExtension(beside, ".log");
-  return log == r.out_path || log == r.csv_path ? beside + ".log" : log;
-}
-
-namespace {
-
-std::string RescuePath(const char* ext) {
-  const char* tmp = std::getenv("TMPDIR");
-  const fs::path dir = tmp && *tmp ? fs::path(tmp) : fs::temp_directory_path();
-  return (dir / ("granrheo-rescue-" + std::to_string(::getpid()) + ext)).string();
-}
-
-const char* SignalName(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"; }
-
-}  // namespace
-
 int granrheo::app::RunSimulate(int argc, char** argv) {
   SimulateRequest request;
   if (const int code = ParseSimulate(argc, argv, request); code >= 0) return code;
@@ -547,104 +452,8 @@ int granrheo::app::RunSimulateRequest(SimulateRequest request) {
     std::cout << kName << ": dry run: every option and output path checks out; nothing was run\n";
     return 0;
   }
-  const gd::Scene& scene = request.params.scene;
-  const gd::SimulationOptions& sim = request.params.simulation;
-  gd::RunOptions& run = request.params.run;
-  const std::string& out_path = request.out_path;
-  const std::string& csv_path = request.csv_path;
-  const std::string& ckpt_path = request.checkpoint_path;
-
-  // Whether a checkpoint is there is checked only now (a sweep parses its
-  // cases long before it runs them).
-  if (!ckpt_path.empty()) {
-    std::error_code ec;
-    const bool exists = fs::exists(ckpt_path, ec);
-    if (request.resume && !exists) return BadInput("--resume: no checkpoint '" + ckpt_path + "' to continue from");
-    if (!request.resume && exists)
-      return BadInput("checkpoint '" + ckpt_path +
-                      "' of an interrupted run exists: add --resume to continue it, or delete it to start over");
-  }
-
-  // A kill -9 during a checkpoint write leaves its temp file (AtomicFile):
-  // remove such leftovers of this checkpoint.
-  if (!ckpt_path.empty()) {
-    const fs::path ck(ckpt_path);
-    const std::string prefix = "." + ck.filename().string() + ".tmp-";
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(ck.parent_path().empty() ? fs::path(".") : ck.parent_path(), ec))
-      if (e.path().filename().string().starts_with(prefix)) fs::remove(e.path(), ec);
-  }
-
-  const std::string& command = request.command_line;
-  // The command to continue this run after an interruption.
-  std::string resume_command = command;
-  if (!request.resume) resume_command += " --resume";
-
-  RunLog log;
-  log.Open(request.log_path);
-  if (!request.log_path.empty() && !log.open()) {
-    std::cerr << kName << ": cannot open the log '" << request.log_path << "'\n";
-    return 2;
-  }
-  log.Line("=== " + granrheo::dem::io::UtcNow() + " " + command);
-  log.Line(std::string("granrheo ") + granrheo::kVersion + " (" + granrheo::kGitDescribe + ")");
-  if (out_path.empty() && csv_path.empty())
-    std::cerr << kName << ": warning: no --out or --csv: the result is printed but nothing will be saved\n";
-
-  gd::RunControl control;
-  gd::io::Checkpoint loaded;
-  if (request.resume) {
-    try {
-      loaded = gd::io::ReadCheckpoint(ckpt_path, scene, sim, run);
-    } catch (const gd::io::CheckpointMismatch& e) {
-      log.Line(std::string("refused: ") + e.what());
-      return BadInput(std::string("--resume: ") + e.what());
-    } catch (const std::exception& e) {
-      log.Line(std::string("cannot resume: ") + e.what());
-      std::cerr << kName << ": --resume: " << e.what() << "\n";
-      return 1;
-    }
-    control.resume_simulation = loaded.simulation;
-    control.resume_state = std::move(loaded.loop);
-    if (!request.warm_start_path.empty()) control.warm_start_note = WarmStartNote(request.warm_start_path, NAN);
-    const auto& st = control.resume_state;
-    const std::string msg = "resuming from " + ckpt_path + " at strain " +
-                            Text(st.samples.back().strain - st.base_strain);
-    std::cout << msg << "\n";
-    log.Line(msg);
-  }
-  if (!request.resume && !request.warm_start_path.empty()) {
-    try {
-      auto start = std::make_shared<gd::Simulation>(scene, gd::SimulationOptionsAsUsed(scene, sim, run));
-      H5::Exception::dontPrint();
-      H5::H5File donor(request.warm_start_path, H5F_ACC_RDONLY);
-      if (!donor.nameExists("/state"))
-        return BadInput("--warm-start " + request.warm_start_path + ": the run file holds no final state (/state)");
-      const double donor_I = start->WarmStart(donor.openGroup("/state"));
-      control.start_simulation = start;
-      control.warm_start_note = WarmStartNote(request.warm_start_path, donor_I);
-      std::cout << "warm start from " << request.warm_start_path << " (I = " << Text(donor_I) << ")\n";
-      log.Line(control.warm_start_note);
-    } catch (const H5::Exception& e) {
-      return BadInput("--warm-start " + request.warm_start_path + ": " + e.getDetailMsg());
-    } catch (const std::exception& e) {
-      return BadInput("--warm-start " + request.warm_start_path + ": " + e.what());
-    }
-  }
-  if (!ckpt_path.empty()) {
-    control.checkpoint_every_seconds = request.checkpoint_every_seconds;
-    control.checkpoint_every_strain = request.checkpoint_every_strain;
-    control.checkpoint = [&](const gd::Simulation& s, const gd::RunLoopState& st) {
-      gd::io::WriteCheckpoint(ckpt_path, scene, sim, run, s, st, command);
-      log.Line("checkpoint at strain " + Text(st.samples.back().strain - st.base_strain) + ": " + ckpt_path);
-    };
-    control.checkpoint_failed = [&](const std::string& what) {
-      std::cerr << kName << ": warning: checkpoint not written: " << what << "\n";
-      log.Line("warning: checkpoint not written: " + what);
-    };
-  }
+  // SIGINT/SIGTERM: a checkpoint at the next sample, then exit 128 + signal.
   g_stop_signal = 0;
-  control.stop = &g_stop_signal;
   struct sigaction action{}, old_int{}, old_term{};
   action.sa_handler = OnStopSignal;
   sigemptyset(&action.sa_mask);
@@ -660,123 +469,19 @@ int granrheo::app::RunSimulateRequest(SimulateRequest request) {
 
   ProgressPrinter printer(!request.quiet && ::isatty(STDERR_FILENO));
   const bool lines_on_stdout = !request.quiet && !::isatty(STDOUT_FILENO);
-  auto last_line = std::chrono::steady_clock::now();
-  run.progress = [&](const gd::RunProgress& p) {
-    printer(p);
-    const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - last_line).count() < request.progress_every_seconds) return;
-    last_line = now;
-    const std::string line = ProgressLine(p);
-    if (lines_on_stdout) std::cout << line << std::endl;
-    log.Line(line);
+  auto line = [](std::ostream& o, const std::string& text, const char* prefix) {
+    o << prefix << text << (text.empty() || text.back() != '\n' ? "\n" : "") << std::flush;
   };
-
-  gd::RunResult result;
-  try {
-    result = gd::RunSteadyShear(scene, sim, run, control);
-  } catch (const gd::SimulationError& e) {
-    printer.Finish();
-    std::error_code ec;
-    if (!ckpt_path.empty()) fs::remove(ckpt_path, ec);  // it would blow up again
-    log.Line(std::string("the simulation failed: ") + e.what());
-    std::cerr << kName << ": the simulation failed: " << e.what() << "\nno output written\n";
-    return 1;
-  } catch (const std::invalid_argument& e) {
-    printer.Finish();
-    log.Line(std::string("refused: ") + e.what());
-    return BadInput(FlagFor(e.what()));
-  } catch (const std::exception& e) {
-    printer.Finish();
-    log.Line(std::string("failed: ") + e.what());
-    std::cerr << kName << ": " << e.what() << "\nno output written\n";
-    return 1;
-  }
-  printer.Finish();
-
-  if (result.interrupted) {
-    const int sig = g_stop_signal;
-    std::string msg = std::string("interrupted by ") + SignalName(sig) + " at strain " +
-                      Text(result.interrupted_strain);
-    if (result.interrupted_in_preparation) {
-      msg = std::string("interrupted by ") + SignalName(sig) + " during the preparation (" +
-            Text(std::round(result.prepare_seconds * 10) / 10) +
-            " s in): nothing was sheared, so there is no checkpoint; run the same command again to start over";
-    } else if (ckpt_path.empty()) {
-      msg += "; no checkpoint (no --out, --csv or --checkpoint): the run is lost";
-    } else {
-      msg += "; checkpoint written to " + ckpt_path + "\nresume with: " + resume_command;
-    }
-    std::cerr << kName << ": " << msg << "\n";
-    log.Line(msg);
-    return 128 + (sig > 0 ? sig : SIGTERM);
-  }
-
-  std::cout << result.Summary();
-  log.Line(result.Summary());
-  bool rescued = false;
-  auto say = [&](const std::string& line) {
-    std::cout << line << "\n";
-    log.Line(line);
+  granrheo::workflow::CaseIo io;
+  io.out = [&](const std::string& t) { line(std::cout, t, ""); };
+  io.err = [&](const std::string& t) { line(std::cerr, t, "granrheo simulate: "); };
+  io.sample = [&](const gd::RunProgress& p) { printer(p); };
+  io.progress_line = [&](const std::string& t) {
+    if (lines_on_stdout) std::cout << t << std::endl;
   };
-  auto fail = [&](const std::string& line) {
-    std::cerr << kName << ": " << line << "\n";
-    log.Line(line);
-  };
-  if (!out_path.empty()) {
-    gd::io::RunFileOptions fo;
-    fo.command_line = command;
-    fo.save_state = [&](H5::Group& g) { result.simulation->Save(g); };
-    try {
-      gd::io::WriteRunFile(out_path, result, fo);
-      say("wrote " + out_path);
-    } catch (const std::exception& e) {
-      fail(e.what());
-      const std::string rescue = RescuePath(".h5");
-      try {
-        gd::io::WriteRunFile(rescue, result, fo);
-        fail("the result is kept in " + rescue + " (move it to " + out_path + ")");
-      } catch (const std::exception& e2) {
-        fail(std::string("and the rescue copy failed too: ") + e2.what());
-      }
-      rescued = true;
-    }
-  }
-  if (!csv_path.empty()) {
-    try {
-      const auto added = gd::io::AppendMeasurementsCsv(csv_path, result.measurements);
-      say((added == gd::io::AppendResult::kReplaced ? "replaced this case's row in " : "appended a row to ") +
-          csv_path);
-    } catch (const std::exception& e) {
-      fail(e.what());
-      const std::string rescue = RescuePath(".csv");
-      try {
-        gd::io::AppendMeasurementsCsv(rescue, result.measurements);
-        fail("the row is kept in " + rescue + " (add it to " + csv_path + ")");
-      } catch (const std::exception& e2) {
-        fail(std::string("and the rescue copy failed too: ") + e2.what());
-      }
-      rescued = true;
-    }
-  }
-  bool snapshot_failed = false;
-  if (!request.snapshot_prefix.empty() && result.simulation) {
-    const gd::io::SnapshotFrame frame = gd::io::CaptureFrame(
-        result.simulation->engine(), result.simulation->strain(), result.simulation->time());
-    try {
-      gd::io::WriteVtp(request.snapshot_prefix + ".vtp", frame);
-      gd::io::WriteExtendedXyz(request.snapshot_prefix + ".xyz", frame);
-      gd::io::WriteContactsCsv(request.snapshot_prefix + ".contacts.csv", frame);
-      say("wrote " + request.snapshot_prefix + ".{vtp,xyz,contacts.csv}");
-    } catch (const std::exception& e) {
-      fail(e.what());  // the run's outputs above stand; the exit status says this failed
-      snapshot_failed = true;
-    }
-  }
-  if (rescued) {
-    if (!ckpt_path.empty() && fs::exists(ckpt_path)) fail("the checkpoint " + ckpt_path + " is kept");
-    return 1;
-  }
-  std::error_code ec;
-  if (!ckpt_path.empty()) fs::remove(ckpt_path, ec);
-  return snapshot_failed ? 1 : 0;
+  io.progress_done = [&] { printer.Finish(); };
+  io.stop = &g_stop_signal;
+  const granrheo::workflow::CaseOutcome outcome = granrheo::workflow::RunCase(std::move(request), io);
+  if (outcome.exit_code == 2 && !outcome.bad_input.empty()) return BadInput(outcome.bad_input);
+  return outcome.exit_code;
 }

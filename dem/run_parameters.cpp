@@ -239,6 +239,21 @@ const ParameterRow* ParameterOfMessage(std::string_view message) {
   return ParameterByName("run", "simulation." + std::string(field));
 }
 
+std::string WithFlagName(const std::string& message) {
+  const std::string field = message.substr(0, message.find_first_of(" :"));
+  std::string flag;
+  if (const ParameterRow* row = ParameterOfMessage(message); row && row->flag) {
+    flag = std::string("--") + row->flag;
+  } else {
+    flag = "--" + field;
+    for (char& c : flag)
+      if (c == '_') c = '-';
+  }
+  const std::string eq = field + " = ";
+  if (message.compare(0, eq.size(), eq) == 0) return flag + " " + message.substr(eq.size());
+  return flag + ": " + message;
+}
+
 std::string ExactText(double x) {
   char buf[64];
   return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);

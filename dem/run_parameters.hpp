@@ -61,6 +61,10 @@ const ParameterRow* ParameterByName(std::string_view group, std::string_view nam
 // is about; nullptr when its field has no row.
 const ParameterRow* ParameterOfMessage(std::string_view message);
 
+// `message` with its field named by the flag that sets it, as a user typed
+// it: "window_strain = 0: must be > 0" -> "--strain 0: must be > 0".
+std::string WithFlagName(const std::string& message);
+
 // The value as a flag takes it back: shortest round-trip digits for reals
 // (0.0123456789 stays 0.0123456789), names for choices.
 std::string ValueText(const RecordedParameter::Value& value);

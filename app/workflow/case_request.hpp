@@ -1,0 +1,41 @@
+#pragma once
+// One simulate case as a typed request: its parameters, its outputs and the
+// policies of its run (checkpoints, resume, warm start, progress). `granrheo
+// simulate` fills one from its flags; a sweep builds one per case and never
+// passes values as text it would have to re-parse.
+
+#include <string>
+
+#include "dem/run_parameters.hpp"
+
+namespace granrheo::workflow {
+
+struct CaseRequest {
+  dem::RunParameters params;  // scene, simulation and run options (dem/run_parameters.hpp)
+  std::string out_path, csv_path;
+  // The final configuration as PREFIX.vtp (ParaView: grains and contact
+  // forces), PREFIX.xyz (Ovito) and PREFIX.contacts.csv.
+  std::string snapshot_prefix;
+  // Start from that finished run's final state (another I, same grains, C,
+  // K and grain sizes) instead of preparing a packing.
+  std::string warm_start_path;
+  bool quiet = false, dry_run = false;
+  // Checkpoints (default path beside the outputs, see DefaultCheckpointPath),
+  // the log beside the outputs, and progress lines when stdout is no terminal.
+  std::string checkpoint_path, log_path;
+  bool resume = false;
+  double checkpoint_every_seconds = 300, checkpoint_every_strain = 0;
+  double progress_every_seconds = 60;
+  // As recorded in the run file and the log: the words typed, or the words
+  // app::SimulateWords gives for a request built in code (a sweep's case).
+  std::string command_line;
+};
+
+// Where a case keeps its checkpoint and its log when not told otherwise:
+// beside out_path (run.h5 -> run.ckpt.h5, run.log), else beside csv_path
+// (m.csv -> m.I<I>_C<C>_K<K>_s<seed>.ckpt.h5, m.log, appended); empty when
+// the case saves nothing.
+std::string DefaultCheckpointPath(const CaseRequest& request);
+std::string DefaultLogPath(const CaseRequest& request);
+
+}  // namespace granrheo::workflow
