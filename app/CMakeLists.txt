@@ -6,6 +6,11 @@
 file(GLOB GRANRHEO_WORKFLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/workflow/*.cpp)
 add_library(granrheo_workflow STATIC ${GRANRHEO_WORKFLOW_SOURCES})
 target_link_libraries(granrheo_workflow PUBLIC granrheo_dem granrheo_fitting)
+if(MPI_C_FOUND)
+  target_link_libraries(granrheo_workflow PUBLIC MPI::MPI_C)
+  # The C API only: keep mpi.h from pulling in the deprecated C++ bindings.
+  target_compile_definitions(granrheo_workflow PRIVATE GRANRHEO_WITH_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+endif()
 file(GLOB GRANRHEO_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM GRANRHEO_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(granrheo_app_lib STATIC ${GRANRHEO_APP_SOURCES})

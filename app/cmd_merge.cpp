@@ -15,7 +15,7 @@
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
-#include "app/sweep_files.hpp"
+#include "app/workflow/sweep_files.hpp"
 #include "dem/io/atomic_file.hpp"
 
 namespace po = boost::program_options;
@@ -71,9 +71,9 @@ int granrheo::app::RunMerge(int argc, char** argv) {
   }
   if (shards.empty()) return BadInput("no shard directory given (granrheo merge --dir OUT SHARD_DIR...)");
 
-  std::vector<SweepPlan> plans;
+  std::vector<granrheo::workflow::SweepPlan> plans;
   try {
-    for (const auto& s : shards) plans.push_back(ReadPlan(s));
+    for (const auto& s : shards) plans.push_back(granrheo::workflow::ReadPlan(s));
   } catch (const std::exception& e) {
     return BadInput(e.what());
   }
@@ -95,7 +95,7 @@ int granrheo::app::RunMerge(int argc, char** argv) {
   std::map<std::string, fs::path> source;  // run file name -> its path
   std::ostringstream notes;
   for (const auto& s : shards) {
-    for (const fs::path& f : RunFilesIn(s, grid, notes)) {
+    for (const fs::path& f : granrheo::workflow::RunFilesIn(s, grid, notes)) {
       const std::string name = f.filename().string();
       if (!in_grid.count(name)) {
         notes << "not a case of this sweep's grid, not merged: " << f.string() << "\n";
@@ -112,13 +112,13 @@ int granrheo::app::RunMerge(int argc, char** argv) {
   if (ec || !fs::is_directory(out)) return BadInput("--dir: cannot create directory '" + out + "'");
   try {
     for (const auto& [name, from] : source) CopyRunFile(from, fs::path(out) / name);
-    SweepPlan merged = plans[0];
+    granrheo::workflow::SweepPlan merged = plans[0];
     merged.shard_index = merged.shard_count = 1;
     merged.cases.clear();
     for (const auto& name : grid)
       if (source.count(name)) merged.cases.push_back(name);
-    WritePlan(out, merged);
-    const std::size_t rows = WriteDataset(out, grid, notes);
+    granrheo::workflow::WritePlan(out, merged);
+    const std::size_t rows = granrheo::workflow::WriteDataset(out, grid, notes);
     std::cout << notes.str() << "merged " << source.size() << " run file(s) from " << shards.size()
               << " shard(s); wrote " << (fs::path(out) / "measurements.csv").string() << " (" << rows << " rows)\n";
   } catch (const std::exception& e) {

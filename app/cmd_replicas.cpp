@@ -19,7 +19,7 @@
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
-#include "app/sweep_files.hpp"
+#include "app/workflow/sweep_files.hpp"
 #include "dem/io/atomic_file.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
@@ -164,7 +164,7 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   std::vector<Run> runs;
   try {
     for (const auto& d : dirs)
-      for (const auto& f : RunFilesIn(d, {}, notes)) runs.push_back(Analyse(f, blocking));
+      for (const auto& f : granrheo::workflow::RunFilesIn(d, {}, notes)) runs.push_back(Analyse(f, blocking));
   } catch (const std::exception& e) {
     std::cerr << kName << ": " << e.what() << "\n";
     return 1;

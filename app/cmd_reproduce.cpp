@@ -26,7 +26,7 @@
 #include "app/reproduce_plan.hpp"
 #include "app/report_figures.hpp"
 #include "app/reproduce_report.hpp"
-#include "app/sweep_files.hpp"
+#include "app/workflow/sweep_files.hpp"
 #include "dem/io/run_file.hpp"
 #include "fitting/compare.hpp"
 #include "fitting/dataset.hpp"
@@ -83,7 +83,7 @@ std::vector<fs::path> PlanRunFiles(const ga::ReproducePlan& plan, const fs::path
       for (double C : Numbers(s.C))
         for (double I : Numbers(s.I))
           for (double seed : Numbers(plan.seeds)) {
-            const std::string name = ga::CaseFileName(I, C, K, static_cast<std::uint64_t>(seed));
+            const std::string name = granrheo::workflow::CaseFileName(I, C, K, static_cast<std::uint64_t>(seed));
             if (seen.insert(name).second) files.push_back(runs / name);
           }
   return files;
@@ -512,7 +512,7 @@ int granrheo::app::RunReport(int argc, char** argv) {
   if (data_from_dir && fs::is_directory(dir / "runs")) {
     std::ostringstream skipped;
     try {
-      run_files = RunFilesIn(dir / "runs", {}, skipped);
+      run_files = granrheo::workflow::RunFilesIn(dir / "runs", {}, skipped);
     } catch (const std::exception& e) {
       report.run_notes.push_back(std::string("run files not listed: ") + e.what());
     }

@@ -334,11 +334,6 @@ int granrheo::app::ParseSimulateOptions(int argc, char** argv, SimulateRequest& 
   return -1;
 }
 
-granrheo::app::SimulateRequest granrheo::app::DefaultSimulateRequest() {
-  SimulateRequest r;
-  r.params.scene.grains = 2000;  // CLI default: a run of minutes; the paper used 10,000
-  return r;
-}
 
 std::string granrheo::app::CheckSimulateRequest(SimulateRequest& request) {
   const gd::Scene& scene = request.params.scene;
@@ -416,30 +411,6 @@ int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request
   return -1;
 }
 
-std::vector<std::string> granrheo::app::SimulateWords(const SimulateRequest& r) {
-  const SimulateRequest d = DefaultSimulateRequest();
-  std::vector<std::string> w;
-  for (const gd::ParameterRow& row : gd::RunParameterTable()) {
-    if (!row.flag) continue;
-    if (const auto v = row.get(r.params); v != row.get(d.params))
-      w.insert(w.end(), {std::string("--") + row.flag, gd::ValueText(v)});
-  }
-  for (const auto& [flag, path] : {std::pair{"--out", &r.out_path}, std::pair{"--csv", &r.csv_path},
-                                   std::pair{"--snapshot", &r.snapshot_prefix},
-                                   std::pair{"--warm-start", &r.warm_start_path}})
-    if (!path->empty()) w.insert(w.end(), {flag, *path});
-  if (!r.checkpoint_path.empty() && r.checkpoint_path != DefaultCheckpointPath(r))
-    w.insert(w.end(), {"--checkpoint", r.checkpoint_path});
-  for (const auto& [flag, v, dv] :
-       {std::tuple{"--checkpoint-every", r.checkpoint_every_seconds, d.checkpoint_every_seconds},
-        std::tuple{"--checkpoint-strain", r.checkpoint_every_strain, d.checkpoint_every_strain},
-        std::tuple{"--progress-every", r.progress_every_seconds, d.progress_every_seconds}})
-    if (v != dv) w.insert(w.end(), {flag, gd::ExactText(v)});
-  if (r.quiet) w.push_back("--quiet");
-  if (r.dry_run) w.push_back("--dry-run");
-  if (r.resume) w.push_back("--resume");
-  return w;
-}
 
 int granrheo::app::RunSimulate(int argc, char** argv) {
   SimulateRequest request;

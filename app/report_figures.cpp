@@ -1,6 +1,6 @@
 #include "app/report_figures.hpp"
 
-#include "app/sweep_files.hpp"
+#include "app/workflow/sweep_files.hpp"
 
 #include <unistd.h>
 
@@ -547,7 +547,7 @@ std::vector<Snapshot> ForceChainRuns(const FigureInput& in, std::string* why) {
     const double I = ds.Column("I")[r], C = ds.Column("C")[r], K = ds.Column("K")[r];
     if (!Close(K, *in.K)) continue;
     const auto seed = static_cast<std::uint64_t>(ds.Column("seed")[r]);
-    const fs::path f = in.snapshot_dir / (fs::path(CaseFileName(I, C, K, seed)).stem().string() + ".contacts.csv");
+    const fs::path f = in.snapshot_dir / (fs::path(granrheo::workflow::CaseFileName(I, C, K, seed)).stem().string() + ".contacts.csv");
     std::error_code ec;
     if (fs::exists(f, ec)) all.push_back({I, C, f});
     else ++missing;

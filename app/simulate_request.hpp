@@ -16,7 +16,7 @@ using workflow::DefaultCheckpointPath;
 using workflow::DefaultLogPath;
 
 // simulate's defaults: the table's, but 2000 grains (a run of minutes).
-SimulateRequest DefaultSimulateRequest();
+inline SimulateRequest DefaultSimulateRequest() { return workflow::DefaultCaseRequest(); }
 
 // Parses and checks simulate's flags (argv[0] is the subcommand name). Returns
 // -1 when `request` is complete and valid; otherwise the exit code: 0 after
@@ -35,7 +35,7 @@ std::string CheckSimulateRequest(SimulateRequest& request);
 // The arguments (after "simulate") that ParseSimulate reads back into the
 // same request: every parameter that differs from DefaultSimulateRequest()
 // in shortest round-trip text, and the outputs. For child processes.
-std::vector<std::string> SimulateWords(const SimulateRequest& request);
+inline std::vector<std::string> SimulateWords(const SimulateRequest& request) { return workflow::CaseWords(request); }
 
 // Runs a checked request (ParseSimulate or CheckSimulateRequest), as
 // RunSimulate does after parsing; returns the exit code.

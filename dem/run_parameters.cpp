@@ -255,8 +255,9 @@ std::string WithFlagName(const std::string& message) {
 }
 
 std::string ExactText(double x) {
+  // %g's layout (0.0001, not 1e-04) at the fewest digits that read back exactly.
   char buf[64];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general).ptr);
 }
 
 std::string ValueText(const Value& value) {

@@ -69,7 +69,8 @@ std::string WithFlagName(const std::string& message);
 // (0.0123456789 stays 0.0123456789), names for choices.
 std::string ValueText(const RecordedParameter::Value& value);
 
-// Shortest text that reads back to exactly `x` (std::to_chars).
+// Shortest text that reads back to exactly `x`, laid out as %g (std::to_chars,
+// general): 0.0001, 1e-05, 0.0123456789.
 std::string ExactText(double x);
 
 // The recorded rows of `p`, simulation options as given (callers pass them

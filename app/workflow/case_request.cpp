@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <sstream>
+#include <tuple>
 
 namespace fs = std::filesystem;
 
@@ -36,6 +37,37 @@ std::string DefaultLogPath(const CaseRequest& r) {
   if (beside.empty()) return {};
   const std::string log = WithExtension(beside, ".log");
   return log == r.out_path || log == r.csv_path ? beside + ".log" : log;
+}
+
+CaseRequest DefaultCaseRequest() {
+  CaseRequest r;
+  r.params.scene.grains = 2000;
+  return r;
+}
+
+std::vector<std::string> CaseWords(const CaseRequest& r) {
+  const CaseRequest d = DefaultCaseRequest();
+  std::vector<std::string> w;
+  for (const dem::ParameterRow& row : dem::RunParameterTable()) {
+    if (!row.flag) continue;
+    if (const auto v = row.get(r.params); v != row.get(d.params))
+      w.insert(w.end(), {std::string("--") + row.flag, dem::ValueText(v)});
+  }
+  for (const auto& [flag, path] : {std::pair{"--out", &r.out_path}, std::pair{"--csv", &r.csv_path},
+                                   std::pair{"--snapshot", &r.snapshot_prefix},
+                                   std::pair{"--warm-start", &r.warm_start_path}})
+    if (!path->empty()) w.insert(w.end(), {flag, *path});
+  if (!r.checkpoint_path.empty() && r.checkpoint_path != DefaultCheckpointPath(r))
+    w.insert(w.end(), {"--checkpoint", r.checkpoint_path});
+  for (const auto& [flag, v, dv] :
+       {std::tuple{"--checkpoint-every", r.checkpoint_every_seconds, d.checkpoint_every_seconds},
+        std::tuple{"--checkpoint-strain", r.checkpoint_every_strain, d.checkpoint_every_strain},
+        std::tuple{"--progress-every", r.progress_every_seconds, d.progress_every_seconds}})
+    if (v != dv) w.insert(w.end(), {flag, dem::ExactText(v)});
+  if (r.quiet) w.push_back("--quiet");
+  if (r.dry_run) w.push_back("--dry-run");
+  if (r.resume) w.push_back("--resume");
+  return w;
 }
 
 }  // namespace granrheo::workflow

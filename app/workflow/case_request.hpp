@@ -5,6 +5,7 @@
 // passes values as text it would have to re-parse.
 
 #include <string>
+#include <vector>
 
 #include "dem/run_parameters.hpp"
 
@@ -37,5 +38,14 @@ struct CaseRequest {
 // the case saves nothing.
 std::string DefaultCheckpointPath(const CaseRequest& request);
 std::string DefaultLogPath(const CaseRequest& request);
+
+// `granrheo simulate`'s defaults: the parameter table's, but 2000 grains
+// (a run of minutes; the paper used 10,000).
+CaseRequest DefaultCaseRequest();
+
+// The arguments (after "simulate") that app::ParseSimulate reads back into
+// the same request: every parameter that differs from DefaultCaseRequest()
+// in shortest round-trip text, and the outputs. For child processes.
+std::vector<std::string> CaseWords(const CaseRequest& request);
 
 }  // namespace granrheo::workflow

@@ -113,7 +113,10 @@ std::string CheckCheckpointState(const CaseRequest& r) {
 void RemoveCheckpointLeftovers(const std::string& checkpoint) {
   if (checkpoint.empty()) return;
   const fs::path ck(checkpoint);
-  const std::string prefix = "." + ck.filename().string() + ".tmp-";
+  // Appended, not "." + name + ...: GCC 12 warns falsely (-Wrestrict) on that once inlined here.
+  std::string prefix = ".";
+  prefix += ck.filename().string();
+  prefix += ".tmp-";
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(ck.parent_path().empty() ? fs::path(".") : ck.parent_path(), ec))
     if (e.path().filename().string().starts_with(prefix)) fs::remove(e.path(), ec);

@@ -1,4 +1,4 @@
-#include "app/sweep_files.hpp"
+#include "app/workflow/sweep_files.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -18,7 +18,7 @@
 namespace fs = std::filesystem;
 namespace io = granrheo::dem::io;
 
-namespace granrheo::app {
+namespace granrheo::workflow {
 
 namespace {
 
@@ -233,4 +233,4 @@ std::size_t WriteDataset(const fs::path& dir, const std::vector<std::string>& gr
   return rows;
 }
 
-}  // namespace granrheo::app
+}  // namespace granrheo::workflow

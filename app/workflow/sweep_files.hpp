@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-namespace granrheo::app {
+namespace granrheo::workflow {
 
 // "I0.1_C0_K0.001_s1.h5": the run file name of one grid point.
 std::string CaseFileName(double I, double C, double K, std::uint64_t seed);
@@ -54,4 +54,4 @@ std::vector<std::filesystem::path> RunFilesIn(const std::filesystem::path& dir,
 std::size_t WriteDataset(const std::filesystem::path& dir, const std::vector<std::string>& grid,
                          std::ostream& notes);
 
-}  // namespace granrheo::app
+}  // namespace granrheo::workflow
