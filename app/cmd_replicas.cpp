@@ -3,7 +3,7 @@
 // run's own steady window by every SE method (so that old run files are
 // judged by today's estimators too), groups the runs that differ only in
 // their seed, and compares the spread of the means with the rms SE
-// (dem/replica_check.hpp). Writes DIR/replicas.csv (long format: one row per
+// (app/workflow/replica_check.hpp). Writes DIR/replicas.csv (long format: one row per
 // case, quantity and method) and DIR/replicas.md. Exit: 0, 1 I/O, 2 bad input,
 // 3 with --fail-on-low when a pooled row says the spectral SE is low.
 #include <boost/program_options.hpp>
@@ -23,13 +23,14 @@
 #include "dem/io/atomic_file.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
-#include "dem/replica_check.hpp"
+#include "app/workflow/replica_check.hpp"
 #include "dem/steady_state.hpp"
 #include "granrheo/version.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 namespace gd = granrheo::dem;
+namespace gw = granrheo::workflow;
 
 namespace {
 
@@ -113,7 +114,7 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   std::string out_dir;
   bool fail_on_low = false;
   gd::BlockingOptions blocking;
-  gd::ReplicaCheckOptions o;
+  gw::ReplicaCheckOptions o;
   po::options_description opts("Replicas");
   opts.add_options()
       ("dir", po::value(&dirs)->multitoken(),
@@ -188,14 +189,14 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   int low_rows = 0;
   std::vector<std::string> low_pooled;  // quantities whose pooled spectral SE is low
   for (const auto& q : kQuantities) {
-    std::vector<gd::ReplicaValue> values;
+    std::vector<gw::ReplicaValue> values;
     for (const auto& r : runs) {
       const gd::Estimate& e = r.m.*(q.member);
-      gd::ReplicaValue v{r.key, e.mean, {}};
+      gw::ReplicaValue v{r.key, e.mean, {}};
       for (const auto& m : kMethods) v.se.push_back(e.*(m.se));
       values.push_back(std::move(v));
     }
-    const auto rows = gd::CheckReplicas(values, o);
+    const auto rows = gw::CheckReplicas(values, o);
     if (rows.empty()) continue;
     md << "\n## " << q.name << "\n\n| case | n | mean | sd |";
     for (const auto& m : kMethods)

@@ -1,5 +1,5 @@
 // granrheo stability [--profile ci|full] [--out FILE]: maps the stability
-// envelope (dem/stability.hpp) and writes it as Markdown (reports/stability.md
+// envelope (app/workflow/stability.hpp) and writes it as Markdown (reports/stability.md
 // is this command's output at --profile full). Exit: 0 all checks hold,
 // 1 a check failed or the report could not be written (the report is still
 // written when a check fails), 2 bad input.
@@ -12,11 +12,12 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "dem/io/atomic_file.hpp"
-#include "dem/stability.hpp"
+#include "app/workflow/stability.hpp"
 #include "granrheo/version.hpp"
 
 namespace po = boost::program_options;
 namespace gd = granrheo::dem;
+namespace gw = granrheo::workflow;
 
 namespace {
 
@@ -26,8 +27,8 @@ int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(
 
 // The profiles: ci is StabilityOptions' defaults (about a minute on one
 // core); full is the committed report's size.
-gd::StabilityOptions Profile(const std::string& name) {
-  gd::StabilityOptions o;
+gw::StabilityOptions Profile(const std::string& name) {
+  gw::StabilityOptions o;
   if (name == "full") {
     o.grains = 1000;
     o.window_strain = 5;
@@ -51,7 +52,7 @@ std::string Join(const std::vector<double>& v) {
 
 int granrheo::app::RunStability(int argc, char** argv) {
   std::string profile = "ci", out = "stability.md", K_list, C_list, steps_list;
-  int grains = 0, threads = 1, trend_seeds = gd::StabilityOptions{}.trend_seeds;
+  int grains = 0, threads = 1, trend_seeds = gw::StabilityOptions{}.trend_seeds;
   double strain = 0, max_transient = 0;
   std::uint64_t seed = 1;
   po::options_description opts("Stability");
@@ -73,7 +74,7 @@ int granrheo::app::RunStability(int argc, char** argv) {
       ("threads", po::value(&threads)->default_value(threads), "OpenMP threads per run")
       ("help,h", "show this help");
   po::variables_map vm;
-  gd::StabilityOptions o;
+  gw::StabilityOptions o;
   try {
     if (const std::string unused = ParseStrictly(argc, argv, opts, vm); !unused.empty())
       return BadInput("unexpected argument '" + unused + "'");
@@ -133,9 +134,9 @@ int granrheo::app::RunStability(int argc, char** argv) {
   std::cerr << kName << ": " << o.K.size() * o.C.size() << " time-step scans (K " << Join(o.K) << "; C "
             << Join(o.C) << ") and " << o.corners.size() << " corners at " << o.grains << " grains\n";
   o.progress = [](const std::string& line) { std::cerr << line << std::endl; };
-  gd::StabilityEnvelope env;
+  gw::StabilityEnvelope env;
   try {
-    env = gd::MapStabilityEnvelope(o);
+    env = gw::MapStabilityEnvelope(o);
   } catch (const std::exception& e) {
     std::cerr << kName << ": " << e.what() << "\n";
     return 1;

@@ -67,7 +67,7 @@ struct Scene {
 
   // Empty when valid; otherwise "field: reason" for the first bad field.
   // `min_steps_per_collision` is the refusal limit; only the stability
-  // envelope (dem/stability.hpp) lowers it, to find where runs blow up.
+  // envelope (app/workflow/stability.hpp) lowers it, to find where runs blow up.
   std::string Validate(int min_steps_per_collision = kMinStepsPerCollision) const;
 };
 

@@ -82,7 +82,7 @@ struct SimulationOptions {
   // Spatial re-sort of the grains every this many neighbour-list rebuilds (0 = never).
   int sort_every = 8;
   // Scenes with fewer steps per collision are refused. Only the stability
-  // envelope (dem/stability.hpp) lowers it, to find where runs blow up.
+  // envelope (app/workflow/stability.hpp) lowers it, to find where runs blow up.
   int min_steps_per_collision = kMinStepsPerCollision;
 
   // Empty when these options can run `scene` (scene.Validate() included);

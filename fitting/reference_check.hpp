@@ -8,7 +8,7 @@
 // With unchanged code and machine the runs repeat exactly (z = 0). After a
 // change that alters trajectories, the two are independent estimates of the
 // same mean, and z is standard normal if the SEs hold (the replica check:
-// dem/replica_check.hpp). The band is Bonferroni over all m comparisons, so
+// app/workflow/replica_check.hpp). The band is Bonferroni over all m comparisons, so
 // that a correct code fails with probability at most `family_alpha`:
 //   |z| <= z_max = Phi^-1(1 - family_alpha / (2 m)).
 // The bands are derived, not tuned: widen family_alpha only with a reason.

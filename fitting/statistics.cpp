@@ -81,13 +81,20 @@ double FQuantile(double prob, double dof1, double dof2) {
   CheckProb(prob, "FQuantile");
   CheckDof(dof1, "FQuantile (dof1)");
   CheckDof(dof2, "FQuantile (dof2)");
+  if (std::isinf(dof2)) return ChiSquareQuantile(prob, dof1) / dof1;  // F(d1, inf) = chi2(d1) / d1
   // F(1, d) = t_d^2: the t quantile converges for every d, while
   // gsl_cdf_fdist_Pinv fails for many d > 270 (and aborted the program).
   if (dof1 == 1.0) return std::pow(StudentTQuantile(0.5 * (1.0 + prob), dof2), 2);
   DisableGslAbort();
-  return Checked(gsl_cdf_fdist_Pinv(prob, dof1, dof2),
-                 "gsl_cdf_fdist_Pinv(" + std::to_string(prob) + ", " + std::to_string(dof1) + ", " +
-                     std::to_string(dof2) + ")");
+  if (const double v = gsl_cdf_fdist_Pinv(prob, dof1, dof2); std::isfinite(v)) return v;
+  // ... and for some d1 > 1 with large d2 too; its CDF converges: bisection.
+  double lo = 0, hi = 1;
+  while (gsl_cdf_fdist_P(hi, dof1, dof2) < prob && hi < 1e12) hi *= 2;
+  for (int it = 0; it < 200 && hi - lo > 1e-14 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (gsl_cdf_fdist_P(mid, dof1, dof2) < prob ? lo : hi) = mid;
+  }
+  return Checked(0.5 * (lo + hi), Args("FQuantile bisection", dof1, dof2));
 }
 
 double StudentTToNormal(double t, double dof) {

@@ -12,7 +12,7 @@ double StudentTTwoSided(double confidence, double dof);
 double NormalQuantile(double prob);
 double StudentTQuantile(double prob, double dof);
 double ChiSquareQuantile(double prob, double dof);
-double FQuantile(double prob, double dof1, double dof2);
+double FQuantile(double prob, double dof1, double dof2);  // dof2 = +infinity: chi2(dof1) / dof1
 
 // The normal deviate with the same two-sided tail probability as t on dof
 // (sign kept; t itself for infinite dof or tails beyond double range), so a

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The dem and fitting unit tests (ctest labels dem, fitting; not the _slow
+# The dem, fitting and app/workflow unit tests (ctest labels dem, fitting, workflow; not the _slow
 # ones, nor the two Monte Carlo coverage campaigns, which rerun the fitting
 # paths the other fitting tests cover thousands of times: 190 of 740
 # CPU-seconds under the sanitizers) built with AddressSanitizer and
@@ -17,4 +17,4 @@ export ASAN_OPTIONS="detect_leaks=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 cd "$root/build-fuzz"
-ctest -L '^(dem|fitting)$' -E 'StudentTCoverage|PipelineCoverage' --output-on-failure -j"$(nproc)" --timeout 900 "$@"
+ctest -L '^(dem|fitting|workflow)$' -E 'StudentTCoverage|PipelineCoverage' --output-on-failure -j"$(nproc)" --timeout 900 "$@"

@@ -2,8 +2,9 @@ include(${CMAKE_SOURCE_DIR}/cmake/GranrheoTests.cmake)
 # Unit tests mirror the tree; validation holds physics and rheology checks.
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/dem dem granrheo_dem)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/fitting fitting granrheo_fitting)
-granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/validation validation granrheo_dem granrheo_fitting)
+granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/validation validation granrheo_workflow granrheo_dem granrheo_fitting)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app app granrheo_app_lib)
+granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app/workflow workflow granrheo_workflow)
 # The sweep's MPI mode, only when the binary has it: mpirun -n 2 against one process.
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_executable(app_test_sweep_mpi ${CMAKE_CURRENT_SOURCE_DIR}/app/mpi_test_sweep.cpp)
@@ -16,18 +17,21 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
                        ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_TIMEOUT 60)
 endif()
 
-# The unit tests scripts/run-sanitized-tests.sh builds under ASan + UBSan: dem
-# and fitting, not the _slow ones nor the two Monte Carlo coverage campaigns
+# The unit tests scripts/run-sanitized-tests.sh builds under ASan + UBSan: dem,
+# fitting and app/workflow, not the _slow ones nor the two Monte Carlo coverage campaigns
 # (they rerun paths the other fitting tests cover, thousands of times). One
 # target, so that its test binaries compile side by side (several --target
 # goals are built one after another).
 add_custom_target(sanitized_unit_tests)
-foreach(dir dem fitting)
+foreach(pair dem:dem fitting:fitting app/workflow:workflow)
+  string(REPLACE ":" ";" pair ${pair})
+  list(GET pair 0 dir)
+  list(GET pair 1 label)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
   foreach(src ${sources})
     get_filename_component(name ${src} NAME_WE)
     if(NOT name MATCHES "_slow$" AND NOT name STREQUAL "test_coverage" AND NOT name STREQUAL "test_pipeline_coverage")
-      add_dependencies(sanitized_unit_tests ${dir}_${name})
+      add_dependencies(sanitized_unit_tests ${label}_${name})
     endif()
   endforeach()
 endforeach()

@@ -132,12 +132,26 @@ TEST(Statistics, GslFailureIsANamedErrorNotAnAbort) {
   gf::DisableGslAbort();
   EXPECT_TRUE(std::isnan(gsl_cdf_fdist_Pinv(0.95, 1, 271)) ||
               std::isfinite(gsl_cdf_fdist_Pinv(0.95, 1, 271)));  // returns, does not abort
-  try {
-    const double v = gf::FQuantile(0.95, 2, 271);  // general path, still GSL
-    EXPECT_TRUE(std::isfinite(v));
-  } catch (const gf::NumericalError& e) {
-    EXPECT_NE(std::string(e.what()).find("gsl_cdf_fdist_Pinv"), std::string::npos) << e.what();
-  }
+  EXPECT_TRUE(std::isfinite(gf::FQuantile(0.95, 2, 271)));  // general path: GSL, then bisection
+}
+
+// F(2, d) has a closed form, d/2 ((1 - p)^(-2/d) - 1); gsl_cdf_fdist_Pinv
+// fails for many large d (the replica check's SE dof reach thousands), and
+// d = infinity is chi2(d1) / d1.
+TEST(Statistics, FQuantileForLargeAndInfiniteDof) {
+  for (double p : {0.05, 0.5, 0.95})
+    for (double d : {5.0, 271.0, 1000.0, 5000.0, 1e5}) {
+      const double exact = d / 2 * (std::pow(1 - p, -2 / d) - 1);
+      EXPECT_NEAR(gf::FQuantile(p, 2, d), exact, 1e-9 * exact) << "p " << p << ", d " << d;
+    }
+  for (double d1 : {2.0, 5.0, 11.0})
+    EXPECT_NEAR(gf::FQuantile(0.9, d1, INFINITY), gf::ChiSquareQuantile(0.9, d1) / d1, 1e-12);
+  // gsl_cdf_fdist_Pinv(0.95, 3, 27140) is NaN (GSL 2.7); the CDF at the
+  // quantile must still be 0.95, and it lies between d2 = 20000 and infinity.
+  const double q = gf::FQuantile(0.95, 3, 27140);
+  EXPECT_NEAR(gsl_cdf_fdist_P(q, 3, 27140), 0.95, 1e-10);
+  EXPECT_LT(q, gf::FQuantile(0.95, 3, 20000));
+  EXPECT_GT(q, gf::FQuantile(0.95, 3, INFINITY));
 }
 
 TEST(Statistics, ChiSquareQuantileConvergesForLargeDof) {

@@ -9,9 +9,10 @@
 #include <gtest/gtest.h>
 
 #include "dem/simulation.hpp"
-#include "dem/stability.hpp"
+#include "app/workflow/stability.hpp"
 
 namespace gd = granrheo::dem;
+namespace gw = granrheo::workflow;
 
 namespace {
 
@@ -26,7 +27,7 @@ std::string Lines(const std::vector<std::string>& v) {
 // One test, one map: ctest runs each test in its own process, so three tests
 // sharing the map would compute it three times (2.5 CPU-minutes each).
 TEST(StabilityEnvelope, TheMapAtCiSizeHoldsEveryCheck) {
-  const gd::StabilityEnvelope env = gd::MapStabilityEnvelope(gd::StabilityOptions{});
+  const gw::StabilityEnvelope env = gw::MapStabilityEnvelope(gw::StabilityOptions{});
   EXPECT_TRUE(env.Failures().empty()) << Lines(env.Failures()) << env.Markdown("test", "test");
 
   // The margin is only shown if the scan went far enough to blow up: n = 1
@@ -34,7 +35,7 @@ TEST(StabilityEnvelope, TheMapAtCiSizeHoldsEveryCheck) {
   for (const auto& s : env.scans) {
     SCOPED_TRACE("scan K = " + std::to_string(s.K) + ", C = " + std::to_string(s.C));
     ASSERT_FALSE(s.probes.empty());
-    if (s.probes.front().outcome.status == gd::ProbeStatus::kRefused) continue;
+    if (s.probes.front().outcome.status == gw::ProbeStatus::kRefused) continue;
     EXPECT_GT(s.largest_unstable, 0);
     EXPECT_GE(s.margin(), env.options.required_margin);
     EXPECT_GE(s.mu_trend.points, 3);  // n = 100, 50, 20, 10
@@ -43,8 +44,8 @@ TEST(StabilityEnvelope, TheMapAtCiSizeHoldsEveryCheck) {
   // Every corner finishes sane or is refused with a reason.
   for (const auto& c : env.corners) {
     SCOPED_TRACE("corner " + c.corner.name);
-    EXPECT_NE(c.outcome.status, gd::ProbeStatus::kBlewUp) << c.outcome.reason;
-    if (c.outcome.status == gd::ProbeStatus::kRefused) {
+    EXPECT_NE(c.outcome.status, gw::ProbeStatus::kBlewUp) << c.outcome.reason;
+    if (c.outcome.status == gw::ProbeStatus::kRefused) {
       EXPECT_FALSE(c.outcome.reason.empty());
     }
   }

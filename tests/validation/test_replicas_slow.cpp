@@ -23,10 +23,11 @@
 
 #include <gtest/gtest.h>
 
-#include "dem/replica_check.hpp"
+#include "app/workflow/replica_check.hpp"
 #include "dem/run.hpp"
 
 namespace gd = granrheo::dem;
+namespace gw = granrheo::workflow;
 
 namespace {
 
@@ -67,7 +68,7 @@ TEST(Replicas, PooledSpreadMatchesTheReportedSE) {
     if (k + 1 < pending.size()) runs.emplace_back(keys[k + 1], pending[k + 1].get());
     runs.emplace_back(keys[k], a.get());
   }
-  gd::ReplicaCheckOptions o;
+  gw::ReplicaCheckOptions o;
   o.methods = {"spectral", "blocking"};
   struct Q {
     const char* name;
@@ -75,12 +76,12 @@ TEST(Replicas, PooledSpreadMatchesTheReportedSE) {
   };
   for (const Q q : {Q{"mu", &gd::Measurements::mu}, Q{"phi", &gd::Measurements::phi}, Q{"Z", &gd::Measurements::Z},
                     Q{"nc", &gd::Measurements::nc}}) {
-    std::vector<gd::ReplicaValue> v;
+    std::vector<gw::ReplicaValue> v;
     for (const auto& [key, m] : runs) {
       const gd::Estimate& e = m.*(q.member);
       v.push_back({key, e.mean, {e.se_spectral, e.se_blocking}});
     }
-    const auto rows = gd::CheckReplicas(v, o);
+    const auto rows = gw::CheckReplicas(v, o);
     ASSERT_EQ(rows.size(), cases.size() + 1);
     const auto& pooled = rows.back();
     ASSERT_EQ(pooled.dof, 42);

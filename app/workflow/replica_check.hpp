@@ -3,12 +3,12 @@
 // Independent replicas of one case (same scene, other seeds) scatter with a
 // standard deviation sd; if each run's SE is right, sd / rms(SE) is 1 within
 // chi-square noise. Pure statistics on (case, value, SEs) rows: the run
-// files are read, and the SEs recomputed by every method, in app/.
+// files are read, and the SEs recomputed by every method, in app/cmd_replicas.cpp.
 
 #include <string>
 #include <vector>
 
-namespace granrheo::dem {
+namespace granrheo::workflow {
 
 // One quantity of one run.
 struct ReplicaValue {
@@ -64,4 +64,4 @@ struct ReplicaRow {
 std::vector<ReplicaRow> CheckReplicas(const std::vector<ReplicaValue>& values,
                                       const ReplicaCheckOptions& options);
 
-}  // namespace granrheo::dem
+}  // namespace granrheo::workflow

@@ -7,18 +7,18 @@
 
 #include <gtest/gtest.h>
 
-#include "dem/replica_check.hpp"
+#include "app/workflow/replica_check.hpp"
 
-namespace gd = granrheo::dem;
+namespace gw = granrheo::workflow;
 
 namespace {
 
 // `cases` cases of `n` replicas each, values N(case, sigma); method "right"
 // reports sigma, method "low" reports 0.7 sigma.
-std::vector<gd::ReplicaValue> Replicas(int cases, int n, std::uint64_t seed) {
+std::vector<gw::ReplicaValue> Replicas(int cases, int n, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> g;
-  std::vector<gd::ReplicaValue> v;
+  std::vector<gw::ReplicaValue> v;
   for (int c = 0; c < cases; ++c) {
     const double sigma = 0.01 * (1 + c % 5);
     for (int k = 0; k < n; ++k)
@@ -27,8 +27,8 @@ std::vector<gd::ReplicaValue> Replicas(int cases, int n, std::uint64_t seed) {
   return v;
 }
 
-gd::ReplicaCheckOptions Options() {
-  gd::ReplicaCheckOptions o;
+gw::ReplicaCheckOptions Options() {
+  gw::ReplicaCheckOptions o;
   o.methods = {"right", "low"};
   return o;
 }
@@ -37,7 +37,7 @@ gd::ReplicaCheckOptions Options() {
 
 // Pooled over 40 x 12 replicas (440 dof) the ratio is known to ~3.4% (1 SD).
 TEST(ReplicaCheck, PooledRatioFindsTheLowMethodAndPassesTheRightOne) {
-  const auto rows = gd::CheckReplicas(Replicas(40, 12, 1), Options());
+  const auto rows = gw::CheckReplicas(Replicas(40, 12, 1), Options());
   ASSERT_EQ(rows.size(), 41u);
   const auto& pooled = rows.back();
   EXPECT_EQ(pooled.case_key, "");
@@ -53,7 +53,7 @@ TEST(ReplicaCheck, PooledRatioFindsTheLowMethodAndPassesTheRightOne) {
 
 // A right SE: the 90% interval on each case's ratio covers 1 about 90% of the time.
 TEST(ReplicaCheck, PerCaseIntervalsCoverAtTheirConfidence) {
-  const auto rows = gd::CheckReplicas(Replicas(1000, 6, 2), Options());
+  const auto rows = gw::CheckReplicas(Replicas(1000, 6, 2), Options());
   int covered = 0, cases = 0;
   for (const auto& r : rows) {
     if (r.case_key.empty()) continue;
@@ -67,11 +67,11 @@ TEST(ReplicaCheck, PerCaseIntervalsCoverAtTheirConfidence) {
 // 11 replicas: the interval is ratio * sqrt(10 / chi2), with the tabulated
 // chi2(10) quantiles 18.307 (0.95) and 3.940 (0.05).
 TEST(ReplicaCheck, IntervalUsesChiSquareQuantiles) {
-  std::vector<gd::ReplicaValue> v;
+  std::vector<gw::ReplicaValue> v;
   for (int k = 0; k < 11; ++k) v.push_back({"a", double(k), {2.0}});
-  gd::ReplicaCheckOptions o;
+  gw::ReplicaCheckOptions o;
   o.methods = {"m"};
-  const auto rows = gd::CheckReplicas(v, o);
+  const auto rows = gw::CheckReplicas(v, o);
   const auto& r = rows.front();
   EXPECT_EQ(r.replicas, 11);
   EXPECT_DOUBLE_EQ(r.mean, 5.0);
@@ -82,15 +82,15 @@ TEST(ReplicaCheck, IntervalUsesChiSquareQuantiles) {
 }
 
 TEST(ReplicaCheck, SingleReplicasAreSkippedAndBadInputNamed) {
-  gd::ReplicaCheckOptions o;
+  gw::ReplicaCheckOptions o;
   o.methods = {"m"};
-  const auto rows = gd::CheckReplicas({{"a", 1, {0.1}}, {"b", 1, {0.1}}, {"b", 2, {0.1}}}, o);
+  const auto rows = gw::CheckReplicas({{"a", 1, {0.1}}, {"b", 1, {0.1}}, {"b", 2, {0.1}}}, o);
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].case_key, "b");
-  EXPECT_THROW(gd::CheckReplicas({{"a", 1, {0.1, 0.2}}}, o), std::invalid_argument);
+  EXPECT_THROW(gw::CheckReplicas({{"a", 1, {0.1, 0.2}}}, o), std::invalid_argument);
   o.methods.clear();
   EXPECT_NE(o.IsValid(), "");
-  EXPECT_THROW(gd::CheckReplicas({}, o), std::invalid_argument);
+  EXPECT_THROW(gw::CheckReplicas({}, o), std::invalid_argument);
 }
 
 // SEs that are estimates (SE^2 = sigma^2 chi2_4 / 4 per run, unbiased for
@@ -101,13 +101,13 @@ TEST(ReplicaCheck, IntervalCarriesTheNoiseOfTheSEs) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g;
   std::chi_squared_distribution<double> chi4(4.0);
-  std::vector<gd::ReplicaValue> v;
+  std::vector<gw::ReplicaValue> v;
   const int cases = 1000, n = 8;
   for (int c = 0; c < cases; ++c)
     for (int k = 0; k < n; ++k) v.push_back({"c" + std::to_string(c), g(rng), {std::sqrt(chi4(rng) / 4)}});
-  gd::ReplicaCheckOptions o;
+  gw::ReplicaCheckOptions o;
   o.methods = {"estimated"};
-  const auto rows = gd::CheckReplicas(v, o);
+  const auto rows = gw::CheckReplicas(v, o);
   int covered = 0, covered_chi2 = 0;
   for (const auto& r : rows) {
     if (r.case_key.empty()) continue;
@@ -126,12 +126,12 @@ TEST(ReplicaCheck, IntervalCarriesTheNoiseOfTheSEs) {
 // A case with a NaN SE adds neither to the pooled sum nor to its dof: the
 // pooled ratio is the other case's.
 TEST(ReplicaCheck, NanSeCasesAreLeftOutOfThePooledDof) {
-  std::vector<gd::ReplicaValue> v;
+  std::vector<gw::ReplicaValue> v;
   for (int k = 0; k < 5; ++k) v.push_back({"a", double(k), {1.0}});
   for (int k = 0; k < 9; ++k) v.push_back({"b", 3.0 * k, {k == 4 ? NAN : 1.0}});
-  gd::ReplicaCheckOptions o;
+  gw::ReplicaCheckOptions o;
   o.methods = {"m"};
-  const auto rows = gd::CheckReplicas(v, o);
+  const auto rows = gw::CheckReplicas(v, o);
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[1].by_method[0].verdict, "n/a");
   EXPECT_NEAR(rows[2].by_method[0].ratio, rows[0].by_method[0].ratio, 1e-12);
@@ -140,7 +140,7 @@ TEST(ReplicaCheck, NanSeCasesAreLeftOutOfThePooledDof) {
 
 // Leave-one-out coverage: 0.95 with the right SE, far below with 0.7 of it.
 TEST(ReplicaCheck, CoverageScoresTheIntervalsOfEachRun) {
-  const auto rows = gd::CheckReplicas(Replicas(200, 12, 3), Options());
+  const auto rows = gw::CheckReplicas(Replicas(200, 12, 3), Options());
   const auto& pooled = rows.back();
   ASSERT_TRUE(pooled.case_key.empty());
   std::printf("pooled coverage: right %.3f, low %.3f over %d runs\n", pooled.by_method[0].coverage,

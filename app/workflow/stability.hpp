@@ -12,8 +12,8 @@
 // `granrheo stability` runs it and writes reports/stability.md (Markdown());
 // tests/validation/test_envelope_stability.cpp checks the CI-sized envelope.
 //
-//   granrheo::dem::StabilityOptions o;       // CI-sized defaults
-//   auto envelope = granrheo::dem::MapStabilityEnvelope(o);
+//   granrheo::workflow::StabilityOptions o;       // CI-sized defaults
+//   auto envelope = granrheo::workflow::MapStabilityEnvelope(o);
 //   std::cout << envelope.Markdown();
 
 #include <cstdint>
@@ -25,7 +25,11 @@
 #include "dem/scene.hpp"
 #include "dem/steady_state.hpp"
 
-namespace granrheo::dem {
+namespace granrheo::workflow {
+
+using dem::Estimate;
+using dem::kMinStepsPerCollision;
+using dem::Scene;
 
 // One scene at an edge of the range.
 struct StabilityCorner {
@@ -183,4 +187,4 @@ struct StabilityEnvelope {
 // Throws std::invalid_argument when options.Validate() fails.
 StabilityEnvelope MapStabilityEnvelope(const StabilityOptions& options);
 
-}  // namespace granrheo::dem
+}  // namespace granrheo::workflow

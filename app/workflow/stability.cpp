@@ -1,4 +1,4 @@
-#include "dem/stability.hpp"
+#include "app/workflow/stability.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -8,14 +8,22 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <gsl/gsl_cdf.h>
-#include <gsl/gsl_errno.h>
 
 #include "dem/engine.hpp"
+#include "fitting/statistics.hpp"
 #include "dem/run.hpp"
 #include "dem/simulation.hpp"
 
-namespace granrheo::dem {
+namespace granrheo::workflow {
+
+using dem::Engine;
+using dem::Measurements;
+using dem::RunOptions;
+using dem::RunResult;
+using dem::RunSteadyShear;
+using dem::Simulation;
+using dem::SimulationError;
+using dem::SimulationOptions;
 namespace {
 
 // Bounds of a physical steady shear of 2D disks at P = 1: a solid fraction
@@ -563,13 +571,7 @@ std::string StabilityEnvelope::Markdown(const std::string& command_line, const s
 
 double TimeStepTrend::z() const {
   if (!(slope_se > 0)) return 0.0;
-  const double t = slope / slope_se;
-  if (!std::isfinite(dof)) return t;
-  gsl_set_error_handler_off();
-  const double q = gsl_cdf_tdist_Q(std::fabs(t), dof);
-  if (!(q > 1e-300)) return t;
-  const double z = gsl_cdf_ugaussian_Qinv(q);
-  return std::isfinite(z) ? std::copysign(z, t) : t;
+  return fitting::StudentTToNormal(slope / slope_se, std::isfinite(dof) && dof > 0 ? dof : INFINITY);
 }
 
-}  // namespace granrheo::dem
+}  // namespace granrheo::workflow

@@ -1,68 +1,17 @@
-#include "dem/replica_check.hpp"
+#include "app/workflow/replica_check.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
 
-#include <gsl/gsl_cdf.h>
-#include <gsl/gsl_errno.h>
+#include "fitting/statistics.hpp"
 
-namespace granrheo::dem {
+namespace granrheo::workflow {
 
 namespace {
 
-// Chi-square quantile by bisection on the regularised lower incomplete gamma
-// (series; dof up to a few thousand here). Exact enough for an interval.
-double LowerGammaP(double a, double x) {
-  if (x <= 0) return 0;
-  if (x > a + 1) {  // continued fraction for Q, Lentz
-    double b = x + 1 - a, c = 1e300, d = 1 / b, h = d;
-    for (int i = 1; i < 10000; ++i) {
-      const double an = -i * (i - a);
-      b += 2;
-      d = an * d + b;
-      if (std::fabs(d) < 1e-300) d = 1e-300;
-      c = b + an / c;
-      if (std::fabs(c) < 1e-300) c = 1e-300;
-      d = 1 / d;
-      const double del = d * c;
-      h *= del;
-      if (std::fabs(del - 1) < 1e-15) break;
-    }
-    return 1 - std::exp(-x + a * std::log(x) - std::lgamma(a)) * h;
-  }
-  double sum = 1 / a, term = sum;
-  for (int n = 1; n < 100000; ++n) {
-    term *= x / (a + n);
-    sum += term;
-    if (term < sum * 1e-16) break;
-  }
-  return sum * std::exp(-x + a * std::log(x) - std::lgamma(a));
-}
-
-double ChiSquareQuantile(double p, double dof) {
-  double lo = 0, hi = dof + 50 * std::sqrt(2 * dof) + 50;
-  for (int it = 0; it < 200; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (LowerGammaP(0.5 * dof, 0.5 * mid) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-// F(d1, d2) quantile by bisection on GSL's CDF (gsl_cdf_fdist_Pinv fails
-// to converge for some large dof); d2 = infinity is chi2(d1) / d1.
-double FQuantile(double p, double d1, double d2) {
-  if (!std::isfinite(d2)) return ChiSquareQuantile(p, d1) / d1;
-  gsl_set_error_handler_off();
-  double lo = 0, hi = 1;
-  while (gsl_cdf_fdist_P(hi, d1, d2) < p && hi < 1e12) hi *= 2;
-  for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (gsl_cdf_fdist_P(mid, d1, d2) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+using fitting::FQuantile;  // the project's one set of quantiles (fitting/statistics.hpp)
 
 ReplicaRatio Ratio(double sd, double rms_se, double dof, double se_dof, const ReplicaCheckOptions& o) {
   ReplicaRatio r;
@@ -205,4 +154,4 @@ std::vector<ReplicaRow> CheckReplicas(const std::vector<ReplicaValue>& values,
   return rows;
 }
 
-}  // namespace granrheo::dem
+}  // namespace granrheo::workflow
