@@ -6,10 +6,10 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 
 #include "dem/contact/law.hpp"
-#include "dem/h5util.hpp"
-#include "dem/simulation.hpp"
+#include "dem/simulation_error.hpp"
 
 namespace granrheo::dem {
 
@@ -546,78 +546,48 @@ ContactSnapshot Engine::Contacts() const {
   return out;
 }
 
-void Engine::Save(H5::Group& g) const {
-  using namespace h5;
-  WriteVector(g, "x", p_.x);
-  WriteVector(g, "y", p_.y);
-  WriteVector(g, "vx", p_.vx);
-  WriteVector(g, "vy", p_.vy);
-  WriteVector(g, "omega", p_.omega);
-  WriteVector(g, "radius", p_.radius);
-  WriteVector(g, "fx", p_.fx);
-  WriteVector(g, "fy", p_.fy);
-  WriteVector(g, "torque", p_.torque);
-  WriteVector(g, "id", p_.id);
-  if (!p_.afx.empty()) {
-    WriteVector(g, "afx", p_.afx);
-    WriteVector(g, "afy", p_.afy);
-  }
-  WriteVector(g, "pair_i", pairs_.i);
-  WriteVector(g, "pair_j", pairs_.j);
-  WriteVector(g, "pair_sy", pairs_.sy);
-  WriteVector(g, "pair_history", pairs_.history);
-  WriteVector(g, "pair_xshift", pairs_.xshift);
-  WriteVector(g, "x0", x0_);
-  WriteVector(g, "y0", y0_);
-  WriteScalar(g, "L", box_.L);
-  WriteScalar(g, "h", box_.h);
-  WriteScalar(g, "offset", box_.offset);
-  WriteScalar(g, "shear_rate", box_.shear_rate);
-  WriteScalar(g, "h0", h0_);
-  WriteScalar(g, "offset_since", offset_since_);
-  WriteScalar(g, "strain", strain_);
-  WriteScalar(g, "time", time_);
-  WriteScalar(g, "steps", steps_);
-  WriteScalar(g, "rebuilds", rebuilds_);
-  WriteScalar(g, "lost_histories", lost_histories_);
-  WriteScalar(g, "syy_contact", syy_contact_);
-  WriteScalar(g, "syy_kinetic", syy_kinetic_);
-  WriteScalar(g, "max_overlap", max_overlap_);
-  WriteScalar(g, "barostat", static_cast<std::int64_t>(config_.barostat));
-  WriteScalar(g, "fixed_height_rate", config_.fixed_height_rate);
+EngineState Engine::State() const {
+  EngineState st;
+  st.particles = p_;
+  st.particles.inv_mass.clear();
+  st.particles.inv_inertia.clear();
+  st.pairs = pairs_;
+  st.pairs.syd.clear();
+  st.x0 = x0_;
+  st.y0 = y0_;
+  st.box = box_;
+  st.h0 = h0_;
+  st.offset_since = offset_since_;
+  st.strain = strain_;
+  st.time = time_;
+  st.steps = steps_;
+  st.rebuilds = rebuilds_;
+  st.lost_histories = lost_histories_;
+  st.syy_contact = syy_contact_;
+  st.syy_kinetic = syy_kinetic_;
+  st.max_overlap = max_overlap_;
+  st.barostat = config_.barostat;
+  st.fixed_height_rate = config_.fixed_height_rate;
+  return st;
 }
 
-void Engine::Load(const EngineConfig& config, const H5::Group& g) {
-  using namespace h5;
+void Engine::Restore(const EngineConfig& config, EngineState st) {
   config_ = config;
   if (config_.threads < 1) config_.threads = 1;
-  ParticleArrays p;
-  p.x = ReadVector<double>(g, "x");
-  p.y = ReadVector<double>(g, "y");
-  p.vx = ReadVector<double>(g, "vx");
-  p.vy = ReadVector<double>(g, "vy");
-  p.omega = ReadVector<double>(g, "omega");
-  p.radius = ReadVector<double>(g, "radius");
-  p.fx = ReadVector<double>(g, "fx");
-  p.fy = ReadVector<double>(g, "fy");
-  p.torque = ReadVector<double>(g, "torque");
-  p.id = ReadVector<std::int32_t>(g, "id");
+  ParticleArrays& p = st.particles;
   const std::size_t n = p.x.size();
   for (auto* v : {&p.y, &p.vx, &p.vy, &p.omega, &p.radius, &p.fx, &p.fy, &p.torque})
     if (v->size() != n) throw std::runtime_error("checkpoint: particle arrays differ in length");
   if (p.id.size() != n) throw std::runtime_error("checkpoint: id array has the wrong length");
+  std::vector<double> afx = std::move(p.afx), afy = std::move(p.afy);
+  p.afx.clear();
+  p.afy.clear();
   p_ = std::move(p);
   InitMasses();
-  pairs_.i = ReadVector<std::int32_t>(g, "pair_i");
-  pairs_.j = ReadVector<std::int32_t>(g, "pair_j");
-  pairs_.sy = ReadVector<std::int8_t>(g, "pair_sy");
-  pairs_.history = ReadVector<double>(g, "pair_history");
-  pairs_.xshift = ReadVector<double>(g, "pair_xshift");
+  pairs_ = std::move(st.pairs);
   pairs_.syd.assign(pairs_.sy.begin(), pairs_.sy.end());
-  x0_ = ReadVector<double>(g, "x0");
-  y0_ = ReadVector<double>(g, "y0");
-  // A checkpoint that loads must not crash the run later: every index and
-  // length the kernels trust is checked here.
+  x0_ = std::move(st.x0);
+  y0_ = std::move(st.y0);
   const std::size_t m = pairs_.i.size();
   if (pairs_.j.size() != m || pairs_.sy.size() != m || pairs_.history.size() != m || pairs_.xshift.size() != m)
     throw std::runtime_error("checkpoint: contact-pair arrays differ in length");
@@ -636,33 +606,32 @@ void Engine::Load(const EngineConfig& config, const H5::Group& g) {
     if (p_.id[i] < 0 || static_cast<std::size_t>(p_.id[i]) >= n)
       throw std::runtime_error("checkpoint: grain " + std::to_string(i) + " has an id outside 0.." + std::to_string(n - 1));
   }
-  box_.L = ReadScalar<double>(g, "L");
-  box_.h = ReadScalar<double>(g, "h");
-  box_.offset = ReadScalar<double>(g, "offset");
+  box_.L = st.box.L;
+  box_.h = st.box.h;
+  box_.offset = st.box.offset;
   if (!(box_.L > 0 && box_.h > 0 && std::isfinite(box_.L) && std::isfinite(box_.h) && std::isfinite(box_.offset)))
     throw std::runtime_error("checkpoint: the cell (L, h, offset) is not finite and positive");
-  SetShearRate(ReadScalar<double>(g, "shear_rate"));
-  h0_ = ReadScalar<double>(g, "h0");
-  offset_since_ = ReadScalar<double>(g, "offset_since");
-  strain_ = ReadScalar<double>(g, "strain");
-  time_ = ReadScalar<double>(g, "time");
-  steps_ = ReadScalar<std::int64_t>(g, "steps");
-  rebuilds_ = ReadScalar<std::int64_t>(g, "rebuilds");
-  lost_histories_ = ReadScalar<std::int64_t>(g, "lost_histories");
-  syy_contact_ = ReadScalar<double>(g, "syy_contact");
-  syy_kinetic_ = ReadScalar<double>(g, "syy_kinetic");
-  max_overlap_ = ReadScalar<double>(g, "max_overlap");
-  config_.barostat = ReadScalar<std::int64_t>(g, "barostat") != 0;
-  config_.fixed_height_rate = ReadScalar<double>(g, "fixed_height_rate");
+  SetShearRate(st.box.shear_rate);
+  h0_ = st.h0;
+  offset_since_ = st.offset_since;
+  strain_ = st.strain;
+  time_ = st.time;
+  steps_ = st.steps;
+  rebuilds_ = st.rebuilds;
+  lost_histories_ = st.lost_histories;
+  syy_contact_ = st.syy_contact;
+  syy_kinetic_ = st.syy_kinetic;
+  max_overlap_ = st.max_overlap;
+  config_.barostat = st.barostat;
+  config_.fixed_height_rate = st.fixed_height_rate;
   SetupWorkspaces();
-  // The filter's state, when the checkpoint has it and this run wants it
-  // (a checkpoint written without the filter starts it from F/m).
+  // The filter's state, when the state has it and this run wants it (one
+  // saved without the filter starts it from F/m).
   ResetAccelFilter();
-  if (config_.accel_filter_time > 0 && g.nameExists("afx") && g.nameExists("afy")) {
-    auto ax = ReadVector<double>(g, "afx"), ay = ReadVector<double>(g, "afy");
-    if (ax.size() != n || ay.size() != n) throw std::runtime_error("checkpoint: filtered accelerations have the wrong length");
-    p_.afx = std::move(ax);
-    p_.afy = std::move(ay);
+  if (config_.accel_filter_time > 0 && !afx.empty() && !afy.empty()) {
+    if (afx.size() != n || afy.size() != n) throw std::runtime_error("checkpoint: filtered accelerations have the wrong length");
+    p_.afx = std::move(afx);
+    p_.afy = std::move(afy);
   }
 }
 

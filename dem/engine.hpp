@@ -22,8 +22,6 @@
 #include "dem/scene.hpp"
 #include "dem/state.hpp"
 
-namespace H5 { class Group; }
-
 namespace granrheo::dem {
 
 struct EngineConfig {
@@ -62,6 +60,22 @@ struct ContactSnapshot {
   std::vector<double> delta;
   std::vector<double> ft, fn;
   std::size_t size() const { return i.size(); }
+};
+
+// What a checkpoint keeps of an engine (its data, apart from the config,
+// its model, which the caller gives again): particles, contact pairs with
+// their histories, the cell, the clock and the counters. The workspace
+// (chunks, buffers) is rebuilt from it. Written by dem/io/engine_state.*.
+struct EngineState {
+  ParticleArrays particles;  // inv_mass and inv_inertia are not kept (derived); afx, afy when filtered
+  NeighbourPairs pairs;      // i, j, sy, history, xshift (syd is derived)
+  std::vector<double> x0, y0;  // positions at the last rebuild
+  LeesEdwardsBox box{};
+  double h0 = 1, offset_since = 0, strain = 0, time = 0;
+  std::int64_t steps = 0, rebuilds = 0, lost_histories = 0;
+  double syy_contact = 0, syy_kinetic = 0, max_overlap = 0;
+  bool barostat = false;
+  double fixed_height_rate = 0;
 };
 
 class Engine {
@@ -109,9 +123,11 @@ class Engine {
   // Recomputes every touching contact with the contact law (no history update).
   ContactSnapshot Contacts() const;
 
-  void Save(H5::Group& group) const;
+  EngineState State() const;
   // Restores the whole state; the config (parameters) comes from the caller.
-  void Load(const EngineConfig& config, const H5::Group& group);
+  // Throws std::runtime_error ("checkpoint: ...") on any index or length the
+  // kernels would trust, so that a state that loads never crashes a run.
+  void Restore(const EngineConfig& config, EngineState state);
 
   void Rebuild();
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "dem/simulation.hpp"
+#include "dem/simulation_error.hpp"
 
 namespace granrheo::dem {
 

@@ -16,6 +16,7 @@
 
 #include "dem/engine.hpp"
 #include "dem/h5util.hpp"
+#include "dem/io/engine_state.hpp"
 #include "dem/observers.hpp"
 #include "dem/packing.hpp"
 
@@ -338,7 +339,7 @@ void Simulation::Save(H5::Group& group) const {
   rng << s.rng;
   WriteString(group, "rng", rng.str());
   H5::Group eg = group.createGroup("engine");
-  s.engine.Save(eg);
+  io::WriteEngineState(eg, s.engine.State());
 }
 
 void Simulation::Load(const H5::Group& group) {
@@ -352,7 +353,7 @@ void Simulation::Load(const H5::Group& group) {
   EngineConfig cfg = s.MakeConfig();
   const H5::Group eg = group.openGroup("engine");
   s.engine = Engine();
-  s.engine.Load(cfg, eg);
+  s.engine.Restore(cfg, io::ReadEngineState(eg));
   s.prepared = true;
 }
 
@@ -364,7 +365,7 @@ double Simulation::WarmStart(const H5::Group& group) {
   if (!(donor_I > 0)) throw std::invalid_argument("warm start: the donor's I is not positive");
   EngineConfig cfg = s.MakeConfig();
   s.engine = Engine();
-  s.engine.Load(cfg, group.openGroup("engine"));
+  s.engine.Restore(cfg, io::ReadEngineState(group.openGroup("engine")));
   s.engine.SetShearRate(s.params.shear_rate);
   // gammadot = I in units d = rho = P = 1; the peculiar velocity about the
   // mid-height flow, u = v - gammadot (y - h/2), is image-invariant.

@@ -16,6 +16,7 @@
 
 #include "dem/sample.hpp"
 #include "dem/scene.hpp"
+#include "dem/simulation_error.hpp"
 
 namespace H5 { class Group; }
 
@@ -92,12 +93,6 @@ struct SimulationOptions {
   double MaxOverlapFor(const Scene& scene) const;
 };
 
-// Thrown when the flow blows up (overlap beyond the limit, a NaN) or a scene
-// is refused (e.g. a time step beyond the stability limit).
-class SimulationError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 class Simulation {
  public:
