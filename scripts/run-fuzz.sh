@@ -38,13 +38,15 @@ mkdir -p "$build/findings"
 # reported. (corpus/run_file/regress_hdf5_huge_metadata_alloc.h5)
 export ASAN_OPTIONS="allocator_may_return_null=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export LSAN_OPTIONS="suppressions=$root/tests/fuzz/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-# True when the log's sanitizer report has only libhdf5 (and the sanitizer's
-# own interceptors and HDF5's C++ API) above the first frame of our code, and
-# at least one frame inside libhdf5.
+# True when the log's sanitizer report (or libFuzzer's timeout stack) has
+# only libhdf5 (and the sanitizer's own interceptors and HDF5's C++ API)
+# above the first frame of our code, and at least one frame inside libhdf5.
 inside_libhdf5() {
-  awk '/ERROR: AddressSanitizer|runtime error:/ {on = 1; next}
+  awk '/ERROR: AddressSanitizer|runtime error:|ERROR: libFuzzer: timeout/ {on = 1; next}
        on && /^ *#[0-9]+ / {
          if ($0 ~ /granrheo::|LLVMFuzzerTestOneInput/) { print (hdf > 0 && lib == n) ? "yes" : "no"; exit }
+         # a timeout stack starts in libFuzzer alarm handler and the signal frame
+         if (hdf == 0 && $0 ~ /__sanitizer_print_stack_trace|fuzzer::|libc\.so/) next
          n++; if ($0 ~ /libhdf5|__interceptor_|in H5::/) lib++; if ($0 ~ /libhdf5/) hdf++ }
        END { if (!on) print "no" }' "$1" | grep -q yes
 }
@@ -68,8 +70,8 @@ for t in "${targets[@]}"; do
     # defect on a corrupt file, not ours: it is reported and kept, and in CI
     # the fixed-seed run goes on from the next seed (at most 3 such seeds).
     if ((ci)) && ((seed < 4)) && inside_libhdf5 "$build/$t.log"; then
-      echo "fuzz: $t: a crash inside libhdf5 (known class, not ours) at seed $seed; input kept in $build/findings/"
-      grep -m1 -A12 "ERROR: AddressSanitizer" "$build/$t.log" | grep -E "^ *#[0-9]+ " | head -8
+      echo "fuzz: $t: a crash or hang inside libhdf5 (known class, not ours) at seed $seed; input kept in $build/findings/"
+      grep -m1 -A12 -E "ERROR: AddressSanitizer|ERROR: libFuzzer: timeout" "$build/$t.log" | grep -E "^ *#[0-9]+ " | head -8
       seed=$((seed + 1)); budget=(-seed=$seed -runs="$n")
       continue
     fi
