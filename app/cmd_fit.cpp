@@ -21,6 +21,7 @@
 #include "fitting/dataset.hpp"
 #include "fitting/paper.hpp"
 #include "fitting/paper_audit.hpp"
+#include "fitting/law_table.hpp"
 #include "fitting/pipeline.hpp"
 #include "fitting/synthetic.hpp"
 #include "granrheo/version.hpp"
@@ -30,6 +31,25 @@ namespace gf = granrheo::fitting;
 namespace fs = std::filesystem;
 
 namespace {
+
+// --laws' help from the law table: every name (and alias), and which the
+// default fits.
+const std::string& LawsHelp() {
+  static const std::string text = [] {
+    std::string all, always, extras;
+    for (const auto& spec : granrheo::fitting::LawTable()) {
+      std::string name = spec.name;
+      for (const auto& a : spec.aliases) name += " (or " + a + ")";
+      all += (all.empty() ? "" : ", ") + name;
+      if (spec.default_use == granrheo::fitting::DefaultUse::kAlways)
+        always += (always.empty() ? "" : ",") + std::string(spec.name);
+      else if (spec.default_use == granrheo::fitting::DefaultUse::kWhereColumnsExist)
+        extras += (extras.empty() ? "" : ", ") + std::string(spec.name);
+    }
+    return "comma list of " + all + " (default: " + always + ", and " + extras + " where their columns exist)";
+  }();
+  return text;
+}
 
 constexpr const char* kName = "granrheo fit";
 
@@ -98,16 +118,14 @@ int granrheo::app::RunFit(int argc, char** argv) {
   unsigned long long seed = 0;
   po::options_description opts(
       "usage: granrheo fit (--data FILE... | --synthetic SEED | --paper-audit) [options]\n\n"
-      "Fits mu_d, mu (g), phi, F0 and the extras quasi_static, acceleration, kappa to\n"
-      "measurements and prints a table beside the paper's constants.\n\noptions");
+      "Fits the paper's laws (--laws) to measurements and prints a table beside the\n"
+      "paper's constants.\n\noptions");
   opts.add_options()
       ("help,h", "show this help")
       ("data", po::value(&data)->multitoken()->composing(),
        "measurements files, CSV or HDF5 (.h5): --data a.csv b.h5 (what a glob gives) or repeated; "
        "all are fitted as one dataset, each point keeping its source file and line")
-      ("laws", po::value(&laws),
-       "comma list of mu_d, mu (or g), mu_joint, phi, F0, quasi_static, acceleration, kappa "
-       "(default: mu_d,mu,phi,F0 plus the extras whose columns exist)")
+      ("laws", po::value(&laws), LawsHelp().c_str())
       ("mode", po::value(&mode)->default_value(mode),
        "staged (mu_d fixed from the C = 0 fit, the paper's way) or joint (all five together)")
       ("out", po::value(&out_dir),

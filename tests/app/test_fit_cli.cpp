@@ -10,9 +10,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "fitting/dataset.hpp"
+#include "fitting/law_table.hpp"
 #include "fitting/paper.hpp"
 #include "fitting/synthetic.hpp"
 
@@ -269,3 +271,37 @@ TEST_F(FitCli, MissingSeColumnIsRefusedUnlessUnweightedIsAsked) {
   const Result ok = Run("--data " + a + " --laws mu_d --unweighted");
   EXPECT_EQ(ok.code, 0) << ok.err;
 }
+
+namespace {
+
+// --laws' help lists every law of the table (it was typed by hand and had
+// gone stale: no acceleration_filtered).
+TEST_F(FitCli, HelpNamesEveryLawOfTheTable) {
+  const Result r = Run("--help");
+  ASSERT_EQ(r.code, 0);
+  std::string help = r.out;
+  for (char& c : help)
+    if (c == '\n') c = ' ';
+  std::string squeezed;
+  for (char c : help)
+    if (!(c == ' ' && !squeezed.empty() && squeezed.back() == ' ')) squeezed += c;
+  const auto a = squeezed.find("comma list of "), b = squeezed.find("(default:");
+  ASSERT_TRUE(a != std::string::npos && b != std::string::npos && a < b) << squeezed;
+  std::string listed = squeezed.substr(a + 14, b - a - 14);
+  for (char& c : listed)
+    if (c == '(' || c == ')') c = ',';
+  std::set<std::string> names;
+  std::istringstream words(listed);
+  for (std::string w; std::getline(words, w, ',');) {
+    while (!w.empty() && w.front() == ' ') w.erase(0, 1);
+    while (!w.empty() && w.back() == ' ') w.pop_back();
+    if (w.rfind("or ", 0) == 0) w = w.substr(3);
+    names.insert(w);
+  }
+  for (const auto& spec : granrheo::fitting::LawTable()) {
+    EXPECT_TRUE(names.count(spec.name)) << spec.name << " missing from: " << listed;
+    for (const auto& alias : spec.aliases) EXPECT_TRUE(names.count(alias)) << alias;
+  }
+}
+
+}  // namespace
