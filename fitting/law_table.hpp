@@ -2,7 +2,8 @@
 // The law registry: everything the fitter, the dataset validator and the
 // pipeline know about a law, in one row of LawTable() (the way Ceres's
 // examples/nist.cc declares a model once). Adding a law is one functor in
-// fitting/laws.hpp, one Law value and one row in fitting/law_table.cpp.
+// fitting/laws.hpp, one Law value and one row in fitting/law_table.cpp
+// (designated initializers: a field left out takes its default below).
 
 #include <map>
 #include <string>
@@ -46,21 +47,21 @@ struct StartInput {
 
 struct LawSpec {
   Law law;
-  const char* name;                 // as --laws and the tables spell it
-  std::vector<std::string> aliases;  // other accepted names ("g" for mu)
+  const char* name;                       // as --laws and the tables spell it
+  std::vector<std::string> aliases = {};  // other accepted names ("g" for mu)
   Model (*make_model)(std::string name);  // laws::MakeModel<Functor>
-  std::vector<std::string> fitted;  // free parameters, in the functor's order
-  std::vector<std::string> must_fix;  // parameters FitOptions::fixed must give
-  const char* must_fix_why;
-  const char* y_column;             // dataset column fitted
-  const char* aux_column;           // dataset column passed as ModelPoint::aux, or ""
-  std::vector<std::string> columns;  // dataset columns required (inputs and y)
-  std::vector<DomainRule> domain;
-  std::map<std::string, double> lower_bounds;  // defaults; FitOptions overrides
+  std::vector<std::string> fitted;        // free parameters, in the functor's order
+  std::vector<std::string> must_fix = {};  // parameters FitOptions::fixed must give
+  const char* must_fix_why = "";
+  const char* y_column;                   // dataset column fitted
+  const char* aux_column = "";            // dataset column passed as ModelPoint::aux, or ""
+  std::vector<std::string> columns;       // dataset columns required (inputs and y)
+  std::vector<DomainRule> domain = {};
+  std::map<std::string, double> lower_bounds = {};  // defaults; FitOptions overrides
   std::vector<double> (*start)(const StartInput&);
   RowSelection rows;
-  Upstream upstream;
-  DefaultUse default_use;
+  Upstream upstream = Upstream::kNone;
+  DefaultUse default_use = DefaultUse::kAlways;
   const char* note = "";  // said beside every fit of this law
 
   std::string SigmaColumn() const { return std::string(y_column) + "_se"; }
