@@ -366,19 +366,42 @@ void Engine::ComputeForces(const Law& law_ref) {
   max_overlap_ = maxd;
 }
 
+// One velocity-Verlet step under the barostat, in its named stages:
+// plan the cell's change, kick and drift, move the cell, rebuild the list
+// when a pair could have come into contact unseen, forces, kick again.
 void Engine::Step() {
+  const StepPlan plan = PlanStep();
+  const Displacements u = KickDrift(plan);
+  AdvanceCell(plan, u);
+  RebuildIfNeeded(plan, u);
+  ForcesDispatch();
+  CheckOverlap();
+  SecondKick(plan);
+}
+
+// The barostat's height rate, and the cell's stretch and shear over the step.
+Engine::StepPlan Engine::PlanStep() const {
+  StepPlan p;
+  p.dt = config_.dt;
+  p.hdt = 0.5 * p.dt;
+  const double rate = config_.barostat ? config_.barostat_law.Rate(barostat_syy()) : config_.fixed_height_rate;
+  p.s = std::exp(rate * p.dt);
+  p.doff = box_.shear_rate * box_.h * p.dt;
+  p.stretch_kick = box_.shear_rate * (p.s - 1);
+  p.half_h = 0.5 * box_.h;
+  // Affine map since the rebuild: x' = x + a y, y' = sfac y.
+  p.a = (offset_since_ + p.doff) / h0_;
+  p.sfac = box_.h * p.s / h0_;
+  return p;
+}
+
+// Half kick, drift and the height's stretch, fused in one pass; returns the
+// non-affine displacements since the rebuild (max, sum and ranges).
+Engine::Displacements Engine::KickDrift(const StepPlan& plan) {
   const int n = p_.size();
   const int T = static_cast<int>(chunks_.size());
-  const double dt = config_.dt, hdt = 0.5 * dt;
-  const double rate =
-      config_.barostat ? config_.barostat_law.Rate(barostat_syy()) : config_.fixed_height_rate;
-  const double s = std::exp(rate * dt);
-  const double doff = box_.shear_rate * box_.h * dt;
-  const double stretch_kick = box_.shear_rate * (s - 1), half_h = 0.5 * box_.h;
-  // Affine map since the rebuild: x' = x + a y, y' = sfac y.
-  const double a = (offset_since_ + doff) / h0_;
-  const double sfac = box_.h * s / h0_;
-
+  const double dt = plan.dt, hdt = plan.hdt, s = plan.s, stretch_kick = plan.stretch_kick, half_h = plan.half_h;
+  const double a = plan.a, sfac = plan.sfac;
   double* __restrict x = p_.x.data();
   double* __restrict y = p_.y.data();
   double* __restrict vx = p_.vx.data();
@@ -427,48 +450,69 @@ void Engine::Step() {
     double* out = &part[6 * c];
     out[0] = m; out[1] = sum; out[2] = uxlo; out[3] = uxhi; out[4] = uylo; out[5] = uyhi;
   }
-  double umax2 = 0, usum = 0, uxlo = 1e300, uxhi = -1e300, uylo = 1e300, uyhi = -1e300;
+  Displacements u;
   for (int c = 0; c < T; ++c) {
     const double* in = &part[6 * c];
-    umax2 = std::max(umax2, in[0]);
-    usum += in[1];
-    uxlo = std::min(uxlo, in[2]);
-    uxhi = std::max(uxhi, in[3]);
-    uylo = std::min(uylo, in[4]);
-    uyhi = std::max(uyhi, in[5]);
+    u.max2 = std::max(u.max2, in[0]);
+    u.sum2 += in[1];
+    u.xlo = std::min(u.xlo, in[2]);
+    u.xhi = std::max(u.xhi, in[3]);
+    u.ylo = std::min(u.ylo, in[4]);
+    u.yhi = std::max(u.yhi, in[5]);
   }
-  box_.AdvanceOffset(dt);
-  offset_since_ += doff;
-  box_.h *= s;
-  strain_ += box_.shear_rate * dt;
-  time_ += dt;
+  return u;
+}
+
+// The Lees-Edwards offset, the height, the clock; a NaN anywhere stops the run.
+void Engine::AdvanceCell(const StepPlan& plan, const Displacements& u) {
+  box_.AdvanceOffset(plan.dt);
+  offset_since_ += plan.doff;
+  box_.h *= plan.s;
+  strain_ += box_.shear_rate * plan.dt;
+  time_ += plan.dt;
   ++steps_;
-  if (!std::isfinite(usum) || !std::isfinite(box_.h)) {
+  if (!std::isfinite(u.sum2) || !std::isfinite(box_.h)) {
     std::ostringstream out;
     out << "flow blew up at step " << steps_ << " (time " << time_
         << "): a grain position or the cell height is not finite (NaN)";
     throw SimulationError(out.str());
   }
-  umax2_ = umax2;
-  // Non-affine displacements u_i = r_i - A r_i(rebuild) change any pair's
-  // separation by at most min(2 u_max, range of u) (translation invariant);
-  // the affine part changes a listed pair's separation by at most
-  // (|a| + |sfac - 1|) times its listed length. A pair listed at distance
-  // < r_i + r_j + skin cannot come into contact unnoticed while the sum < skin.
-  const double relative =
-      std::min(2 * std::sqrt(umax2), std::hypot(uxhi - uxlo, uyhi - uylo));
-  const double drift = (std::abs(a) + std::abs(sfac - 1)) * (2 * max_radius_ + config_.skin);
+  umax2_ = u.max2;
+}
+
+// Non-affine displacements u_i = r_i - A r_i(rebuild) change any pair's
+// separation by at most min(2 u_max, range of u) (translation invariant);
+// the affine part changes a listed pair's separation by at most
+// (|a| + |sfac - 1|) times its listed length. A pair listed at distance
+// < r_i + r_j + skin cannot come into contact unnoticed while the sum < skin.
+void Engine::RebuildIfNeeded(const StepPlan& plan, const Displacements& u) {
+  const double relative = std::min(2 * std::sqrt(u.max2), std::hypot(u.xhi - u.xlo, u.yhi - u.ylo));
+  const double drift = (std::abs(plan.a) + std::abs(plan.sfac - 1)) * (2 * max_radius_ + config_.skin);
   if (relative + drift >= config_.skin) Rebuild();
+}
 
-  ForcesDispatch();
-  if (max_overlap_ > config_.max_overlap) {
-    std::ostringstream out;
-    out << "flow blew up at step " << steps_ << " (time " << time_ << "): overlap "
-        << max_overlap_ << " exceeds max_overlap " << config_.max_overlap
-        << " (time step too large or grains too soft)";
-    throw SimulationError(out.str());
-  }
+void Engine::CheckOverlap() const {
+  if (max_overlap_ <= config_.max_overlap) return;
+  std::ostringstream out;
+  out << "flow blew up at step " << steps_ << " (time " << time_ << "): overlap " << max_overlap_
+      << " exceeds max_overlap " << config_.max_overlap << " (time step too large or grains too soft)";
+  throw SimulationError(out.str());
+}
 
+// The second half kick, the acceleration filter riding on it, and the
+// kinetic part of syy the barostat reads next step.
+void Engine::SecondKick(const StepPlan& plan) {
+  const int n = p_.size();
+  const int T = static_cast<int>(chunks_.size());
+  const double dt = plan.dt, hdt = plan.hdt;
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vy = p_.vy.data();
+  double* __restrict w = p_.omega.data();
+  const double* __restrict fx = p_.fx.data();
+  const double* __restrict fy = p_.fy.data();
+  const double* __restrict tq = p_.torque.data();
+  const double* __restrict im = p_.inv_mass.data();
+  const double* __restrict iI = p_.inv_inertia.data();
   std::vector<double>& kin = kin_;
   // The acceleration filter (EngineConfig::accel_filter_time) rides on the
   // second half kick, which already holds F/m; without it the loop is unchanged.

@@ -135,6 +135,24 @@ class Engine {
   template <class Law> void ComputeForces(const Law& law_ref);
   template <class Law> void ContactsImpl(const Law& law, ContactSnapshot& out) const;
   template <class F> void DispatchLaw(F&& f) const;
+  // Step()'s stages (engine.cpp), in order.
+  struct StepPlan {
+    double dt, hdt;
+    double s;             // height factor over the step, exp(hdot/h dt)
+    double doff;          // Lees-Edwards offset change
+    double stretch_kick;  // gammadot (s - 1): the mean flow follows the stretch
+    double half_h;
+    double a, sfac;       // affine map since the rebuild: x' = x + a y, y' = sfac y
+  };
+  struct Displacements {  // non-affine, since the rebuild
+    double max2 = 0, sum2 = 0, xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
+  };
+  StepPlan PlanStep() const;
+  Displacements KickDrift(const StepPlan& plan);
+  void AdvanceCell(const StepPlan& plan, const Displacements& u);
+  void RebuildIfNeeded(const StepPlan& plan, const Displacements& u);
+  void CheckOverlap() const;
+  void SecondKick(const StepPlan& plan);
   void ForcesDispatch();  // contact (+ external) forces into p_.fx, fy, torque
   void SetupWorkspaces();
   bool TouchingAnyImage(int a, int b) const;  // overlapping under some image row (wrapped positions)

@@ -147,7 +147,7 @@ SnapshotFrame ReadFrame(const H5::Group& g, const std::string& where) {
 
 namespace {
 std::string FrameName(std::size_t k) {
-  char buf[16];
+  char buf[24];  // 20 digits of a size_t at most
   std::snprintf(buf, sizeof buf, "%06zu", k);
   return buf;
 }

@@ -37,7 +37,9 @@ TEST(RunParameters, NamesAndFlagsAreUnique) {
   std::set<std::string> names, flags;
   for (const auto& row : gd::RunParameterTable()) {
     EXPECT_TRUE(names.insert(std::string(row.group) + "/" + row.name).second) << row.name;
-    if (row.flag) EXPECT_TRUE(flags.insert(row.flag).second) << row.flag;
+    if (row.flag) {
+      EXPECT_TRUE(flags.insert(row.flag).second) << row.flag;
+    }
     EXPECT_EQ(row.flag == nullptr, row.set == nullptr) << row.name;
     EXPECT_NE(std::string(row.help), "") << row.name;
   }
@@ -72,7 +74,9 @@ TEST(RunParameters, EverySettableRowSetsItsOwnFieldExactly) {
       EXPECT_EQ(gd::ValueText(row.get(p)), text);
     }
     for (const auto& other : gd::RunParameterTable())
-      if (other.flag && &other != &row) EXPECT_EQ(other.get(p), other.get(base)) << other.flag;
+      if (other.flag && &other != &row) {
+        EXPECT_EQ(other.get(p), other.get(base)) << other.flag;
+      }
   }
   EXPECT_GE(settable, 25);
 }
