@@ -40,11 +40,16 @@ const std::string& LawsHelp() {
     for (const auto& spec : granrheo::fitting::LawTable()) {
       std::string name = spec.name;
       for (const auto& a : spec.aliases) name += " (or " + a + ")";
-      all += (all.empty() ? "" : ", ") + name;
-      if (spec.default_use == granrheo::fitting::DefaultUse::kAlways)
-        always += (always.empty() ? "" : ",") + std::string(spec.name);
-      else if (spec.default_use == granrheo::fitting::DefaultUse::kWhereColumnsExist)
-        extras += (extras.empty() ? "" : ", ") + std::string(spec.name);
+      // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "" + string here.
+      if (!all.empty()) all += ", ";
+      all += name;
+      if (spec.default_use == granrheo::fitting::DefaultUse::kAlways) {
+        if (!always.empty()) always += ",";
+        always += spec.name;
+      } else if (spec.default_use == granrheo::fitting::DefaultUse::kWhereColumnsExist) {
+        if (!extras.empty()) extras += ", ";
+        extras += spec.name;
+      }
     }
     return "comma list of " + all + " (default: " + always + ", and " + extras + " where their columns exist)";
   }();
@@ -110,16 +115,25 @@ std::vector<std::pair<std::string, std::string>> Settings(int argc, char** argv,
 
 }  // namespace
 
-int granrheo::app::RunFit(int argc, char** argv) {
+namespace {
+
+// fit's flags, as given.
+struct FitArgs {
   std::vector<std::string> data;
   std::string laws, mode = "staged", out_dir, loss = "trivial", paper_path, kappa_f0 = "law";
   std::string paper_se_missing = "none", write_synthetic;
   double loss_scale = 1, mu_d_cmax = 0, cohesive_cmin = 0, figure_k = 0, qs_imax = 0, noise = 1;
   unsigned long long seed = 0;
-  po::options_description opts(
-      "usage: granrheo fit (--data FILE... | --synthetic SEED | --paper-audit) [options]\n\n"
-      "Fits the paper's laws (--laws) to measurements and prints a table beside the\n"
-      "paper's constants.\n\noptions");
+  bool verbose = false, audit = false, synthetic = false, unweighted = false;
+};
+
+void AddFitOptions(po::options_description& opts, FitArgs& a) {
+  std::vector<std::string>& data = a.data;
+  std::string &laws = a.laws, &mode = a.mode, &out_dir = a.out_dir, &loss = a.loss, &paper_path = a.paper_path,
+              &kappa_f0 = a.kappa_f0, &paper_se_missing = a.paper_se_missing, &write_synthetic = a.write_synthetic;
+  double &loss_scale = a.loss_scale, &mu_d_cmax = a.mu_d_cmax, &cohesive_cmin = a.cohesive_cmin,
+         &figure_k = a.figure_k, &qs_imax = a.qs_imax, &noise = a.noise;
+  unsigned long long& seed = a.seed;
   opts.add_options()
       ("help,h", "show this help")
       ("data", po::value(&data)->multitoken()->composing(),
@@ -162,152 +176,127 @@ int granrheo::app::RunFit(int argc, char** argv) {
       ("write-synthetic", po::value(&write_synthetic), "also write the synthetic dataset as CSV")
       ("verbose,v", "print each fit's full report (estimates, correlation, chi2/dof, residuals)");
 
-  po::variables_map vm;
-  try {
-    // No abbreviated flags (--da is not --data); no word may be left unused.
-    const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm);
-    if (!unused.empty()) return BadInput("unexpected argument '" + unused + "'");
-  } catch (const po::error& e) {
-    return BadInput(e.what());
-  }
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
-  const bool verbose = vm.count("verbose") > 0;
-  // Ceres logs benign solver terminations through glog; the summaries carry them.
-  if (!verbose) FLAGS_minloglevel = 3;
+}
 
-  const bool audit = vm.count("paper-audit") > 0, synthetic = vm.count("synthetic") > 0;
-  if (data.empty() && !synthetic && !audit) return BadInput("give --data FILE, --synthetic SEED or --paper-audit");
-  if (!data.empty() && synthetic) return BadInput("--data and --synthetic are exclusive");
-  if (vm.count("write-synthetic") && !synthetic) return BadInput("--write-synthetic needs --synthetic SEED");
-
-  gf::PipelineOptions popt;
+// The pipeline's and the comparison's options from the flags: -1, or the exit code.
+int MakeOptions(const FitArgs& a, const po::variables_map& vm, gf::PipelineOptions& popt,
+                gf::ComparisonOptions& copt) {
   if (vm.count("laws")) {
-    popt.laws = SplitList(laws);
+    popt.laws = SplitList(a.laws);
     if (popt.laws.empty()) return BadInput("--laws: empty list");
   }
-  if (mode == "staged") popt.mode = gf::MuMode::kStaged;
-  else if (mode == "joint") popt.mode = gf::MuMode::kJoint;
-  else return BadInput("--mode: '" + mode + "' is not staged or joint");
-  if (loss == "trivial") popt.fit.loss = gf::LossKind::kTrivial;
-  else if (loss == "huber") popt.fit.loss = gf::LossKind::kHuber;
-  else if (loss == "cauchy") popt.fit.loss = gf::LossKind::kCauchy;
-  else return BadInput("--loss: '" + loss + "' is not trivial, huber or cauchy");
-  if (!(loss_scale > 0)) return BadInput("--loss-scale: must be > 0");
-  popt.fit.loss_scale = loss_scale;
+  if (a.mode == "staged") popt.mode = gf::MuMode::kStaged;
+  else if (a.mode == "joint") popt.mode = gf::MuMode::kJoint;
+  else return BadInput("--mode: '" + a.mode + "' is not staged or joint");
+  if (a.loss == "trivial") popt.fit.loss = gf::LossKind::kTrivial;
+  else if (a.loss == "huber") popt.fit.loss = gf::LossKind::kHuber;
+  else if (a.loss == "cauchy") popt.fit.loss = gf::LossKind::kCauchy;
+  else return BadInput("--loss: '" + a.loss + "' is not trivial, huber or cauchy");
+  if (!(a.loss_scale > 0)) return BadInput("--loss-scale: must be > 0");
+  popt.fit.loss_scale = a.loss_scale;
   popt.fit.absolute_sigma = vm.count("absolute-sigma") > 0;
   popt.fit.profile_intervals = vm.count("no-profile") == 0;
-  if (!(mu_d_cmax >= 0)) return BadInput("--mu-d-cmax: must be >= 0");
-  if (!(cohesive_cmin >= 0)) return BadInput("--cohesive-cmin: must be >= 0");
-  popt.mu_d_cmax = mu_d_cmax;
-  popt.cohesive_cmin = cohesive_cmin;
+  if (!(a.mu_d_cmax >= 0)) return BadInput("--mu-d-cmax: must be >= 0");
+  if (!(a.cohesive_cmin >= 0)) return BadInput("--cohesive-cmin: must be >= 0");
+  popt.mu_d_cmax = a.mu_d_cmax;
+  popt.cohesive_cmin = a.cohesive_cmin;
   if (vm.count("figure-k")) {
-    if (!(figure_k > 0)) return BadInput("--figure-k: must be > 0");
-    popt.figure_K = figure_k;
+    if (!(a.figure_k > 0)) return BadInput("--figure-k: must be > 0");
+    popt.figure_K = a.figure_k;
   }
   if (vm.count("qs-imax")) {
-    if (!(qs_imax > 0)) return BadInput("--qs-imax: must be > 0");
-    popt.quasi_static_imax = qs_imax;
+    if (!(a.qs_imax > 0)) return BadInput("--qs-imax: must be > 0");
+    popt.quasi_static_imax = a.qs_imax;
   }
-  if (kappa_f0 == "law") popt.kappa_f0 = gf::KappaF0::kLaw;
-  else if (kappa_f0 == "measured") popt.kappa_f0 = gf::KappaF0::kMeasured;
-  else return BadInput("--kappa-f0: '" + kappa_f0 + "' is not law or measured");
+  if (a.kappa_f0 == "law") popt.kappa_f0 = gf::KappaF0::kLaw;
+  else if (a.kappa_f0 == "measured") popt.kappa_f0 = gf::KappaF0::kMeasured;
+  else return BadInput("--kappa-f0: '" + a.kappa_f0 + "' is not law or measured");
   popt.propagate_upstream = vm.count("no-propagate") == 0;
   popt.pool_replica_se = vm.count("no-pool-replicas") == 0;
   popt.drop_banded = vm.count("drop-banded") > 0;
-  gf::ComparisonOptions copt;
-  if (paper_se_missing == "none") copt.missing_paper_se = gf::MissingPaperSe::kNoVerdict;
-  else if (paper_se_missing == "zero") copt.missing_paper_se = gf::MissingPaperSe::kTreatAsZero;
-  else return BadInput("--paper-se-missing: '" + paper_se_missing + "' is not none or zero");
-  if (!(noise > 0)) return BadInput("--synthetic-noise: must be > 0");
-  if (!out_dir.empty()) {
+  if (a.paper_se_missing == "none") copt.missing_paper_se = gf::MissingPaperSe::kNoVerdict;
+  else if (a.paper_se_missing == "zero") copt.missing_paper_se = gf::MissingPaperSe::kTreatAsZero;
+  else return BadInput("--paper-se-missing: '" + a.paper_se_missing + "' is not none or zero");
+  if (!(a.noise > 0)) return BadInput("--synthetic-noise: must be > 0");
+  if (!a.out_dir.empty()) {
     std::error_code ec;
-    if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
-      return BadInput("--out: '" + out_dir + "' exists and is not a directory");
+    if (fs::exists(a.out_dir, ec) && !fs::is_directory(a.out_dir, ec))
+      return BadInput("--out: '" + a.out_dir + "' exists and is not a directory");
   }
+  return -1;
+}
 
-  gf::PaperConstants paper;
-  gf::PaperSampling sampling;
+// --paper-audit: prints the paper's cross-checks (and writes them with
+// --out). -1 to go on fitting, or the exit code when there is nothing to fit.
+int RunAudit(const FitArgs& a, const gf::PaperConstants& paper, const gf::PaperSampling& sampling,
+             std::string& report) {
   try {
-    paper = gf::ReadPaperConstants(paper_path);
-    sampling = gf::ReadPaperSampling(gf::SamplingPathFor(paper_path));
+    report = gf::AuditPaper(paper, sampling).Report();
   } catch (const std::exception& e) {
     return BadInput(std::string("--paper: ") + e.what());
   }
-
-  std::string audit_report;
-  if (audit) {
-    try {
-      audit_report = gf::AuditPaper(paper, sampling).Report();
-    } catch (const std::exception& e) {
-      return BadInput(std::string("--paper: ") + e.what());
-    }
-    std::cout << audit_report;
-    if (data.empty() && !synthetic) {
-      if (out_dir.empty()) return 0;
-      try {
-        fs::create_directories(out_dir);
-        gf::WriteFileAtomically((fs::path(out_dir) / "paper_audit.txt").string(), audit_report);
-      } catch (const std::exception& e) {
-        std::cerr << kName << ": " << e.what() << "\n";
-        return 1;
-      }
-      return 0;
-    }
-  }
-
-  gf::Dataset ds;
+  std::cout << report;
+  if (!a.data.empty() || a.synthetic) return -1;
+  if (a.out_dir.empty()) return 0;
   try {
-    if (synthetic) {
+    fs::create_directories(a.out_dir);
+    gf::WriteFileAtomically((fs::path(a.out_dir) / "paper_audit.txt").string(), report);
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+// The measurements, or a synthetic dataset from the paper's constants: -1, or the exit code.
+int LoadDataset(const FitArgs& a, const gf::PaperConstants& paper, const gf::PaperSampling& sampling,
+                gf::Dataset& ds) {
+  try {
+    if (a.synthetic) {
       auto so = gf::SyntheticOptions::FromPaper(paper, sampling);
-      so.seed = seed;
-      so.rel_noise_mu *= noise;
-      so.rel_noise_phi *= noise;
-      so.rel_noise_F *= noise;
-      so.rel_noise_A *= noise;
+      so.seed = a.seed;
+      so.rel_noise_mu *= a.noise;
+      so.rel_noise_phi *= a.noise;
+      so.rel_noise_F *= a.noise;
+      so.rel_noise_A *= a.noise;
       ds = gf::MakeSyntheticDataset(so);
       std::cout << "Synthetic dataset: " << so.Describe() << "\n  true constants:";
       for (const auto& [k, v] : so.truth) std::cout << " " << k << "=" << v;
       std::cout << "\n\n";
     } else {
-      ds = gf::ReadDatasets(data);
+      ds = gf::ReadDatasets(a.data);
     }
   } catch (const gf::DatasetError& e) {
     return BadInput(e.what());
   } catch (const std::out_of_range& e) {
     return BadInput(std::string("--paper: ") + e.what());
   }
+  return -1;
+}
 
-  gf::PipelineResult result;
-  try {
-    result = gf::RunPipeline(ds, popt);
-  } catch (const gf::DatasetError& e) {
-    return BadInput(e.what());
-  } catch (const std::invalid_argument& e) {
-    return BadInput(std::string("--laws: ") + e.what());
-  } catch (const std::exception& e) {
-    std::cerr << kName << ": fit failed: " << e.what() << "\n";
-    return 1;
+// An unweighted fit moves the constants (b: 0.56 -> 0.71 on the quick
+// data) and loses its misfit test; one table cell saying so was too quiet.
+// -1, or the exit code when a law lacks its SE column and --unweighted was not given.
+int RefuseUnweighted(const FitArgs& a, const gf::PipelineResult& result) {
+  if (a.unweighted) return -1;
+  std::string laws, columns;
+  for (const auto& f : result.fits) {
+    if (f.summary.weighted) continue;
+    laws += (laws.empty() ? "" : ", ") + f.law;
+    for (const auto& c : gf::SigmaColumns(gf::LawName(f.summary.law)))
+      if (columns.find(c) == std::string::npos) columns += (columns.empty() ? "" : ", ") + c;
   }
+  if (laws.empty()) return -1;
+  return BadInput("no standard errors for " + laws + " (column " + columns +
+                  " missing): the fit would be unweighted, every point equal and no misfit test; add the "
+                  "column, or pass --unweighted to fit so");
+}
 
-  // An unweighted fit moves the constants (b: 0.56 -> 0.71 on the quick
-  // data) and loses its misfit test; one table cell saying so was too quiet.
-  if (vm.count("unweighted") == 0) {
-    std::string laws, columns;
-    for (const auto& f : result.fits) {
-      if (f.summary.weighted) continue;
-      laws += (laws.empty() ? "" : ", ") + f.law;
-      for (const auto& c : gf::SigmaColumns(gf::LawName(f.summary.law)))
-        if (columns.find(c) == std::string::npos) columns += (columns.empty() ? "" : ", ") + c;
-    }
-    if (!laws.empty())
-      return BadInput("no standard errors for " + laws + " (column " + columns +
-                      " missing): the fit would be unweighted, every point equal and no misfit test; add the "
-                      "column, or pass --unweighted to fit so");
-  }
-  if (verbose) {
+// The comparison table on stdout and, with --out, in files. 0 or 1.
+int CompareAndWrite(const FitArgs& a, int argc, char** argv, const gf::PipelineOptions& popt,
+                    const gf::ComparisonOptions& copt, const gf::PaperConstants& paper,
+                    const gf::PipelineResult& result, const gf::Dataset& ds, const std::string& audit_report) {
+  if (a.verbose) {
     for (const auto& f : result.fits) {
       std::cout << f.summary.FullReport();
       for (const auto& n : f.notes) std::cout << "  note: " << n << "\n";
@@ -322,22 +311,82 @@ int granrheo::app::RunFit(int argc, char** argv) {
     return 1;
   }
   table.notes = result.notes;
-  table.settings = Settings(argc, argv, popt, mode, loss, synthetic ? std::to_string(seed) : "");
+  table.settings = Settings(argc, argv, popt, a.mode, a.loss, a.synthetic ? std::to_string(a.seed) : "");
   std::cout << table.Markdown();
-
   try {
-    if (!write_synthetic.empty()) gf::WriteCsv(ds, write_synthetic);
-    if (!out_dir.empty()) {
-      gf::WriteComparisonFiles(table, out_dir);
-      if (audit)
-        gf::WriteFileAtomically((fs::path(out_dir) / "paper_audit.txt").string(), audit_report);
-      std::cout << "\nWrote " << (fs::path(out_dir) / "comparison.{md,csv,json}").string() << ", "
-                << (fs::path(out_dir) / "covariance.csv").string() << ", "
-                << (fs::path(out_dir) / "residuals.csv").string() << "\n";
+    if (!a.write_synthetic.empty()) gf::WriteCsv(ds, a.write_synthetic);
+    if (!a.out_dir.empty()) {
+      gf::WriteComparisonFiles(table, a.out_dir);
+      if (a.audit) gf::WriteFileAtomically((fs::path(a.out_dir) / "paper_audit.txt").string(), audit_report);
+      std::cout << "\nWrote " << (fs::path(a.out_dir) / "comparison.{md,csv,json}").string() << ", "
+                << (fs::path(a.out_dir) / "covariance.csv").string() << ", "
+                << (fs::path(a.out_dir) / "residuals.csv").string() << "\n";
     }
   } catch (const std::exception& e) {
     std::cerr << kName << ": " << e.what() << "\n";
     return 1;
   }
   return 0;
+}
+
+}  // namespace
+
+int granrheo::app::RunFit(int argc, char** argv) {
+  FitArgs a;
+  po::options_description opts(
+      "usage: granrheo fit (--data FILE... | --synthetic SEED | --paper-audit) [options]\n\n"
+      "Fits the paper's laws (--laws) to measurements and prints a table beside the\n"
+      "paper's constants.\n\noptions");
+  AddFitOptions(opts, a);
+  po::variables_map vm;
+  try {
+    // No abbreviated flags (--da is not --data); no word may be left unused.
+    const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm);
+    if (!unused.empty()) return BadInput("unexpected argument '" + unused + "'");
+  } catch (const po::error& e) {
+    return BadInput(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  a.verbose = vm.count("verbose") > 0;
+  // Ceres logs benign solver terminations through glog; the summaries carry them.
+  if (!a.verbose) FLAGS_minloglevel = 3;
+  a.audit = vm.count("paper-audit") > 0;
+  a.synthetic = vm.count("synthetic") > 0;
+  a.unweighted = vm.count("unweighted") > 0;
+  if (a.data.empty() && !a.synthetic && !a.audit) return BadInput("give --data FILE, --synthetic SEED or --paper-audit");
+  if (!a.data.empty() && a.synthetic) return BadInput("--data and --synthetic are exclusive");
+  if (vm.count("write-synthetic") && !a.synthetic) return BadInput("--write-synthetic needs --synthetic SEED");
+
+  gf::PipelineOptions popt;
+  gf::ComparisonOptions copt;
+  if (const int code = MakeOptions(a, vm, popt, copt); code != -1) return code;
+  gf::PaperConstants paper;
+  gf::PaperSampling sampling;
+  try {
+    paper = gf::ReadPaperConstants(a.paper_path);
+    sampling = gf::ReadPaperSampling(gf::SamplingPathFor(a.paper_path));
+  } catch (const std::exception& e) {
+    return BadInput(std::string("--paper: ") + e.what());
+  }
+  std::string audit_report;
+  if (a.audit)
+    if (const int code = RunAudit(a, paper, sampling, audit_report); code != -1) return code;
+  gf::Dataset ds;
+  if (const int code = LoadDataset(a, paper, sampling, ds); code != -1) return code;
+  gf::PipelineResult result;
+  try {
+    result = gf::RunPipeline(ds, popt);
+  } catch (const gf::DatasetError& e) {
+    return BadInput(e.what());
+  } catch (const std::invalid_argument& e) {
+    return BadInput(std::string("--laws: ") + e.what());
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": fit failed: " << e.what() << "\n";
+    return 1;
+  }
+  if (const int code = RefuseUnweighted(a, result); code != -1) return code;
+  return CompareAndWrite(a, argc, argv, popt, copt, paper, result, ds, audit_report);
 }
