@@ -166,12 +166,157 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
   return RunSteadyShear(scene, simulation_options, run_options, RunControl{});
 }
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The run's timing and checkpoint bookkeeping across the loop.
+struct RunClock {
+  Clock::time_point t0, t_shear, last_checkpoint_time;
+  double earlier_seconds = 0;  // wall time of earlier sessions of this run
+  double session_start_strain = 0, last_checkpoint_strain = 0;
+};
+
+// The simulation a run starts from: the checkpoint's (resume), the donor's
+// (warm start) or a fresh preparation, and the loop state at its first
+// sample. nullptr when a signal stopped the preparation (r says so).
+std::shared_ptr<Simulation> StartRun(const Scene& scene, const RunControl& control, RunResult& r, RunLoopState& st,
+                                     RunClock& clock) {
+  const RunOptions& o = r.options;
+  std::shared_ptr<Simulation> sim;
+  if (control.resume_simulation) {
+    sim = control.resume_simulation;
+    if (!sim->prepared()) throw std::invalid_argument("RunSteadyShear: resume_simulation is not loaded");
+    st = control.resume_state;
+    if (st.samples.empty()) throw std::invalid_argument("RunSteadyShear: resume_state holds no samples");
+    clock.earlier_seconds = st.elapsed_seconds;
+    r.prepare_seconds = st.prepare_seconds;
+    r.resumed = true;
+    r.resumed_strain = st.samples.back().strain - st.base_strain;
+    r.warm_start = control.warm_start_note;  // a warm-started run resumed
+    return sim;
+  }
+  if (control.start_simulation) {
+    sim = control.start_simulation;
+    if (!sim->prepared()) throw std::invalid_argument("RunSteadyShear: start_simulation is not prepared");
+    r.warm_start = control.warm_start_note.empty() ? "warm start" : control.warm_start_note;
+  } else {
+    sim = std::make_shared<Simulation>(scene, r.simulation_options);
+    if (!sim->Prepare(control.stop)) {
+      r.interrupted = r.interrupted_in_preparation = true;
+      r.wall_seconds = r.prepare_seconds = Seconds(clock.t0);
+      return nullptr;
+    }
+  }
+  r.prepare_seconds = Seconds(clock.t0);
+  st.prepare_seconds = r.prepare_seconds;
+  const std::size_t expected =
+      static_cast<std::size_t>((o.window_strain + 2 * o.steady.min_transient_strain) / o.sample_strain) + 2;
+  st.samples.reserve(expected);
+  st.samples.push_back(sim->Observe());
+  st.base_strain = st.samples.front().strain;  // 0 after Prepare()
+  st.next_check = st.base_strain + o.check_strain;
+  st.planned = st.base_strain + std::max(o.steady.min_transient_strain, 0.0) + o.window_strain;
+  st.steady_strain = o.steady.min_transient_strain;
+  st.next_frame = 0;
+  KeepFrameIfDue(*sim, o, st);
+  return sim;
+}
+
+// Top of the loop, where `sim` and `st` are the whole state of the run: a
+// checkpoint when one is due or a signal came. Returns whether to stop.
+bool CheckpointOrStop(const RunControl& control, const Simulation& sim, RunLoopState& st, RunClock& clock,
+                      RunResult& r) {
+  const double strain = st.samples.back().strain - st.base_strain;
+  const bool stop = control.stop && *control.stop != 0;
+  const bool due_time =
+      control.checkpoint_every_seconds > 0 && Seconds(clock.last_checkpoint_time) >= control.checkpoint_every_seconds;
+  const bool due_strain = control.checkpoint_every_strain > 0 &&
+                          strain - clock.last_checkpoint_strain >= control.checkpoint_every_strain - 1e-12;
+  if (control.checkpoint && (stop || ((due_time || due_strain) && strain > clock.session_start_strain))) {
+    st.elapsed_seconds = clock.earlier_seconds + Seconds(clock.t0);
+    try {
+      control.checkpoint(sim, st);
+    } catch (const std::exception& e) {
+      if (stop || !control.checkpoint_failed) throw;
+      control.checkpoint_failed(e.what());
+    }
+    clock.last_checkpoint_time = Clock::now();
+    clock.last_checkpoint_strain = strain;
+  }
+  if (stop) {
+    r.interrupted = true;
+    r.interrupted_strain = strain;
+  }
+  return stop;
+}
+
+// Re-detects the steady start when due and decides whether the window is
+// complete: the full window, the committed SE-target window, or the cap.
+bool WindowComplete(const RunOptions& o, double strain, std::size_t min_for_mser, RunLoopState& st, RunResult& r) {
+  const auto& samples = st.samples;
+  const double cap = o.max_transient_strain + o.window_strain;
+  const bool at_cap = strain >= cap - 0.5 * o.sample_strain;
+  if (!((strain >= st.next_check || strain >= st.planned - 0.5 * o.sample_strain || at_cap) &&
+        samples.size() >= min_for_mser))
+    return false;
+  st.next_check = strain + o.check_strain;
+  const SteadyStart ss = DetectSteadyStart(samples, o.steady);
+  st.steady_strain = ss.index < samples.size() ? samples[ss.index].strain - st.base_strain : strain;
+  st.planned = std::min(cap, st.steady_strain + o.window_strain);
+  const double window = strain - st.steady_strain;
+  if (ss.index < samples.size() && window >= o.window_strain - 0.5 * o.sample_strain) return true;
+  if (AnyTarget(o) && window >= o.min_window_strain &&
+      samples.size() - ss.index >= 2 * static_cast<std::size_t>(o.blocking.min_blocks)) {
+    if (st.target_window <= 0) st.target_window = TargetWindow(samples, ss.index, window, o);
+    st.planned = std::min(st.planned, st.steady_strain + st.target_window);
+    if (window >= st.target_window - 0.5 * o.sample_strain) {
+      r.stopped_on_target = true;
+      return true;
+    }
+  }
+  return at_cap;
+}
+
+void ReportProgress(const RunOptions& run_options, double strain, const RunLoopState& st, const RunClock& clock) {
+  if (!run_options.progress) return;
+  RunProgress p;
+  p.strain = strain;
+  p.planned_strain = st.planned;
+  p.steady_strain = st.steady_strain;
+  p.elapsed_seconds = clock.earlier_seconds + Seconds(clock.t0);
+  const double rate = (strain - clock.session_start_strain) / std::max(1e-9, Seconds(clock.t_shear));
+  p.eta_seconds = strain > clock.session_start_strain ? (st.planned - strain) / rate : -1.0;
+  run_options.progress(p);
+}
+
+// The last frame, the series and frames into the result, the analysis.
+void FinishRun(std::shared_ptr<Simulation> sim, RunLoopState& st, const RunClock& clock, RunResult& r) {
+  const RunOptions& o = r.options;
+  if (!r.interrupted && o.frame_every_strain > 0 && (st.frames.empty() || st.frames.back().strain != sim->strain()))
+    st.frames.push_back(io::CaptureFrame(sim->engine(), sim->strain(), sim->time()));
+  r.target_window_strain = st.target_window;
+  r.samples = std::move(st.samples);
+  r.frames = std::move(st.frames);
+  if (!r.interrupted) AnalyzeRun(r);
+  r.wall_seconds = clock.earlier_seconds + Seconds(clock.t0);
+  r.steps = sim->steps();
+  r.neighbour_rebuilds = sim->neighbour_rebuilds();
+  r.simulation = std::move(sim);
+}
+
+}  // namespace
+
+// Start, then sample by sample: checkpoint or stop, advance, observe, test
+// the window, report progress; then finish. The loop state lives in `st`
+// (samples moved into r at the end), so that a checkpoint can be taken at
+// the top of any iteration.
 RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
                          const RunOptions& run_options, const RunControl& control) {
   if (const std::string bad = simulation_options.Validate(scene); !bad.empty()) throw std::invalid_argument(bad);
   if (const std::string bad = run_options.Validate(); !bad.empty()) throw std::invalid_argument(bad);
-
-  const auto t0 = std::chrono::steady_clock::now();
+  RunClock clock;
+  clock.t0 = Clock::now();
   RunResult r;
   r.scene = scene;
   r.options = run_options;
@@ -179,131 +324,24 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
   r.simulation_options = SimulationOptionsAsUsed(scene, simulation_options, run_options);
   const RunOptions& o = r.options;
 
-  // The loop state lives in `st` (samples moved into r at the end), so that a
-  // checkpoint can be taken at the top of any iteration.
   RunLoopState st;
-  std::shared_ptr<Simulation> sim;
-  double earlier_seconds = 0;  // wall time of earlier sessions of this run
-  if (control.resume_simulation) {
-    sim = control.resume_simulation;
-    if (!sim->prepared()) throw std::invalid_argument("RunSteadyShear: resume_simulation is not loaded");
-    st = control.resume_state;
-    if (st.samples.empty()) throw std::invalid_argument("RunSteadyShear: resume_state holds no samples");
-    earlier_seconds = st.elapsed_seconds;
-    r.prepare_seconds = st.prepare_seconds;
-    r.resumed = true;
-    r.resumed_strain = st.samples.back().strain - st.base_strain;
-    r.warm_start = control.warm_start_note;  // a warm-started run resumed
-  } else {
-    if (control.start_simulation) {
-      sim = control.start_simulation;
-      if (!sim->prepared()) throw std::invalid_argument("RunSteadyShear: start_simulation is not prepared");
-      r.warm_start = control.warm_start_note.empty() ? "warm start" : control.warm_start_note;
-    } else {
-      sim = std::make_shared<Simulation>(scene, r.simulation_options);
-      if (!sim->Prepare(control.stop)) {
-        r.interrupted = r.interrupted_in_preparation = true;
-        r.wall_seconds = r.prepare_seconds = Seconds(t0);
-        return r;
-      }
-    }
-    r.prepare_seconds = Seconds(t0);
-    st.prepare_seconds = r.prepare_seconds;
-    const std::size_t expected =
-        static_cast<std::size_t>((o.window_strain + 2 * o.steady.min_transient_strain) / o.sample_strain) + 2;
-    st.samples.reserve(expected);
-    st.samples.push_back(sim->Observe());
-    st.base_strain = st.samples.front().strain;  // 0 after Prepare()
-    st.next_check = st.base_strain + o.check_strain;
-    st.planned = st.base_strain + std::max(o.steady.min_transient_strain, 0.0) + o.window_strain;
-    st.steady_strain = o.steady.min_transient_strain;
-    st.next_frame = 0;
-    KeepFrameIfDue(*sim, o, st);
-  }
-  const auto t_shear = std::chrono::steady_clock::now();
-  const double session_start_strain = st.samples.back().strain - st.base_strain;
-
-  const double cap = o.max_transient_strain + o.window_strain;
+  std::shared_ptr<Simulation> sim = StartRun(scene, control, r, st, clock);
+  if (!sim) return r;
+  clock.t_shear = Clock::now();
+  clock.session_start_strain = st.samples.back().strain - st.base_strain;
+  clock.last_checkpoint_time = r.resumed ? clock.t_shear : clock.t0;
+  clock.last_checkpoint_strain = clock.session_start_strain;
   const std::size_t min_for_mser = 4 * static_cast<std::size_t>(std::max(1, o.steady.batch_size));
-  auto last_checkpoint_time = r.resumed ? t_shear : t0;
-  double last_checkpoint_strain = session_start_strain;
-  auto& samples = st.samples;
-
   for (;;) {
-    // Top of the loop: `sim` and `st` are the whole state of the run here.
-    {
-      const double strain = samples.back().strain - st.base_strain;
-      const bool stop = control.stop && *control.stop != 0;
-      const bool due_time = control.checkpoint_every_seconds > 0 &&
-                            Seconds(last_checkpoint_time) >= control.checkpoint_every_seconds;
-      const bool due_strain = control.checkpoint_every_strain > 0 &&
-                              strain - last_checkpoint_strain >= control.checkpoint_every_strain - 1e-12;
-      if (control.checkpoint && (stop || ((due_time || due_strain) && strain > session_start_strain))) {
-        st.elapsed_seconds = earlier_seconds + Seconds(t0);
-        try {
-          control.checkpoint(*sim, st);
-        } catch (const std::exception& e) {
-          if (stop || !control.checkpoint_failed) throw;
-          control.checkpoint_failed(e.what());
-        }
-        last_checkpoint_time = std::chrono::steady_clock::now();
-        last_checkpoint_strain = strain;
-      }
-      if (stop) {
-        r.interrupted = true;
-        r.interrupted_strain = strain;
-        break;
-      }
-    }
-
+    if (CheckpointOrStop(control, *sim, st, clock, r)) break;
     sim->Advance(o.sample_strain);
-    samples.push_back(sim->Observe());
+    st.samples.push_back(sim->Observe());
     KeepFrameIfDue(*sim, o, st);
-    const double strain = samples.back().strain - st.base_strain;
-
-    const bool at_cap = strain >= cap - 0.5 * o.sample_strain;
-    if ((strain >= st.next_check || strain >= st.planned - 0.5 * o.sample_strain || at_cap) &&
-        samples.size() >= min_for_mser) {
-      st.next_check = strain + o.check_strain;
-      const SteadyStart ss = DetectSteadyStart(samples, o.steady);
-      st.steady_strain = ss.index < samples.size() ? samples[ss.index].strain - st.base_strain : strain;
-      st.planned = std::min(cap, st.steady_strain + o.window_strain);
-      const double window = strain - st.steady_strain;
-      if (ss.index < samples.size() && window >= o.window_strain - 0.5 * o.sample_strain) break;
-      if (AnyTarget(o) && window >= o.min_window_strain &&
-          samples.size() - ss.index >= 2 * static_cast<std::size_t>(o.blocking.min_blocks)) {
-        if (st.target_window <= 0) st.target_window = TargetWindow(samples, ss.index, window, o);
-        st.planned = std::min(st.planned, st.steady_strain + st.target_window);
-        if (window >= st.target_window - 0.5 * o.sample_strain) {
-          r.stopped_on_target = true;
-          break;
-        }
-      }
-      if (at_cap) break;
-    }
-    if (run_options.progress) {
-      RunProgress p;
-      p.strain = strain;
-      p.planned_strain = st.planned;
-      p.steady_strain = st.steady_strain;
-      p.elapsed_seconds = earlier_seconds + Seconds(t0);
-      const double rate = (strain - session_start_strain) / std::max(1e-9, Seconds(t_shear));
-      p.eta_seconds = strain > session_start_strain ? (st.planned - strain) / rate : -1.0;
-      run_options.progress(p);
-    }
+    const double strain = st.samples.back().strain - st.base_strain;
+    if (WindowComplete(o, strain, min_for_mser, st, r)) break;
+    ReportProgress(run_options, strain, st, clock);
   }
-
-  if (!r.interrupted && o.frame_every_strain > 0 &&
-      (st.frames.empty() || st.frames.back().strain != sim->strain()))
-    st.frames.push_back(io::CaptureFrame(sim->engine(), sim->strain(), sim->time()));
-  r.target_window_strain = st.target_window;
-  r.samples = std::move(st.samples);
-  r.frames = std::move(st.frames);
-  if (!r.interrupted) AnalyzeRun(r);
-  r.wall_seconds = earlier_seconds + Seconds(t0);
-  r.steps = sim->steps();
-  r.neighbour_rebuilds = sim->neighbour_rebuilds();
-  r.simulation = std::move(sim);
+  FinishRun(std::move(sim), st, clock, r);
   return r;
 }
 
