@@ -1,6 +1,7 @@
 #pragma once
 // Small helpers shared by the subcommands (app/cmd_*.cpp).
 
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -65,6 +66,25 @@ inline std::string ParseStrictly(int argc, char** argv,
   po::store(parsed, vm);
   po::notify(vm);
   return "";
+}
+
+// ParseStrictly with every command's answers: -1 to go on; 0 after --help
+// (`opts` printed); 2 after a word no option takes or a boost error,
+// reported as `command` (ReportBadInput).
+inline int ParseOrHelp(int argc, char** argv, const boost::program_options::options_description& opts,
+                       boost::program_options::variables_map& vm, const char* command) {
+  try {
+    // No abbreviated flags (--da is not --data); no word may be left unused.
+    if (const std::string unused = ParseStrictly(argc, argv, opts, vm); !unused.empty())
+      return ReportBadInput(command, "unexpected argument '" + unused + "'");
+  } catch (const boost::program_options::error& e) {
+    return ReportBadInput(command, e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << opts << "\n";
+    return 0;
+  }
+  return -1;
 }
 
 }  // namespace granrheo::app

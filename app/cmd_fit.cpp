@@ -339,17 +339,7 @@ int granrheo::app::RunFit(int argc, char** argv) {
       "paper's constants.\n\noptions");
   AddFitOptions(opts, a);
   po::variables_map vm;
-  try {
-    // No abbreviated flags (--da is not --data); no word may be left unused.
-    const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm);
-    if (!unused.empty()) return BadInput("unexpected argument '" + unused + "'");
-  } catch (const po::error& e) {
-    return BadInput(e.what());
-  }
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
+  if (const int code = granrheo::app::ParseOrHelp(argc, argv, opts, vm, kName); code != -1) return code;
   a.verbose = vm.count("verbose") > 0;
   // Ceres logs benign solver terminations through glog; the summaries carry them.
   if (!a.verbose) FLAGS_minloglevel = 3;

@@ -333,17 +333,7 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
        "/data/reference/smoke) within bands of their combined SE (fitting/reference_check.hpp); "
        "writes DIR/reference_check.md, adds it to the report, and exits 1 when a run is outside its band");
   po::variables_map vm;
-  try {
-    // No abbreviated flags (--da is not --data); no word may be left unused.
-    const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm);
-    if (!unused.empty()) return BadInput("unexpected argument '" + unused + "'");
-  } catch (const po::error& e) {
-    return BadInput(e.what());
-  }
-  if (vm.count("help")) {
-    std::cout << opts << "\n";
-    return 0;
-  }
+  if (const int code = granrheo::app::ParseOrHelp(argc, argv, opts, vm, kName); code != -1) return code;
   if (o.jobs < 0) return BadInput("--jobs: must be >= 0 (0 = the number of cores)");
   if (vm.count("plan") && !vm["profile"].defaulted()) return BadInput("--plan and --profile are exclusive");
 
