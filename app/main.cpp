@@ -44,7 +44,15 @@ int main(int argc, char** argv) {
     PrintUsage(std::cerr);
     return 2;
   }
-  const std::string_view name = argv[1];
+  std::string_view name = argv[1];
+  // `granrheo help simulate` is `granrheo simulate --help` (it printed the command list).
+  static char help_flag[] = "--help";
+  if (name == "help" && argc >= 3) {
+    name = argv[2];
+    char* words[] = {argv[2], help_flag, nullptr};
+    for (const auto& c : kCommands)
+      if (c.name == name) return c.run(2, words);
+  }
   if (name == "--help" || name == "-h" || name == "help") {
     PrintUsage(std::cout);
     return 0;

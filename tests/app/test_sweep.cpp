@@ -291,3 +291,17 @@ TEST_F(Sweep, PlaceholderWordIsRefusedNotAHang) {
     EXPECT_NE(Err().find("which no option takes"), std::string::npos) << args << "\n" << Err();
   }
 }
+
+namespace {
+
+// `granrheo help sweep` is `granrheo sweep --help`, not the command list.
+TEST_F(Sweep, HelpCommandGivesTheCommandsHelp) {
+  ASSERT_EQ(RunCommand("help sweep"), 0) << Err();
+  EXPECT_NE(Out().find("usage: granrheo sweep"), std::string::npos) << Out();
+  ASSERT_EQ(RunCommand("help simulate"), 0) << Err();
+  EXPECT_NE(Out().find("usage: granrheo simulate"), std::string::npos) << Out();
+  ASSERT_EQ(RunCommand("help"), 0);
+  EXPECT_NE(Out().find("commands:"), std::string::npos) << Out();
+}
+
+}  // namespace
