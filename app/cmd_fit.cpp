@@ -6,6 +6,7 @@
 // written unless every fit ran; each file is written complete or not at all.
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <boost/program_options.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -276,20 +277,50 @@ int LoadDataset(const FitArgs& a, const gf::PaperConstants& paper, const gf::Pap
 
 // An unweighted fit moves the constants (b: 0.56 -> 0.71 on the quick
 // data) and loses its misfit test; one table cell saying so was too quiet.
-// -1, or the exit code when a law lacks its SE column and --unweighted was not given.
-int RefuseUnweighted(const FitArgs& a, const gf::PipelineResult& result) {
+// -1, or the exit code when a law's SE column is missing from the data and
+// --unweighted was not given. (A fit with no points is unweighted too: that
+// is RefuseTooFewPoints's to say, not a missing column.)
+int RefuseUnweighted(const FitArgs& a, const gf::PipelineResult& result, const gf::Dataset& ds) {
   if (a.unweighted) return -1;
   std::string laws, columns;
   for (const auto& f : result.fits) {
     if (f.summary.weighted) continue;
-    laws += (laws.empty() ? "" : ", ") + f.law;
+    std::string missing;
     for (const auto& c : gf::SigmaColumns(gf::LawName(f.summary.law)))
-      if (columns.find(c) == std::string::npos) columns += (columns.empty() ? "" : ", ") + c;
+      if (!ds.HasColumn(c) && columns.find(c) == std::string::npos) missing += (missing.empty() ? "" : ", ") + c;
+    if (missing.empty()) continue;
+    laws += (laws.empty() ? "" : ", ") + f.law;
+    columns += (columns.empty() ? "" : ", ") + missing;
   }
   if (laws.empty()) return -1;
   return BadInput("no standard errors for " + laws + " (column " + columns +
                   " missing): the fit would be unweighted, every point equal and no misfit test; add the "
                   "column, or pass --unweighted to fit so");
+}
+
+// A law left with fewer points than free parameters is named with the
+// points it had and how they were chosen (issue 21: a 1-row file, or a
+// --figure-k no row has, gave "not converged" rows and exit 0).
+int RefuseTooFewPoints(const gf::PipelineResult& result, const gf::Dataset& ds) {
+  std::string what;
+  for (const auto& f : result.fits) {
+    if (f.summary.n >= f.summary.p && f.summary.n > 0) continue;
+    std::string how;
+    for (const auto& n : f.notes) how += (how.empty() ? "" : "; ") + n;
+    what += "\n  " + f.law + ": " + std::to_string(f.summary.n) + " point(s), needs at least " +
+            std::to_string(std::max(1, f.summary.p)) + (how.empty() ? "" : " (" + how + ")");
+  }
+  if (what.empty()) return -1;
+  std::string ks;
+  if (ds.HasColumn("K")) {
+    std::vector<double> k = ds.Column("K");
+    std::sort(k.begin(), k.end());
+    k.erase(std::unique(k.begin(), k.end()), k.end());
+    for (double v : k) ks += (ks.empty() ? "" : ", ") + granrheo::app::Text(v);
+  }
+  return BadInput(std::to_string(ds.rows()) + " row(s) in the data leave too few points for:" + what +
+                  (ks.empty() ? "" : "\nthe data's K: " + ks + " (--figure-k chooses the figure-level fits' K)") +
+                  "\nchoose the laws with --laws, or add rows");
 }
 
 // The comparison table on stdout and, with --out, in files. 0 or 1.
@@ -377,6 +408,7 @@ int granrheo::app::RunFit(int argc, char** argv) {
     std::cerr << kName << ": fit failed: " << e.what() << "\n";
     return 1;
   }
-  if (const int code = RefuseUnweighted(a, result); code != -1) return code;
+  if (const int code = RefuseTooFewPoints(result, ds); code != -1) return code;
+  if (const int code = RefuseUnweighted(a, result, ds); code != -1) return code;
   return CompareAndWrite(a, argc, argv, popt, copt, paper, result, ds, audit_report);
 }

@@ -305,3 +305,25 @@ TEST_F(FitCli, HelpNamesEveryLawOfTheTable) {
 }
 
 }  // namespace
+
+namespace {
+
+// Too few points for a law is named with what it had and refused (issue 21,
+// trap 7: a 1-row file said "not converged", or blamed a missing SE column
+// the file had; a --figure-k no row has gave empty fits, both with exit 0).
+TEST_F(FitCli, TooFewPointsAreNamedPerLaw) {
+  const std::string one = Write("one.csv", "I,C,K,mu,mu_se,phi,phi_se\n0.01,0,0.001,0.3,0.01,0.8,0.001\n");
+  Result r = Run("--data " + one + " --laws mu_d,phi");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.err.find("mu_d: 1 point(s), needs at least 3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("phi: 1 point(s), needs at least 3"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("column mu_se missing"), std::string::npos) << r.err;
+  const std::string many = SyntheticCsv(3);
+  r = Run("--data " + many + " --figure-k 0.5");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.err.find("F0: 0 point(s), needs at least 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the data's K: "), std::string::npos) << r.err;
+  EXPECT_EQ(Run("--data " + many).code, 0);
+}
+
+}  // namespace
