@@ -45,10 +45,6 @@ using granrheo::app::Text;
 
 int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
-// Validate() messages start with the field name ("I = -1: must be > 0"):
-// name the flag that sets it (the parameter table knows which).
-std::string FlagFor(const std::string& message) { return gd::WithFlagName(message); }
-
 // Rough peak memory of a run, per grain: particle arrays, pair list with
 // histories, neighbour and cell lists (measured: peak RSS 20.7 MB at 200
 // grains, 22.3 MB at 5000, --threads 1, i.e. ~0.35 kB per grain; taken ~3x),
@@ -65,8 +61,6 @@ std::string Gigabytes(double bytes) {
   std::snprintf(buf, sizeof buf, bytes >= 1e11 ? "%.0f GB" : "%.3g GB", bytes / 1e9);
   return buf;
 }
-
-std::string PoMessage(const po::error& e) { return e.what(); }
 
 // The key of an INI line ("" for blanks, comments and sections).
 std::string ConfigKeyOf(const std::string& line) {
@@ -139,7 +133,7 @@ std::string ParseConfig(const std::string& path, const po::options_description& 
     std::string hint;
     if (name.find('.') != std::string::npos)
       hint = " (a [section] line prefixes its name to the keys below it; simulate's keys take no section)";
-    return where + ": " + PoMessage(e) + hint;
+    return where + ": " + std::string(e.what()) + hint;
   }
   return {};
 }
@@ -316,7 +310,7 @@ int granrheo::app::ParseSimulateOptions(int argc, char** argv, SimulateRequest& 
       return 0;
     }
   } catch (const po::error& e) {
-    return BadInput(PoMessage(e));
+    return BadInput(std::string(e.what()));
   }
   try {
     if (vm.count("config")) {
@@ -327,7 +321,7 @@ int granrheo::app::ParseSimulateOptions(int argc, char** argv, SimulateRequest& 
     po::notify(vm);
   } catch (const po::error& e) {
     std::string where = vm.count("config") ? " (command line or --config file)" : "";
-    return BadInput(PoMessage(e) + where);
+    return BadInput(std::string(e.what()) + where);
   }
   if (const std::string bad = SetParameters(vm, argc, argv, config_path, request.params); !bad.empty())
     return BadInput(bad);
@@ -341,8 +335,9 @@ std::string granrheo::app::CheckSimulateRequest(SimulateRequest& request) {
   const gd::RunOptions& run = request.params.run;
   const std::string& out_path = request.out_path;
   const std::string& csv_path = request.csv_path;
-  if (const std::string bad = sim.Validate(scene); !bad.empty()) return FlagFor(bad);
-  if (const std::string bad = run.Validate(); !bad.empty()) return FlagFor(bad);
+  // Validate() names a field; the user typed a flag ("--strain 0: ...", not window_strain).
+  if (const std::string bad = sim.Validate(scene); !bad.empty()) return gd::WithFlagName(bad);
+  if (const std::string bad = run.Validate(); !bad.empty()) return gd::WithFlagName(bad);
   const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
   const double threads = sim.threads > 0 ? sim.threads : static_cast<double>(cores > 0 ? cores : 1);
   if (const double need = (kBytesPerGrain + kBytesPerGrainThread * threads) * scene.grains,

@@ -134,16 +134,6 @@ const std::vector<std::pair<std::string, double>> kGHeld = {{"mu0", 1.0}, {"mu2"
 
 }  // namespace
 
-std::vector<std::string> LawConstants(const FigureLaw& law) {
-  std::vector<std::string> out;
-  for (const auto& name : gf::LawModel(law.law).parameter_names) {
-    bool held = false;
-    for (const auto& [h, v] : law.held) held = held || h == name;
-    if (!held) out.push_back(name);
-  }
-  return out;
-}
-
 const std::vector<FigureSpec>& ReportFigures() {
   using R = FigureRows;
   using V = FigureCurves;

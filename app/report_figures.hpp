@@ -64,8 +64,6 @@ struct FigureSpec {
   const char* extra = "";   // gnuplot lines added before `plot` (reference lines)
   const char* extra_plot = "";  // an extra plot element, e.g. "x title 'y = x'"
 };
-// The constants a figure's law needs from a table (its parameters but the held ones).
-std::vector<std::string> LawConstants(const FigureLaw& law);
 const std::vector<FigureSpec>& ReportFigures();
 
 // The paper's figures the report does not draw, each with the reason (the

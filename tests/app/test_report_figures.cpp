@@ -42,7 +42,7 @@ std::vector<Block> ReadBlocks(const fs::path& file) {
         blocks.push_back({line, {}});
       continue;
     }
-    EXPECT_FALSE(blocks.empty() || fresh && !blocks.back().xy.empty()) << "a block without its header";
+    EXPECT_FALSE(blocks.empty() || (fresh && !blocks.back().xy.empty())) << "a block without its header";
     fresh = false;
     std::istringstream s(line);
     double x = 0, y = 0;
