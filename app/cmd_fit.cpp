@@ -18,6 +18,7 @@
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "common/format.hpp"
 #include "fitting/compare.hpp"
 #include "fitting/dataset.hpp"
 #include "fitting/paper.hpp"
@@ -30,6 +31,7 @@
 namespace po = boost::program_options;
 namespace gf = granrheo::fitting;
 namespace fs = std::filesystem;
+namespace format = granrheo::format;
 
 namespace {
 
@@ -73,6 +75,9 @@ std::vector<std::string> SplitList(const std::string& s) {
   return out;
 }
 
+// The fewest %g digits that read back exactly. Not format::RoundTripG, whose
+// layout differs (100 and 1e+02, 1.23456789e+08 and 123456789): the settings
+// line of every comparison file keeps this text.
 std::string Shortest(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.17g", v);
@@ -316,7 +321,7 @@ int RefuseTooFewPoints(const gf::PipelineResult& result, const gf::Dataset& ds) 
     std::vector<double> k = ds.Column("K");
     std::sort(k.begin(), k.end());
     k.erase(std::unique(k.begin(), k.end()), k.end());
-    for (double v : k) ks += (ks.empty() ? "" : ", ") + granrheo::app::Text(v);
+    for (double v : k) ks += (ks.empty() ? "" : ", ") + format::Sig(v);
   }
   return BadInput(std::to_string(ds.rows()) + " row(s) in the data leave too few points for:" + what +
                   (ks.empty() ? "" : "\nthe data's K: " + ks + " (--figure-k chooses the figure-level fits' K)") +

@@ -8,7 +8,6 @@
 // 3 with --fail-on-low when a pooled row says the spectral SE is low.
 #include <boost/program_options.hpp>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -20,6 +19,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/workflow/sweep_files.hpp"
+#include "common/format.hpp"
 #include "dem/io/atomic_file.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
@@ -31,6 +31,7 @@ namespace po = boost::program_options;
 namespace fs = std::filesystem;
 namespace gd = granrheo::dem;
 namespace gw = granrheo::workflow;
+namespace format = granrheo::format;
 
 namespace {
 
@@ -94,18 +95,8 @@ Run Analyse(const fs::path& f, const gd::BlockingOptions& blocking) {
   return r;
 }
 
-std::string Short(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-
-std::string Fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "-";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
-}
+// "-" where a ratio or bound is not finite.
+std::string Fixed(double v, int digits) { return std::isfinite(v) ? format::Fixed(v, digits) : "-"; }
 
 }  // namespace
 
@@ -126,9 +117,9 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
        "reaches slower components, at a higher SE on white noise)")
       ("fail-on-low", po::bool_switch(&fail_on_low),
        "exit 3 when the pooled row of any quantity says the reported (spectral) SE is low")
-      ("confidence", po::value(&o.confidence)->default_value(o.confidence, Text(o.confidence)),
+      ("confidence", po::value(&o.confidence)->default_value(o.confidence, format::Sig(o.confidence)),
        "confidence of the interval on sd / rms(SE)")
-      ("tolerance", po::value(&o.tolerance)->default_value(o.tolerance, Text(o.tolerance)),
+      ("tolerance", po::value(&o.tolerance)->default_value(o.tolerance, format::Sig(o.tolerance)),
        "an SE is 'low' where the whole interval says it is low by more than this fraction")
       ("help,h", "show this help");
   po::variables_map vm;
@@ -207,11 +198,11 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
     for (const auto& row : rows) {
       const bool pooled = row.case_key.empty();
       md << "| " << (pooled ? "**pooled**" : row.case_key) << " | " << row.replicas << " | "
-         << (pooled ? "" : Short(row.mean)) << " | " << (pooled ? "" : Short(row.sd)) << " |";
+         << (pooled ? "" : format::Sig(row.mean, 4)) << " | " << (pooled ? "" : format::Sig(row.sd, 4)) << " |";
       for (std::size_t k = 0; k < std::size(kMethods); ++k) {
         const auto& r = row.by_method[k];
-        md << " " << (pooled ? "" : Short(r.rms_se)) << " | " << Fixed(r.ratio, 2) << " [" << Fixed(r.low, 2) << ", "
-           << Fixed(r.high, 2) << "] | " << (r.covered_runs > 0 ? Fixed(r.coverage, 2) : std::string("n/a")) << " | "
+        md << " " << (pooled ? "" : format::Sig(r.rms_se, 4)) << " | " << Fixed(r.ratio, 2) << " ["
+           << Fixed(r.low, 2) << ", " << Fixed(r.high, 2) << "] | " << (r.covered_runs > 0 ? Fixed(r.coverage, 2) : std::string("n/a")) << " | "
            << r.verdict << " |";
         if (k == 0 && r.verdict == "SE low") {
           ++low_rows;

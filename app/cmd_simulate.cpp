@@ -28,6 +28,7 @@
 #include "app/commands.hpp"
 #include "app/simulate_request.hpp"
 #include "app/workflow/run_case.hpp"
+#include "common/format.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
 #include "dem/run.hpp"
@@ -36,12 +37,11 @@
 namespace po = boost::program_options;
 namespace gd = granrheo::dem;
 namespace fs = std::filesystem;
+namespace format = granrheo::format;
 
 namespace {
 
 constexpr const char* kName = "granrheo simulate";
-
-using granrheo::app::Text;
 
 int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
@@ -57,9 +57,7 @@ double PhysicalMemoryBytes() {
 }
 
 std::string Gigabytes(double bytes) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, bytes >= 1e11 ? "%.0f GB" : "%.3g GB", bytes / 1e9);
-  return buf;
+  return (bytes >= 1e11 ? format::Fixed(bytes / 1e9, 0) : format::Sig(bytes / 1e9, 3)) + " GB";
 }
 
 // The key of an INI line ("" for blanks, comments and sections).
@@ -241,11 +239,11 @@ void AddIoOptions(po::options_description& io, granrheo::app::SimulateRequest& r
        "uninterrupted run at the same --threads)")
       ("checkpoint", po::value(&request.checkpoint_path),
        "checkpoint file (default: beside --out, run.h5 -> run.ckpt.h5; else beside --csv); removed when the run succeeds")
-      ("checkpoint-every", po::value(&request.checkpoint_every_seconds)->default_value(request.checkpoint_every_seconds, Text(request.checkpoint_every_seconds)),
+      ("checkpoint-every", po::value(&request.checkpoint_every_seconds)->default_value(request.checkpoint_every_seconds, format::Sig(request.checkpoint_every_seconds)),
        "write the checkpoint every this many seconds of wall time (0 = only on SIGINT/SIGTERM)")
-      ("checkpoint-strain", po::value(&request.checkpoint_every_strain)->default_value(request.checkpoint_every_strain, Text(request.checkpoint_every_strain)),
+      ("checkpoint-strain", po::value(&request.checkpoint_every_strain)->default_value(request.checkpoint_every_strain, format::Sig(request.checkpoint_every_strain)),
        "... and/or every this much strain (0 = off)")
-      ("progress-every", po::value(&request.progress_every_seconds)->default_value(request.progress_every_seconds, Text(request.progress_every_seconds)),
+      ("progress-every", po::value(&request.progress_every_seconds)->default_value(request.progress_every_seconds, format::Sig(request.progress_every_seconds)),
        "seconds between progress lines on stdout (when it is not a terminal) and in the log")
       ("help,h", "show this help");
 }
@@ -343,18 +341,18 @@ std::string granrheo::app::CheckSimulateRequest(SimulateRequest& request) {
   if (const double need = (kBytesPerGrain + kBytesPerGrainThread * threads) * scene.grains,
       have = PhysicalMemoryBytes();
       have > 0 && need > have)
-    return "--grains " + Text(scene.grains) + ": needs about " + Gigabytes(need) + " of memory; this machine has " +
-           Gigabytes(have);
+    return "--grains " + std::to_string(scene.grains) + ": needs about " + Gigabytes(need) +
+           " of memory; this machine has " + Gigabytes(have);
   for (const auto& [flag, v] : {std::pair{"--checkpoint-every", request.checkpoint_every_seconds},
                                 std::pair{"--checkpoint-strain", request.checkpoint_every_strain},
                                 std::pair{"--progress-every", request.progress_every_seconds}})
-    if (!(v >= 0) || !std::isfinite(v)) return std::string(flag) + " " + Text(v) + ": must be >= 0";
+    if (!(v >= 0) || !std::isfinite(v)) return std::string(flag) + " " + format::Sig(v) + ": must be >= 0";
   if (!out_path.empty()) {
     if (const std::string bad = CheckOutputPath("--out", out_path); !bad.empty()) return bad;
   }
   // Frames live only in the run file: without one they would be computed and lost.
   if (run.frame_every_strain > 0 && out_path.empty())
-    return "--snapshots " + Text(run.frame_every_strain) +
+    return "--snapshots " + format::Sig(run.frame_every_strain) +
            ": frames are kept in the run file's /frames group; give --out FILE.h5 (or --snapshot PREFIX "
            "for one final frame as files)";
   if (!csv_path.empty()) {

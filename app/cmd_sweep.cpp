@@ -42,6 +42,7 @@
 #include "app/workflow/case_runners.hpp"
 #include "app/workflow/sweep_files.hpp"
 #include "app/workflow/sweep_plan.hpp"
+#include "common/format.hpp"
 #include "dem/io/run_file.hpp"
 #include "dem/scene.hpp"
 
@@ -49,12 +50,11 @@ namespace po = boost::program_options;
 namespace fs = std::filesystem;
 namespace gd = granrheo::dem;
 namespace gw = granrheo::workflow;
+namespace format = granrheo::format;
 
 namespace {
 
 constexpr const char* kName = "granrheo sweep";
-
-using granrheo::app::Text;
 
 int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
 
@@ -64,7 +64,7 @@ std::vector<std::uint64_t> ParseSeeds(const std::string& text) {
   std::vector<std::uint64_t> out;
   for (double s : ParseList("--seeds", text)) {
     if (!(s >= 0) || s != std::floor(s) || s >= 18446744073709551616.0)
-      throw std::invalid_argument("--seeds: '" + Text(s) + "' is not a non-negative integer");
+      throw std::invalid_argument("--seeds: '" + format::Sig(s) + "' is not a non-negative integer");
     out.push_back(static_cast<std::uint64_t>(s));
   }
   return out;
@@ -95,15 +95,6 @@ std::vector<char*> Argv(std::vector<std::string>& words) {
 int CountCores() {
   const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
   return n > 0 ? static_cast<int>(n) : 1;
-}
-
-std::string Duration(double seconds) {
-  const long s = std::lround(std::max(0.0, seconds));
-  char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", s / 3600, s / 60 % 60);
-  else if (s >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
-  else std::snprintf(buf, sizeof buf, "%lds", s);
-  return buf;
 }
 
 // The last lines of a case's log, for a failure message.
@@ -143,7 +134,7 @@ class SweepProgress {
     cost_done_ += cases_[k].cost;
     cost_left_ -= cases_[k].cost;
     const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_[k]).count();
-    const std::string what = cases_[k].Label() + (ok ? ": done in " : ": FAILED after ") + Duration(took);
+    const std::string what = cases_[k].Label() + (ok ? ": done in " : ": FAILED after ") + format::Duration(took);
     if (terminal_ && ok) Status(what);
     else Line(what);
   }
@@ -155,8 +146,8 @@ class SweepProgress {
   std::string Counts() const {
     std::string eta = "ETA ?";
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    if (cost_done_ > 0) eta = "ETA " + Duration(elapsed * cost_left_ / cost_done_);
-    if (running_ == 0 && left_ == 0) eta = "took " + Duration(elapsed);
+    if (cost_done_ > 0) eta = "ETA " + format::Duration(elapsed * cost_left_ / cost_done_);
+    if (running_ == 0 && left_ == 0) eta = "took " + format::Duration(elapsed);
     // Appended, not "[" + ...: GCC 12 warns falsely (-Wrestrict) on that once inlined here.
     std::string s = "[";
     s += std::to_string(done_) + " done, " + std::to_string(running_) + " running, " + std::to_string(left_) +
@@ -450,7 +441,8 @@ int granrheo::app::RunSweep(int argc, char** argv) {
     return 0;
   }
   std::cout << kName << ": " << mine.size() << " case(s)"
-            << (plan.shard_count > 1 ? " in shard " + args.shard_text + " of " + Text(cases.size()) : "") << "; "
+            << (plan.shard_count > 1 ? " in shard " + args.shard_text + " of " + std::to_string(cases.size()) : "")
+            << "; "
             << runs.kept << " kept (run file answers the request), " << runs.todo.size() << " to run";
   if (mpi.size() > 1) std::cout << " on " << mpi.size() << " MPI ranks\n";
   else std::cout << ", " << std::min<std::size_t>(args.jobs, std::max<std::size_t>(runs.todo.size(), 1)) << " at a time\n";

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/format.hpp"
+
 namespace granrheo::dem {
 namespace {
 
@@ -254,14 +256,8 @@ std::string WithFlagName(const std::string& message) {
   return flag + ": " + message;
 }
 
-std::string ExactText(double x) {
-  // %g's layout (0.0001, not 1e-04) at the fewest digits that read back exactly.
-  char buf[64];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general).ptr);
-}
-
 std::string ValueText(const Value& value) {
-  if (const auto* d = std::get_if<double>(&value)) return ExactText(*d);
+  if (const auto* d = std::get_if<double>(&value)) return format::RoundTripG(*d);
   if (const auto* i = std::get_if<long long>(&value)) return std::to_string(*i);
   if (const auto* u = std::get_if<std::uint64_t>(&value)) return std::to_string(*u);
   return std::get<std::string>(value);

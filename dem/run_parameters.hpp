@@ -66,12 +66,8 @@ const ParameterRow* ParameterOfMessage(std::string_view message);
 std::string WithFlagName(const std::string& message);
 
 // The value as a flag takes it back: shortest round-trip digits for reals
-// (0.0123456789 stays 0.0123456789), names for choices.
+// (format::RoundTripG: 0.0123456789 stays 0.0123456789), names for choices.
 std::string ValueText(const RecordedParameter::Value& value);
-
-// Shortest text that reads back to exactly `x`, laid out as %g (std::to_chars,
-// general): 0.0001, 1e-05, 0.0123456789.
-std::string ExactText(double x);
 
 // The recorded rows of `p`, simulation options as given (callers pass them
 // as used, SimulationOptionsAsUsed).

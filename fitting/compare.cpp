@@ -11,6 +11,7 @@
 
 #include <Eigen/Dense>
 
+#include "common/format.hpp"
 #include "fitting/statistics.hpp"
 
 namespace granrheo::fitting {
@@ -21,7 +22,11 @@ std::optional<double> Finite(double v) {
   return std::nullopt;
 }
 
-std::string Num(const std::optional<double>& v, const char* fmt = "%.4g") {
+// `digits` significant digits, "n/a" for a value not there.
+std::string Num(const std::optional<double>& v, int digits = 4) { return v ? format::Sig(*v, digits) : "n/a"; }
+
+// The same with the sign always shown (%+.3g, %+.2f): format:: has no signed form.
+std::string SignedNum(const std::optional<double>& v, const char* fmt) {
   if (!v) return "n/a";
   char buf[64];
   std::snprintf(buf, sizeof buf, fmt, *v);
@@ -29,18 +34,10 @@ std::string Num(const std::optional<double>& v, const char* fmt = "%.4g") {
 }
 
 std::string JsonNum(const std::optional<double>& v) {
-  if (!v || !std::isfinite(*v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", *v);
-  return buf;
+  return v && std::isfinite(*v) ? format::Sig(*v, 17) : "null";
 }
 
-std::string CsvNum(const std::optional<double>& v) {
-  if (!v || !std::isfinite(*v)) return "";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", *v);
-  return buf;
-}
+std::string CsvNum(const std::optional<double>& v) { return v && std::isfinite(*v) ? format::Sig(*v, 10) : ""; }
 
 std::string JsonStr(const std::string& s) {
   std::string o = "\"";
@@ -389,10 +386,8 @@ std::string IntervalText(const ParameterComparison& r, bool unicode) {
   if (!((r.ci_low || r.ci_low_open) && (r.ci_high || r.ci_high_open))) return unicode ? "n/a" : "";
   const char* inf = unicode ? "∞" : "inf";
   for (int prec = 4; prec <= 17; ++prec) {
-    char fmt[8];
-    std::snprintf(fmt, sizeof fmt, "%%.%dg", prec);
-    const std::string lo = r.ci_low ? Num(r.ci_low, fmt) : std::string("-") + inf;
-    const std::string hi = r.ci_high ? Num(r.ci_high, fmt) : std::string(inf);
+    const std::string lo = r.ci_low ? Num(r.ci_low, prec) : std::string("-") + inf;
+    const std::string hi = r.ci_high ? Num(r.ci_high, prec) : std::string(inf);
     if (lo != hi || prec == 17) return "[" + lo + ", " + hi + "]";
   }
   return "";
@@ -454,8 +449,8 @@ std::string ComparisonTable::Markdown() const {
     std::string pap = "n/a";
     if (r.paper) pap = Num(r.paper) + " ± " + (r.paper_se ? Num(r.paper_se) : std::string("?"));
     o << "| " << Cell(r.law) << " | " << Cell(r.name) << " | " << Num(r.value) << " ± "
-      << Num(r.se) << " | " << ci << " | " << pap << " | " << Num(r.diff, "%+.3g") << " | "
-      << Num(r.z, "%+.2f") << (r.z_from_student_t ? " (t side)" : "") << " | " << r.verdict
+      << Num(r.se) << " | " << ci << " | " << pap << " | " << SignedNum(r.diff, "%+.3g") << " | "
+      << SignedNum(r.z, "%+.2f") << (r.z_from_student_t ? " (t side)" : "") << " | " << r.verdict
       << (r.misfit ? " (law misfits)" : "") << " | " << (r.verdict_holm.empty() ? "-" : r.verdict_holm) << " |\n";
   }
   o << "\n" << JointText(joint) << "\n";
@@ -465,21 +460,21 @@ std::string ComparisonTable::Markdown() const {
     const Adequacy& a = f.adequacy;
     std::string sc = "n/a";
     if (a.scatter_computed)
-      sc = Num(100 * a.scatter, "%.2g") + "% [" + Num(100 * a.scatter_low, "%.2g") + ", " +
-           (a.scatter_high_open ? ">" : "") + Num(100 * a.scatter_high, "%.2g") + "]%";
+      sc = Num(100 * a.scatter, 2) + "% [" + Num(100 * a.scatter_low, 2) + ", " +
+           (a.scatter_high_open ? ">" : "") + Num(100 * a.scatter_high, 2) + "]%";
     std::string reading = !a.assessed ? Cell(a.Text())
-                          : f.misfit ? "misfit (p < " + Num(misfit_p, "%g") + "): its z use the covariance scaled by chi2/dof = " +
+                          : f.misfit ? "misfit (p < " + format::Sig(misfit_p) + "): its z use the covariance scaled by chi2/dof = " +
                                            Num(f.chi2_dof)
                                      : "describes the points within their SEs";
-    if (a.assessed && a.scatter_computed && !f.misfit && a.scatter_low > 0) reading = "scatter beyond the SEs, not a misfit at p = " + Num(misfit_p, "%g");
+    if (a.assessed && a.scatter_computed && !f.misfit && a.scatter_low > 0) reading = "scatter beyond the SEs, not a misfit at p = " + format::Sig(misfit_p);
     o << "| " << Cell(f.law) << " | " << f.n << " | " << (f.n - f.p) << " | " << Num(f.chi2_dof) << " | "
-      << (a.assessed ? Num(a.p, "%.2g") : std::string("n/a")) << " | " << sc << " | " << Cell(reading) << " |\n";
+      << (a.assessed ? Num(a.p, 2) : std::string("n/a")) << " | " << sc << " | " << Cell(reading) << " |\n";
   }
   o << "\n| fit | n | p | chi2/dof | chi2 p-value | converged | identifiable | data | warnings | notes |\n";
   o << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& f : fits) {
     o << "| " << Cell(f.law) << " | " << f.n << " | " << f.p << " | " << Num(f.chi2_dof) << " | "
-      << (f.chi2_p ? Num(f.chi2_p, "%.2g") + (f.misfit ? " MISFIT" : "") : std::string("n/a"))
+      << (f.chi2_p ? Num(f.chi2_p, 2) + (f.misfit ? " MISFIT" : "") : std::string("n/a"))
       << " | " << (f.converged ? "yes" : "no") << " | " << (f.identifiable ? "yes" : "no") << " | "
       << Cell(f.provenance.empty() ? "-" : f.provenance) << " | " << Cell(Join(f.warnings))
       << " | " << Cell(Join(f.notes)) << " |\n";

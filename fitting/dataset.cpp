@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <bit>
-#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +18,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/format.hpp"
 #include "fitting/measurement_schema.hpp"
 
 namespace granrheo::fitting {
@@ -50,31 +50,24 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-std::string Fmt(double v) {
-  std::ostringstream o;
-  o.precision(6);
-  o << v;
-  return o.str();
-}
-
 // Domain of each column a law can use; returns "" when v is acceptable.
 std::string DomainProblem(const std::string& column, double v) {
   if (std::isnan(v)) return "value is NaN or empty";
   if (!std::isfinite(v)) return "value is infinite";
   const bool se = column.size() > 3 && column.compare(column.size() - 3, 3, "_se") == 0;
-  if (se) return v > 0 ? "" : "standard error must be > 0 (got " + Fmt(v) + ")";
-  if (column == "I" && !(v > 0)) return "inertial number I must be > 0 (got " + Fmt(v) + ")";
-  if (column == "C" && !(v >= 0)) return "cohesion number C must be >= 0 (got " + Fmt(v) + ")";
-  if (column == "K" && !(v > 0)) return "stiffness number K must be > 0 (got " + Fmt(v) + ")";
-  if (column == "W" && !(v >= 0)) return "W must be >= 0 (got " + Fmt(v) + ")";
-  if (column == "mu" && !(v > 0)) return "friction mu must be > 0 (got " + Fmt(v) + ")";
+  if (se) return v > 0 ? "" : "standard error must be > 0 (got " + format::Sig(v) + ")";
+  if (column == "I" && !(v > 0)) return "inertial number I must be > 0 (got " + format::Sig(v) + ")";
+  if (column == "C" && !(v >= 0)) return "cohesion number C must be >= 0 (got " + format::Sig(v) + ")";
+  if (column == "K" && !(v > 0)) return "stiffness number K must be > 0 (got " + format::Sig(v) + ")";
+  if (column == "W" && !(v >= 0)) return "W must be >= 0 (got " + format::Sig(v) + ")";
+  if (column == "mu" && !(v > 0)) return "friction mu must be > 0 (got " + format::Sig(v) + ")";
   if (column == "phi" && !(v > 0 && v < 1))
-    return "solid fraction phi must be in (0,1) (got " + Fmt(v) + ")";
-  if (column == "F" && !(v > 0)) return "force fluctuation F must be > 0 (got " + Fmt(v) + ")";
+    return "solid fraction phi must be in (0,1) (got " + format::Sig(v) + ")";
+  if (column == "F" && !(v > 0)) return "force fluctuation F must be > 0 (got " + format::Sig(v) + ")";
   if ((column == "A" || column == "A_filtered") && !(v >= 0))
-    return "acceleration fluctuation " + column + " must be >= 0 (got " + Fmt(v) + ")";
-  if (column == "Z" && !(v >= 0)) return "coordination Z must be >= 0 (got " + Fmt(v) + ")";
-  if (column == "nc" && !(v > 0)) return "contact density nc must be > 0 (got " + Fmt(v) + ")";
+    return "acceleration fluctuation " + column + " must be >= 0 (got " + format::Sig(v) + ")";
+  if (column == "Z" && !(v >= 0)) return "coordination Z must be >= 0 (got " + format::Sig(v) + ")";
+  if (column == "nc" && !(v > 0)) return "contact density nc must be > 0 (got " + format::Sig(v) + ")";
   return "";
 }
 
@@ -457,9 +450,7 @@ void WriteCsv(const Dataset& ds, const std::string& path) {
         if (k) out << ",";
         const double v = ds.columns.at(cols[k])[r];
         if (std::isnan(v)) continue;
-        char buf[32];
-        const auto res = std::to_chars(buf, buf + sizeof buf, v);
-        out.write(buf, res.ptr - buf);
+        out << format::RoundTrip(v);
       }
       out << "\n";
     }

@@ -16,6 +16,7 @@
 #include <Eigen/Dense>
 #include <ceres/ceres.h>
 
+#include "common/format.hpp"
 #include "fitting/ceres_solve.hpp"
 #include "fitting/law_table.hpp"
 #include "fitting/laws.hpp"
@@ -294,12 +295,6 @@ CovResult Covariance(const Model& model, const Points& pts, const std::vector<do
   return out;
 }
 
-std::string Fmt(double v, int prec = 6) {
-  std::ostringstream s;
-  s << std::setprecision(prec) << v;
-  return s.str();
-}
-
 Points Prepare(const LawData& d) {
   const size_t n = d.y.size();
   auto check_len = [&](const std::vector<double>& v, const char* field) {
@@ -318,7 +313,7 @@ Points Prepare(const LawData& d) {
     for (size_t i = 0; i < v.size(); ++i) {
       if (!std::isfinite(v[i])) {
         throw std::invalid_argument("LawData: point " + std::to_string(i) + ": field '" + field +
-                                    "' is not finite (" + Fmt(v[i]) + ")");
+                                    "' is not finite (" + format::Sig(v[i]) + ")");
       }
     }
   };
@@ -333,7 +328,7 @@ Points Prepare(const LawData& d) {
   for (size_t i = 0; i < n; ++i) {
     if (pts.weighted && !(d.sigma[i] > 0)) {
       throw std::invalid_argument("LawData: point " + std::to_string(i) +
-                                  ": field 'sigma' must be > 0, got " + Fmt(d.sigma[i]));
+                                  ": field 'sigma' must be > 0, got " + format::Sig(d.sigma[i]));
     }
     ModelPoint x;
     if (!d.I.empty()) x.I = d.I[i];
@@ -392,7 +387,7 @@ void ValidateLawData(Law law, const LawData& d) {
       if (rule.strictly_positive ? !(v[i] > 0) : !(v[i] >= 0)) {
         throw std::invalid_argument("LawData for " + LawName(law) + ": point " + std::to_string(i) +
                                     ": field '" + shown + "' must be " +
-                                    (rule.strictly_positive ? "> 0" : ">= 0") + ", got " + Fmt(v[i]));
+                                    (rule.strictly_positive ? "> 0" : ">= 0") + ", got " + format::Sig(v[i]));
       }
     }
   }
@@ -442,7 +437,7 @@ Setup SetUp(const Model& model, const FitOptions& o, const std::vector<double>& 
     if (is_fixed[j]) continue;
     if (u.lower[j] > u.upper[j]) {
       throw std::invalid_argument("bounds of '" + model.parameter_names[j] + "' are empty (" +
-                                  Fmt(u.lower[j]) + " > " + Fmt(u.upper[j]) + ")");
+                                  format::Sig(u.lower[j]) + " > " + format::Sig(u.upper[j]) + ")");
     }
     u.theta[j] = std::clamp(u.theta[j], u.lower[j], u.upper[j]);  // Ceres needs a feasible start
     u.free.push_back(j);
@@ -503,7 +498,7 @@ std::vector<bool> CovarianceStage(const Model& model, const Points& pts, const F
     if (low || high) {
       at_bound[j] = true;
       s->warnings.push_back(model.parameter_names[j] + " ended at its " + (low ? "lower" : "upper") +
-                            " bound " + Fmt(low ? u.lower[j] : u.upper[j]) +
+                            " bound " + format::Sig(low ? u.lower[j] : u.upper[j]) +
                             ": its SE and interval are not reported; the others are conditional on it");
     } else {
       cov_free.push_back(j);
@@ -589,7 +584,7 @@ void ProfileInterval(const Model& model, const Points& pts, const FitOptions& o,
   if (lo.ok && hi.ok) {
     if (lo.at_bound || hi.at_bound)
       s->warnings.push_back("profile interval of " + e->name + " extends to its bound " +
-                            Fmt(lo.at_bound ? lo.value : hi.value));
+                            format::Sig(lo.at_bound ? lo.value : hi.value));
     return;
   }
   const std::string side = !lo.ok && !hi.ok ? "both ends" : (!lo.ok ? "below" : "above");
@@ -640,8 +635,8 @@ bool FitOptions::IsValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (!(confidence > 0 && confidence < 1)) return fail("confidence must be in (0, 1), got " + Fmt(confidence));
-  if (loss != LossKind::kTrivial && !(loss_scale > 0)) return fail("loss_scale must be > 0, got " + Fmt(loss_scale));
+  if (!(confidence > 0 && confidence < 1)) return fail("confidence must be in (0, 1), got " + format::Sig(confidence));
+  if (loss != LossKind::kTrivial && !(loss_scale > 0)) return fail("loss_scale must be > 0, got " + format::Sig(loss_scale));
   if (max_iterations <= 0) return fail("max_iterations must be > 0");
   if (!(function_tolerance > 0 && gradient_tolerance > 0 && parameter_tolerance > 0))
     return fail("tolerances must be > 0");
@@ -722,9 +717,9 @@ const ParameterEstimate* FitSummary::Find(const std::string& name) const {
 std::string FitSummary::BriefReport() const {
   std::ostringstream out;
   out << (model.empty() ? LawName(law) : model) << ": n = " << n << ", p = " << p
-      << ", chi2/dof = " << Fmt(chi2_dof, 4);
+      << ", chi2/dof = " << format::Sig(chi2_dof, 4);
   for (const auto& e : parameters) {
-    out << ", " << e.name << " = " << Fmt(e.value) << " +- " << Fmt(e.se, 3);
+    out << ", " << e.name << " = " << format::Sig(e.value) << " +- " << format::Sig(e.se, 3);
     if (e.at_bound) out << " (AT BOUND)";
   }
   if (!converged) out << " [NOT CONVERGED]";
@@ -738,20 +733,20 @@ std::string FitSummary::FullReport() const {
   out << "Fit of " << (model.empty() ? LawName(law) : model) << "\n";
   if (!provenance.empty()) out << "  data: " << provenance << "\n";
   out << "  n = " << n << " points, p = " << p << " free parameters, dof = " << (n - p) << "\n";
-  out << "  chi2 = " << Fmt(chi2) << ", chi2/dof = " << Fmt(chi2_dof)
-      << ", covariance scale s^2 = " << Fmt(s2) << " (" << covariance_method << ")\n";
+  out << "  chi2 = " << format::Sig(chi2) << ", chi2/dof = " << format::Sig(chi2_dof)
+      << ", covariance scale s^2 = " << format::Sig(s2) << " (" << covariance_method << ")\n";
   out << "  converged: " << (converged ? "yes" : "NO") << " after " << iterations
       << " iterations (" << solver_message << ")\n";
   out << "  identifiable: " << (identifiable ? "yes" : "NO") << "\n";
-  for (const auto& [k, v] : fixed) out << "  fixed: " << k << " = " << Fmt(v) << "\n";
+  for (const auto& [k, v] : fixed) out << "  fixed: " << k << " = " << format::Sig(v) << "\n";
   out << "\n  " << std::left << std::setw(10) << "parameter" << std::setw(16) << "value"
       << std::setw(14) << "se" << "interval\n";
   for (const auto& e : parameters) {
-    out << "  " << std::setw(10) << e.name << std::setw(16) << Fmt(e.value, 8) << std::setw(14)
-        << Fmt(e.se, 4) << "[" << Fmt(e.ci_low) << ", " << Fmt(e.ci_high) << "] "
+    out << "  " << std::setw(10) << e.name << std::setw(16) << format::Sig(e.value, 8) << std::setw(14)
+        << format::Sig(e.se, 4) << "[" << format::Sig(e.ci_low) << ", " << format::Sig(e.ci_high) << "] "
         << IntervalMethodName(e.ci_method) << (e.at_bound ? "  AT BOUND" : "");
     if (e.ci_method == IntervalMethod::kProfileLikelihood) {
-      out << "  (student-t [" << Fmt(e.t_low) << ", " << Fmt(e.t_high) << "])";
+      out << "  (student-t [" << format::Sig(e.t_low) << ", " << format::Sig(e.t_high) << "])";
     }
     out << "\n";
   }
@@ -760,14 +755,14 @@ std::string FitSummary::FullReport() const {
     out << "\n  correlation:\n";
     for (int a = 0; a < p; ++a) {
       out << "  " << std::setw(10) << std::left << parameters[a].name << std::right;
-      for (int b = 0; b < p; ++b) out << std::setw(9) << std::fixed << std::setprecision(4) << correlation(a, b);
-      out << std::defaultfloat << "\n";
+      for (int b = 0; b < p; ++b) out << std::setw(9) << format::Fixed(correlation(a, b), 4);
+      out << "\n";
     }
   }
   out << "\n  residuals " << (weighted ? "(y - model)/sigma" : "y - model") << ":";
   for (size_t i = 0; i < residuals.size(); ++i) {
     if (i % 8 == 0) out << "\n   ";
-    out << " " << std::setw(10) << Fmt(residuals[i], 4);
+    out << " " << std::setw(10) << format::Sig(residuals[i], 4);
   }
   out << "\n";
   if (!warnings.empty()) {

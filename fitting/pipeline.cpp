@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <functional>
 #include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
+#include "common/format.hpp"
 #include "fitting/law_table.hpp"
 #include "fitting/staged_fit.hpp"
 #include "fitting/statistics.hpp"
@@ -20,12 +20,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool Same(double a, double b) { return std::fabs(a - b) <= 1e-9 * std::max(std::fabs(a), std::fabs(b)); }
-
-std::string G(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
 
 bool Contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
@@ -194,8 +188,8 @@ void CalibrateStagedChi2(LawFit& f, Law law, const LawData& d, const FitOptions&
   if (fo.loss == LossKind::kTrivial && !fo.absolute_sigma && s.chi2 > 0) RescaleConditional(s, chi2 / s.chi2);
   s.chi2 = chi2;
   s.chi2_dof = chi2 / (s.n - s.p);
-  f.notes.push_back("chi2 " + G(chi2) + " counts the upstream values' uncertainty (refit with their covariance as "
-                    "a prior); held exact it would be " + G(f.chi2_conditional));
+  f.notes.push_back("chi2 " + format::Sig(chi2) + " counts the upstream values' uncertainty (refit with their covariance as "
+                    "a prior); held exact it would be " + format::Sig(f.chi2_conditional));
 }
 
 // chi^2 test and intrinsic scatter of a finished fit (fitting/adequacy.hpp).
@@ -418,7 +412,7 @@ class RowPlan {
     }
     at_K_ = Select([&](std::size_t r) { return Same(cols_.Get("K", r), figK_); });
     res->notes.push_back("F0, quasi_static, acceleration, kappa use the " + std::to_string(at_K_.size()) +
-                         " rows at K = " + G(figK_) + (o_.figure_K ? " (--figure-k)" : " (the K with most rows)"));
+                         " rows at K = " + format::Sig(figK_) + (o_.figure_K ? " (--figure-k)" : " (the K with most rows)"));
     // The per-C groups serve the laws that read C (F0, quasi_static, kappa);
     // acceleration reads I, K and A only, so a file without C is valid for it.
     if (!cols_.Has("C")) return;
@@ -435,7 +429,7 @@ class RowPlan {
     std::vector<std::string> skipped;
     for (auto it = lowest_.begin(); it != lowest_.end();) {
       if (cols_.Get("I", it->second) > imax) {
-        skipped.push_back("C = " + G(c_values_[it->first]) + " (lowest I " + G(cols_.Get("I", it->second)) + ")");
+        skipped.push_back("C = " + format::Sig(c_values_[it->first]) + " (lowest I " + format::Sig(cols_.Get("I", it->second)) + ")");
         it = lowest_.erase(it);
       } else {
         ++it;
@@ -539,7 +533,7 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
   const bool law_f0 = o.kappa_f0 == KappaF0::kLaw && law_ok;
   if (law_f0) {
     fo.fixed["F0"] = 1 + alphac->value * c;
-    notes.push_back("F0 = 1 + alphac C = " + G(fo.fixed["F0"]) + " from the F0 fit");
+    notes.push_back("F0 = 1 + alphac C = " + format::Sig(fo.fixed["F0"]) + " from the F0 fit");
     up(0) = alphac->value;
     up_cov(0, 0) = alphac->se * alphac->se;
     up_dof = alphac->dof;
@@ -547,13 +541,13 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
   } else {
     const auto low = plan.Lowest(k);
     if (!low) {
-      res->notes.push_back(std::string(spec.name) + " at C = " + G(c) +
+      res->notes.push_back(std::string(spec.name) + " at C = " + format::Sig(c) +
                            " skipped: no F0 (no F0 fit and no lowest-I point)");
       return std::nullopt;
     }
     const Columns& cols = plan.cols();
     fo.fixed["F0"] = cols.Get("F", *low);
-    notes.push_back("F0 = F measured at I = " + G(cols.Get("I", *low)) + ": " + G(fo.fixed["F0"]) +
+    notes.push_back("F0 = F measured at I = " + format::Sig(cols.Get("I", *low)) + ": " + format::Sig(fo.fixed["F0"]) +
                     (o.kappa_f0 == KappaF0::kLaw ? " (F0 fit unavailable)" : ""));
     up(0) = fo.fixed["F0"];
     up_cov(0, 0) = cols.Has("F_se") ? std::pow(cols.Get("F_se", *low), 2) : kNaN;
@@ -561,7 +555,7 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
       up_dof = cols.Get("F_se_dof", *low);
     apply = [](FitOptions& x, const Eigen::VectorXd& v) { x.fixed["F0"] = v(0); };
   }
-  LawFit f = Run(spec.law, std::string(spec.name) + "_C" + G(c), d, fo, notes);
+  LawFit f = Run(spec.law, std::string(spec.name) + "_C" + format::Sig(c), d, fo, notes);
   std::optional<UpstreamPrior> prior;
   if (o.propagate_upstream && law_f0 && c != 0) {
     // F0 = 1 + alphac C: a prior on F0 with variance C^2 var(alphac).
@@ -577,7 +571,7 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
     f.upstream_law = "F0";
     f.upstream_names = {"alphac"};
   }
-  f.param_suffix = "_C" + G(c);
+  f.param_suffix = "_C" + format::Sig(c);
   AssessFit(f, spec.law, fo, prior, o);
   return f;
 }
@@ -589,24 +583,24 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
   const bool figure = spec.rows == RowSelection::kAtFigureK || spec.rows == RowSelection::kLowestIPerC ||
                       spec.rows == RowSelection::kPerC;
   if (figure) plan.PrepareFigure(res);
-  const std::string atK = ", K = " + G(plan.figK());
+  const std::string atK = ", K = " + format::Sig(plan.figK());
   std::vector<std::size_t> rows;
   std::string what;
   std::vector<std::string> notes;
   switch (spec.rows) {
     case RowSelection::kNonCohesive:
       rows = plan.Select([&](std::size_t r) { return plan.C(r) <= o.mu_d_cmax; });
-      what = name + (o.mu_d_cmax == 0 ? ": points with C = 0" : ": points with C <= " + G(o.mu_d_cmax));
+      what = name + (o.mu_d_cmax == 0 ? ": points with C = 0" : ": points with C <= " + format::Sig(o.mu_d_cmax));
       break;
     case RowSelection::kCohesive:
       rows = plan.Select([&](std::size_t r) { return plan.C(r) > o.cohesive_cmin; });
-      what = name + ": cohesive points with C > " + G(o.cohesive_cmin);
+      what = name + ": cohesive points with C > " + format::Sig(o.cohesive_cmin);
       if (o.mu_d_cmax > o.cohesive_cmin) {
         // The same rows in mu_d and here: the staged SEs and the chi2 then
         // count their noise twice and miss its correlation (not modelled).
         const auto both = plan.Select([&](std::size_t r) { return plan.C(r) > o.cohesive_cmin && plan.C(r) <= o.mu_d_cmax; });
         if (!both.empty())
-          notes.push_back(std::to_string(both.size()) + " rows (" + G(o.cohesive_cmin) + " < C <= " + G(o.mu_d_cmax) +
+          notes.push_back(std::to_string(both.size()) + " rows (" + format::Sig(o.cohesive_cmin) + " < C <= " + format::Sig(o.mu_d_cmax) +
                           ") are fitted both in mu_d and here (--mu-d-cmax above --cohesive-cmin): their noise "
                           "enters twice and its correlation is not in the SEs or the chi2");
       }
@@ -630,12 +624,12 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
         const auto at_c = plan.Select(
             [&](std::size_t r) { return Same(plan.C(r), c) && Same(plan.cols().Get("K", r), plan.figK()); });
         if (static_cast<int>(at_c.size()) < o.kappa_min_points) {
-          res->notes.push_back(name + " at C = " + G(c) + " skipped: " + std::to_string(at_c.size()) +
+          res->notes.push_back(name + " at C = " + format::Sig(c) + " skipped: " + std::to_string(at_c.size()) +
                                " points < " + std::to_string(o.kappa_min_points));
           continue;
         }
         const LawData d = CollectFor(spec, plan, at_c,
-                                     name + ": " + spec.y_column + " vs " + spec.aux_column + " at C = " + G(c) + atK);
+                                     name + ": " + spec.y_column + " vs " + spec.aux_column + " at C = " + format::Sig(c) + atK);
         if (auto f = FitOnF0(spec, d, base, o, plan, k, res)) res->fits.push_back(std::move(*f));
       }
       return;

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/format.hpp"
 #include "fitting/statistics.hpp"
 
 namespace granrheo::fitting {
@@ -42,9 +43,10 @@ void Require(const Dataset& d, const std::string& what, const std::vector<std::s
     if (!d.HasColumn(c)) throw std::invalid_argument(what + " has no column '" + c + "'");
 }
 
-std::string G(double v, const char* format = "%.6g") {
+// z with its sign always shown (%+.2f): format:: has no signed form.
+std::string SignedZ(double z) {
   char b[32];
-  std::snprintf(b, sizeof b, format, v);
+  std::snprintf(b, sizeof b, "%+.2f", z);
   return b;
 }
 
@@ -52,7 +54,7 @@ std::string G(double v, const char* format = "%.6g") {
 
 std::string ReferenceCheckOptions::IsValid() const {
   if (columns.empty()) return "columns: none given";
-  if (!(family_alpha > 0 && family_alpha < 1)) return "family_alpha: must be in (0, 1), got " + G(family_alpha);
+  if (!(family_alpha > 0 && family_alpha < 1)) return "family_alpha: must be in (0, 1), got " + format::Sig(family_alpha);
   return "";
 }
 
@@ -70,16 +72,17 @@ std::string ReferenceCheck::Markdown() const {
   o << "## Check against the reference\n\n"
     << "Each run's mean against the committed reference run of the same case, z = (x - x_ref) / sqrt(se^2 + "
        "se_ref^2); the band |z| <= "
-    << G(z_max, "%.3g") << " is Bonferroni over the " << comparisons.size()
+    << format::Sig(z_max, 3) << " is Bonferroni over the " << comparisons.size()
     << " comparisons (fitting/reference_check.hpp). Verdict: **"
     << (Passed() ? "passed" : "FAILED") << "** (" << failed << " outside the band, " << unmatched.size()
     << " unmatched).\n\n"
     << "| I | C | K | seed | column | value | SE | reference | reference SE | z | in band |\n"
     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : comparisons)
-    o << "| " << G(c.I) << " | " << G(c.C) << " | " << G(c.K) << " | " << c.seed << " | " << c.column << " | "
-      << G(c.value) << " | " << G(c.se, "%.2g") << " | " << G(c.reference) << " | " << G(c.reference_se, "%.2g")
-      << " | " << G(c.z, "%+.2f") << " | " << (c.pass ? "yes" : "**no**") << " |\n";
+    o << "| " << format::Sig(c.I) << " | " << format::Sig(c.C) << " | " << format::Sig(c.K) << " | " << c.seed
+      << " | " << c.column << " | " << format::Sig(c.value) << " | " << format::Sig(c.se, 2) << " | "
+      << format::Sig(c.reference) << " | " << format::Sig(c.reference_se, 2) << " | " << SignedZ(c.z) << " | "
+      << (c.pass ? "yes" : "**no**") << " |\n";
   for (const auto& u : unmatched) o << "\n- unmatched: " << u;
   if (!unmatched.empty()) o << "\n";
   return o.str();

@@ -1,5 +1,7 @@
 include(${CMAKE_SOURCE_DIR}/cmake/GranrheoTests.cmake)
 # Unit tests mirror the tree; validation holds physics and rheology checks.
+# common/: the header-only pieces every folder uses (format.hpp).
+granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/common common granrheo_options)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/dem dem granrheo_dem)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/fitting fitting granrheo_fitting)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/validation validation granrheo_workflow granrheo_dem granrheo_fitting)

@@ -1,8 +1,9 @@
 #include "app/workflow/case_request.hpp"
 
 #include <filesystem>
-#include <sstream>
 #include <tuple>
+
+#include "common/format.hpp"
 
 namespace fs = std::filesystem;
 
@@ -13,21 +14,17 @@ std::string WithExtension(const std::string& path, const std::string& ext) {
   return fs::path(path).replace_extension(ext).string();
 }
 
-// Six significant digits, as the file names of a sweep's cases.
-std::string Short(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 std::string DefaultCheckpointPath(const CaseRequest& r) {
   if (!r.out_path.empty()) return WithExtension(r.out_path, ".ckpt.h5");
   if (!r.csv_path.empty()) {
     const dem::Scene& s = r.params.scene;
-    return WithExtension(r.csv_path, ".I" + Short(s.I) + "_C" + Short(s.C) + "_K" + Short(s.K) + "_s" +
-                                         std::to_string(s.seed) + ".ckpt.h5");
+    // Six significant digits, as the file names of a sweep's cases.
+    std::string ext = ".I";
+    ext += format::Sig(s.I) + "_C" + format::Sig(s.C) + "_K" + format::Sig(s.K) + "_s" + std::to_string(s.seed) +
+           ".ckpt.h5";
+    return WithExtension(r.csv_path, ext);
   }
   return {};
 }
@@ -63,7 +60,7 @@ std::vector<std::string> CaseWords(const CaseRequest& r) {
        {std::tuple{"--checkpoint-every", r.checkpoint_every_seconds, d.checkpoint_every_seconds},
         std::tuple{"--checkpoint-strain", r.checkpoint_every_strain, d.checkpoint_every_strain},
         std::tuple{"--progress-every", r.progress_every_seconds, d.progress_every_seconds}})
-    if (v != dv) w.insert(w.end(), {flag, dem::ExactText(v)});
+    if (v != dv) w.insert(w.end(), {flag, format::RoundTripG(v)});
   if (r.quiet) w.push_back("--quiet");
   if (r.dry_run) w.push_back("--dry-run");
   if (r.resume) w.push_back("--resume");

@@ -12,8 +12,8 @@
 #include <fstream>
 #include <memory>
 #include <optional>
-#include <sstream>
 
+#include "common/format.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
@@ -25,12 +25,6 @@ namespace gd = granrheo::dem;
 
 namespace granrheo::workflow {
 namespace {
-
-std::string Text(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 // The log beside the outputs: command line, version, progress, summary.
 class CaseLog {
@@ -81,7 +75,7 @@ std::string ProgressLine(const gd::RunProgress& p) {
 // after a resume that did not reload the donor).
 std::string WarmStartNote(const std::string& path, double donor_I) {
   return "warm start from " + fs::absolute(path).string() +
-         (std::isnan(donor_I) ? std::string() : " (I = " + Text(donor_I) + ")");
+         (std::isnan(donor_I) ? std::string() : " (I = " + format::Sig(donor_I) + ")");
 }
 
 std::string RescuePath(const char* ext) {
@@ -139,7 +133,8 @@ std::optional<CaseOutcome> ResumeFromCheckpoint(const CaseRequest& r, gd::RunCon
   control.resume_state = std::move(loaded.loop);
   if (!r.warm_start_path.empty()) control.warm_start_note = WarmStartNote(r.warm_start_path, NAN);
   const auto& st = control.resume_state;
-  say.Out("resuming from " + r.checkpoint_path + " at strain " + Text(st.samples.back().strain - st.base_strain));
+  say.Out("resuming from " + r.checkpoint_path + " at strain " +
+          format::Sig(st.samples.back().strain - st.base_strain));
   return std::nullopt;
 }
 
@@ -154,7 +149,7 @@ std::optional<CaseOutcome> WarmStartFromDonor(const CaseRequest& r, gd::RunContr
     const double donor_I = start->WarmStart(donor.openGroup("/state"));
     control.start_simulation = start;
     control.warm_start_note = WarmStartNote(r.warm_start_path, donor_I);
-    say.io.out("warm start from " + r.warm_start_path + " (I = " + Text(donor_I) + ")");
+    say.io.out("warm start from " + r.warm_start_path + " (I = " + format::Sig(donor_I) + ")");
     say.log.Line(control.warm_start_note);
   } catch (const H5::Exception& e) {
     return BadInput("--warm-start " + r.warm_start_path + ": " + e.getDetailMsg());
@@ -172,7 +167,8 @@ void ArmCheckpoints(const CaseRequest& r, gd::RunControl& control, const Say& sa
   control.checkpoint = [&r, &say](const gd::Simulation& s, const gd::RunLoopState& st) {
     const gd::RunParameters& p = r.params;
     gd::io::WriteCheckpoint(r.checkpoint_path, p.scene, p.simulation, p.run, s, st, r.command_line);
-    say.log.Line("checkpoint at strain " + Text(st.samples.back().strain - st.base_strain) + ": " + r.checkpoint_path);
+    say.log.Line("checkpoint at strain " + format::Sig(st.samples.back().strain - st.base_strain) + ": " +
+                 r.checkpoint_path);
   };
   control.checkpoint_failed = [&say](const std::string& what) { say.Err("warning: checkpoint not written: " + what); };
 }
@@ -223,10 +219,11 @@ std::optional<CaseOutcome> Shear(const CaseRequest& r, const gd::RunControl& con
 
 CaseOutcome ReportInterruption(const gd::RunResult& result, const CaseRequest& r, const Say& say) {
   const int sig = say.io.stop ? *say.io.stop : 0;
-  std::string msg = std::string("interrupted by ") + SignalName(sig) + " at strain " + Text(result.interrupted_strain);
+  std::string msg =
+      std::string("interrupted by ") + SignalName(sig) + " at strain " + format::Sig(result.interrupted_strain);
   if (result.interrupted_in_preparation) {
     msg = std::string("interrupted by ") + SignalName(sig) + " during the preparation (" +
-          Text(std::round(result.prepare_seconds * 10) / 10) +
+          format::Sig(std::round(result.prepare_seconds * 10) / 10) +
           " s in): nothing was sheared, so there is no checkpoint; run the same command again to start over";
   } else if (r.checkpoint_path.empty()) {
     msg += "; no checkpoint (no --out, --csv or --checkpoint): the run is lost";

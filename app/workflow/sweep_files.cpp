@@ -1,7 +1,6 @@
 #include "app/workflow/sweep_files.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <ctime>
 #include <fstream>
@@ -10,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/format.hpp"
 #include "dem/io/atomic_file.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
@@ -21,11 +21,6 @@ namespace io = granrheo::dem::io;
 namespace granrheo::workflow {
 
 namespace {
-
-std::string Number(double v) {
-  char buf[64];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, v).ptr);
-}
 
 std::string Quote(const std::string& s) {
   std::string q = "\"";
@@ -108,7 +103,7 @@ std::string CaseFileName(double I, double C, double K, std::uint64_t seed) {
 }
 
 std::string SweepPlan::Difference(const SweepPlan& o) const {
-  auto numbers = [](const std::vector<double>& v) { return Array(v, Number); };
+  auto numbers = [](const std::vector<double>& v) { return Array(v, format::RoundTrip); };
   auto seeds_text = [](const std::vector<std::uint64_t>& v) {
     return Array(v, [](std::uint64_t s) { return std::to_string(s); });
   };
@@ -131,9 +126,9 @@ void WritePlan(const fs::path& dir, const SweepPlan& p) {
   std::ostringstream j;
   j << "{\n"
     << "  \"format\": \"granrheo-sweep-plan\",\n"
-    << "  \"I\": " << Array(p.I, Number) << ",\n"
-    << "  \"C\": " << Array(p.C, Number) << ",\n"
-    << "  \"K\": " << Array(p.K, Number) << ",\n"
+    << "  \"I\": " << Array(p.I, format::RoundTrip) << ",\n"
+    << "  \"C\": " << Array(p.C, format::RoundTrip) << ",\n"
+    << "  \"K\": " << Array(p.K, format::RoundTrip) << ",\n"
     << "  \"seeds\": " << Array(p.seeds, [](std::uint64_t s) { return std::to_string(s); }) << ",\n"
     << "  \"simulate_options\": " << StringArray(p.simulate_options) << ",\n"
     << "  \"shard\": \"" << p.shard_index << "/" << p.shard_count << "\",\n"

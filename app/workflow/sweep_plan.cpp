@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "app/workflow/sweep_files.hpp"
+#include "common/format.hpp"
 #include "dem/io/run_file.hpp"
 
 namespace fs = std::filesystem;
@@ -14,7 +15,7 @@ namespace gd = granrheo::dem;
 namespace granrheo::workflow {
 
 std::string SweepCase::Label() const {
-  return "I = " + gd::ExactText(I) + ", C = " + gd::ExactText(C) + ", K = " + gd::ExactText(K) +
+  return "I = " + format::RoundTripG(I) + ", C = " + format::RoundTripG(C) + ", K = " + format::RoundTripG(K) +
          ", seed = " + std::to_string(seed);
 }
 

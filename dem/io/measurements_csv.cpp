@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/format.hpp"
 #include "dem/io/atomic_file.hpp"
 
 namespace granrheo::dem::io {
@@ -24,9 +25,7 @@ std::string FormatCsvNumber(double v, bool integer) {
     const auto r = std::to_chars(buf, buf + sizeof buf, static_cast<long long>(std::llround(v)));
     return std::string(buf, r.ptr);
   }
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest round-trip form
-  return std::string(buf, r.ptr);
+  return format::RoundTrip(v);
 }
 
 namespace {

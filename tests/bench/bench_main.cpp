@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "bench_common.hpp"
+#include "common/format.hpp"
 #include "granrheo/version.hpp"
 
 namespace granrheo::bench {
@@ -177,12 +178,8 @@ double LoadAverage() {
   return v;
 }
 
-std::string Fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+// "-" for a statistic that was not measured.
+std::string Fixed(double v, int digits) { return std::isfinite(v) ? format::Fixed(v, digits) : "-"; }
 
 void PrintOursHeader() {
   std::printf("%8s %5s %7s %6s  %22s  %14s  %9s\n", "N", "C", "threads", "steps",
