@@ -114,8 +114,8 @@ int granrheo::app::RunStability(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     return BadInput(e.what());
   }
-  if (std::string bad = o.Validate(); !bad.empty()) {
-    // Validate() names fields; say the flag that sets each.
+  if (std::string bad; !o.IsValid(&bad)) {
+    // IsValid() names fields; say the flag that sets each.
     for (const auto& [field, flag] : {std::pair{"steps_per_collision", "steps"}, {"window_strain", "strain"},
                                       {"max_transient_strain", "max-transient-strain"}, {"trend_seeds", "trend-seeds"}})
       if (bad.rfind(field, 0) == 0) bad.replace(0, std::string(field).size(), flag);

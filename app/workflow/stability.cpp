@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 
+#include "common/format.hpp"
 #include "dem/engine.hpp"
 #include "fitting/statistics.hpp"
 #include "dem/run.hpp"
@@ -67,28 +68,13 @@ double Z(const Estimate& a, const Estimate& b) {
   return se > 0 ? (a.mean - b.mean) / se : 0.0;
 }
 
+// "mean ± se", both with `digits` after the point (appends: GCC 12's false
+// -Wrestrict on string + string when inlined).
 std::string Pm(const Estimate& e, int digits = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f ± %.*f", digits, e.mean, digits, e.se);
-  return buf;
-}
-
-std::string G(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
-
-std::string Fixed(double x, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
-  return buf;
-}
-
-std::string Sci(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2g", x);
-  return buf;
+  std::string s = format::Fixed(e.mean, digits);
+  s += " ± ";
+  s += format::Fixed(e.se, digits);
+  return s;
 }
 
 std::string OneLine(const std::string& s) {
@@ -157,8 +143,9 @@ void RunTrendReplicas(TimeStepScan& scan, double K, double C, const StabilityOpt
       p.steps_per_collision = first.steps_per_collision;
       p.outcome = ProbeScene(scene, so);
       if (o.progress)
-        o.progress("stability: K = " + G(K) + ", C = " + G(C) + ", n = " + std::to_string(p.steps_per_collision) +
-                   ", trend seed " + std::to_string(so.seed) + ": " + ProbeStatusName(p.outcome.status));
+        o.progress("stability: K = " + format::Sig(K) + ", C = " + format::Sig(C) + ", n = " +
+                   std::to_string(p.steps_per_collision) + ", trend seed " + std::to_string(so.seed) + ": " +
+                   ProbeStatusName(p.outcome.status));
       scan.trend_replicas.push_back(std::move(p));
     }
 }
@@ -295,29 +282,33 @@ std::vector<StabilityCorner> DefaultStabilityCorners() {
   };
 }
 
-std::string StabilityOptions::Validate() const {
-  if (trend_seeds < 1) return "trend_seeds: must be >= 1 (got " + std::to_string(trend_seeds) + ")";
-  if (grains < 100) return "grains: must be >= 100 (got " + std::to_string(grains) + ")";
-  if (!(scan_I > 0) || !std::isfinite(scan_I)) return "scan_I: must be > 0";
-  if (!(window_strain > 0) || !std::isfinite(window_strain)) return "window_strain: must be > 0";
+bool StabilityOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (trend_seeds < 1) return fail("trend_seeds: must be >= 1 (got " + std::to_string(trend_seeds) + ")");
+  if (grains < 100) return fail("grains: must be >= 100 (got " + std::to_string(grains) + ")");
+  if (!(scan_I > 0) || !std::isfinite(scan_I)) return fail("scan_I: must be > 0");
+  if (!(window_strain > 0) || !std::isfinite(window_strain)) return fail("window_strain: must be > 0");
   if (!(max_transient_strain > 0) || !std::isfinite(max_transient_strain))
-    return "max_transient_strain: must be > 0";
-  if (K.empty() || C.empty()) return "K, C: the scan needs at least one of each";
-  if (steps_per_collision.size() < 2) return "steps_per_collision: needs a reference and at least one more";
+    return fail("max_transient_strain: must be > 0");
+  if (K.empty() || C.empty()) return fail("K, C: the scan needs at least one of each");
+  if (steps_per_collision.size() < 2) return fail("steps_per_collision: needs a reference and at least one more");
   for (std::size_t i = 0; i < steps_per_collision.size(); ++i) {
-    if (steps_per_collision[i] < 1) return "steps_per_collision: every n must be >= 1";
+    if (steps_per_collision[i] < 1) return fail("steps_per_collision: every n must be >= 1");
     if (i > 0 && steps_per_collision[i] >= steps_per_collision[i - 1])
-      return "steps_per_collision: must be strictly decreasing (finest first: the reference)";
+      return fail("steps_per_collision: must be strictly decreasing (finest first: the reference)");
   }
-  if (!(z_flag > 0)) return "z_flag: must be > 0";
+  if (!(z_flag > 0)) return fail("z_flag: must be > 0");
   if (!(barostat_step > -1) || barostat_step == 0 || !std::isfinite(barostat_step))
-    return "barostat_step: must be > -1 and not 0";
+    return fail("barostat_step: must be > -1 and not 0");
   if (!(barostat_block > 0) || !(barostat_strain >= barostat_block) || !std::isfinite(barostat_strain))
-    return "barostat_strain, barostat_block: need 0 < block <= strain";
-  if (!(barostat_band > 0)) return "barostat_band: must be > 0";
-  if (!(required_margin >= 1)) return "required_margin: must be >= 1";
-  if (threads < 0) return "threads: must be >= 0";
-  return {};
+    return fail("barostat_strain, barostat_block: need 0 < block <= strain");
+  if (!(barostat_band > 0)) return fail("barostat_band: must be > 0");
+  if (!(required_margin >= 1)) return fail("required_margin: must be >= 1");
+  if (threads < 0) return fail("threads: must be >= 0");
+  return true;
 }
 
 ProbeOutcome ProbeScene(const Scene& scene, const StabilityOptions& o, int min_steps_per_collision) {
@@ -363,7 +354,7 @@ double TimeStepScan::margin() const {
 }
 
 StabilityEnvelope MapStabilityEnvelope(const StabilityOptions& options) {
-  if (const std::string bad = options.Validate(); !bad.empty()) throw std::invalid_argument(bad);
+  if (std::string why; !options.IsValid(&why)) throw std::invalid_argument(why);
   const auto t0 = std::chrono::steady_clock::now();
   StabilityEnvelope env;
   env.options = options;
@@ -374,16 +365,16 @@ StabilityEnvelope MapStabilityEnvelope(const StabilityOptions& options) {
     CornerOutcome co{c, ProbeScene(SceneAt(c.I, c.C, c.K, options), options, kMinStepsPerCollision)};
     if (options.progress)
       options.progress("stability: corner " + c.name + ": " + ProbeStatusName(co.outcome.status) + " (" +
-                       Fixed(co.outcome.wall_seconds, 1) + " s)");
+                       format::Fixed(co.outcome.wall_seconds, 1) + " s)");
     env.corners.push_back(std::move(co));
   }
   for (const double K : options.K) {
     env.barostat.push_back(StepPressure(K, options));
     const BarostatStepResponse& b = env.barostat.back();
     if (options.progress)
-      options.progress("stability: barostat step at K = " + G(K) + ": " +
+      options.progress("stability: barostat step at K = " + format::Sig(K) + ": " +
                        (!b.error.empty() ? "failed: " + b.error
-                        : b.settled     ? "reached P after strain " + Fixed(b.settle_strain, 2) + ", stayed"
+                        : b.settled     ? "reached P after strain " + format::Fixed(b.settle_strain, 2) + ", stayed"
                                         : std::string("not settled")));
   }
   env.wall_seconds = Seconds(t0);
@@ -394,11 +385,11 @@ std::vector<std::string> StabilityEnvelope::Failures() const {
   std::vector<std::string> f;
   const StabilityOptions& o = options;
   for (const TimeStepScan& s : scans) {
-    const std::string where = "K = " + G(s.K) + ", C = " + G(s.C);
+    const std::string where = "K = " + format::Sig(s.K) + ", C = " + format::Sig(s.C);
     if (s.margin() < o.required_margin)
       f.push_back(where + ": blew up at n = " + std::to_string(s.largest_unstable) + ", margin of n >= " +
-                  std::to_string(kMinStepsPerCollision) + " only " + Fixed(s.margin(), 2) + " (required " +
-                  G(o.required_margin) + ")");
+                  std::to_string(kMinStepsPerCollision) + " only " + format::Fixed(s.margin(), 2) + " (required " +
+                  format::Sig(o.required_margin) + ")");
     for (const TimeStepProbe& p : s.probes) {
       if (p.steps_per_collision < kMinStepsPerCollision) continue;
       const std::string at = where + ", n = " + std::to_string(p.steps_per_collision);
@@ -412,36 +403,43 @@ std::vector<std::string> StabilityEnvelope::Failures() const {
     for (const auto& [name, t] : {std::pair<const char*, const TimeStepTrend&>{"mu", s.mu_trend}, {"phi", s.phi_trend}})
       if (t.points >= 3 && std::abs(t.z()) > o.z_flag)
         f.push_back(where + ": " + name + " trends with dt: shift at n = " + std::to_string(kMinStepsPerCollision) +
-                    " is " + Sci(t.ShiftAt(kMinStepsPerCollision)) + " ± " + Sci(t.ShiftSeAt(kMinStepsPerCollision)) +
-                    " (z = " + Fixed(t.z(), 2) + ", flag above " + G(o.z_flag) + ")");
+                    " is " + format::Sig(t.ShiftAt(kMinStepsPerCollision), 2) + " ± " +
+                    format::Sig(t.ShiftSeAt(kMinStepsPerCollision), 2) +
+                    " (z = " + format::Fixed(t.z(), 2) + ", flag above " + format::Sig(o.z_flag) + ")");
   }
   for (const CornerOutcome& c : corners)
     if (c.outcome.status == ProbeStatus::kBlewUp)
       f.push_back("corner " + c.corner.name + ": blew up (" + OneLine(c.outcome.reason) + ")");
   for (const BarostatStepResponse& b : barostat) {
     if (!b.error.empty())
-      f.push_back("barostat step at K = " + G(b.K) + ": " + OneLine(b.error));
+      f.push_back("barostat step at K = " + format::Sig(b.K) + ": " + OneLine(b.error));
     else if (!b.settled)
-      f.push_back("barostat step at K = " + G(b.K) + ": not settled (" +
-                  (b.settle_strain > 0 ? "reached after strain " + Fixed(b.settle_strain, 2)
+      f.push_back("barostat step at K = " + format::Sig(b.K) + ": not settled (" +
+                  (b.settle_strain > 0 ? "reached after strain " + format::Fixed(b.settle_strain, 2)
                                        : std::string("never within the band")) +
-                  ", later mean " + Fixed(b.mean_after, 3) + ", sd " +
-                  Fixed(b.sd_after, 3) + " against " + Fixed(b.sd_before, 3) + " before the step)");
+                  ", later mean " + format::Fixed(b.mean_after, 3) + ", sd " +
+                  format::Fixed(b.sd_after, 3) + " against " + format::Fixed(b.sd_before, 3) + " before the step)");
   }
   return f;
 }
 
-std::string StabilityEnvelope::Markdown(const std::string& command_line, const std::string& version) const {
-  const StabilityOptions& o = options;
-  std::ostringstream md;
+namespace {
+
+// Markdown's sections, in the report's order.
+
+// Who made the report, the run settings, and how blow-ups and dt trends are judged.
+void WriteIntro(std::ostream& md, const StabilityEnvelope& env, const std::string& command_line,
+                const std::string& version) {
+  const StabilityOptions& o = env.options;
   md << "# Stability envelope\n\n"
-     << "Made by `" << command_line << "` (granrheo " << version << ") in " << Fixed(wall_seconds, 0)
-     << " s. Every run: " << o.grains << " grains, seed " << o.seed << ", averaging window " << G(o.window_strain)
-     << " strain after a steady start detected by MSER (given up after " << G(o.max_transient_strain)
-     << " strain), spectral SEs, " << o.threads << " thread(s).\n\n"
+     << "Made by `" << command_line << "` (granrheo " << version << ") in " << format::Fixed(env.wall_seconds, 0)
+     << " s. Every run: " << o.grains << " grains, seed " << o.seed << ", averaging window "
+     << format::Sig(o.window_strain) << " strain after a steady start detected by MSER (given up after "
+     << format::Sig(o.max_transient_strain) << " strain), spectral SEs, " << o.threads << " thread(s).\n\n"
      << "A run **blew up** when the engine stopped it (an overlap beyond max(0.1, 20 K) d, or a NaN) or "
-     << "its measurements were not finite and physical (" << G(kPhiLow) << " < φ < " << G(kPhiHigh) << ", "
-     << G(kMuLow) << " < μ < " << G(kMuHigh) << ", 0 ≤ Z < " << G(kZHigh) << ").\n\n"
+     << "its measurements were not finite and physical (" << format::Sig(kPhiLow) << " < φ < "
+     << format::Sig(kPhiHigh) << ", " << format::Sig(kMuLow) << " < μ < " << format::Sig(kMuHigh)
+     << ", 0 ≤ Z < " << format::Sig(kZHigh) << ").\n\n"
      << "**Does dt change μ and φ?** Single runs are compared with the finest step by z = difference / "
      << "combined SE (the per-n tables), but one unlucky reference would flag every other run, so the "
      << "verdict uses all runs with n ≥ " << kMinStepsPerCollision << " of " << o.trend_seeds
@@ -450,80 +448,98 @@ std::string StabilityEnvelope::Markdown(const std::string& command_line, const s
      << "an SE from the fit's covariance (scaled by χ²/dof when above 1). Its z is the normal deviate "
      << "with the tail of slope/SE on Student's t, whose dof come from the runs' SEs (each SE on "
      << "n_eff/2 dof, Welch-Satterthwaite; n - 2 when scaled): a run of few effective samples carries an "
-     << "uncertain SE. A z beyond " << G(o.z_flag)
-     << " is flagged (with " << 2 * scans.size() << " trends tested, a 2 SE flag would fire "
+     << "uncertain SE. A z beyond " << format::Sig(o.z_flag)
+     << " is flagged (with " << 2 * env.scans.size() << " trends tested, a 2 SE flag would fire "
      << "by chance in about half of all reports). The issue asks for a change below one SE from t_c/100 "
      << "to the default; "
      << "the tables give that shift, slope × (1/50 − 1/100), beside the runs' own SE.\n\n";
+}
 
-  const std::vector<std::string> failures = Failures();
+void WriteVerdict(std::ostream& md, const StabilityOptions& o, const std::vector<std::string>& failures) {
   md << "## Verdict\n\n";
   if (failures.empty()) {
-    md << "All checks hold: every scan keeps a margin of at least " << G(o.required_margin)
+    md << "All checks hold: every scan keeps a margin of at least " << format::Sig(o.required_margin)
        << " between the refused limit n < " << kMinStepsPerCollision << " and the largest n that blew up; "
        << "every n ≥ " << kMinStepsPerCollision << " finished, with no trend of μ or φ with dt beyond "
-       << G(o.z_flag) << " SE; no corner blew up.\n\n";
+       << format::Sig(o.z_flag) << " SE; no corner blew up.\n\n";
   } else {
     md << "**" << failures.size() << " check(s) fail:**\n\n";
     for (const std::string& f : failures) md << "- " << f << "\n";
     md << "\n";
   }
+}
 
+// The μ and φ cells of one scan's row: the trend's shift 100 -> 50, the
+// median run SE, the trend's z.
+void WriteTrendCells(std::ostream& md, const TimeStepScan& s) {
+  for (const auto& [t, q] : {std::pair<const TimeStepTrend&, Estimate ProbeOutcome::*>{s.mu_trend, &ProbeOutcome::mu},
+                             {s.phi_trend, &ProbeOutcome::phi}}) {
+    std::vector<double> se;
+    for (const TimeStepProbe& p : s.probes)
+      if (p.outcome.finished()) se.push_back((p.outcome.*q).se);
+    std::sort(se.begin(), se.end());
+    if (t.points < 3) {
+      md << " | — | — | —";
+      continue;
+    }
+    const double shift = t.slope * (1.0 / 50 - 1.0 / 100), shift_se = t.slope_se * (1.0 / 50 - 1.0 / 100);
+    md << " | " << format::Sig(shift, 2) << " ± " << format::Sig(shift_se, 2) << " | "
+       << format::Sig(se[se.size() / 2], 2) << " | " << format::Fixed(t.z(), 2);
+  }
+}
+
+void WriteLimitRow(std::ostream& md, const TimeStepScan& s, const StabilityOptions& o) {
+  if (!s.probes.empty() && s.probes.front().outcome.status == ProbeStatus::kRefused) {
+    md << "| " << format::Sig(s.K) << " | " << format::Sig(s.C) << " | refused before any run: "
+       << OneLine(s.probes.front().outcome.reason) << " | | | | | | | | |\n";
+    return;
+  }
+  md << "| " << format::Sig(s.K) << " | " << format::Sig(s.C) << " | "
+     << (s.largest_unstable > 0 ? std::to_string(s.largest_unstable)
+                                : "none down to " + std::to_string(o.steps_per_collision.back()))
+     << " | " << (s.smallest_stable > 0 ? std::to_string(s.smallest_stable) : "—") << " | "
+     << (std::isfinite(s.margin())
+             ? format::Fixed(s.margin(), 1)
+             : "> " + format::Fixed(double(kMinStepsPerCollision) / o.steps_per_collision.back(), 1));
+  WriteTrendCells(md, s);
+  md << " |\n";
+}
+
+void WriteLimitTable(std::ostream& md, const StabilityEnvelope& env) {
+  const StabilityOptions& o = env.options;
   md << "## Time-step limit against K and C\n\n"
-     << "dt = t_c / n (t_c: collision time of the lightest pair); scan at I = " << G(o.scan_I)
+     << "dt = t_c / n (t_c: collision time of the lightest pair); scan at I = " << format::Sig(o.scan_I)
      << ", from n = " << o.steps_per_collision.front() << " (the reference) down to the first blow-up. "
      << "`simulate` refuses n < " << kMinStepsPerCollision << ". Shift 100 → 50: the trend's change of the "
      << "measurement from t_c/100 to the default t_c/50, ± its SE; run SE: the median SE of one run.\n\n"
      << "| K | C | largest n that blew up | smallest n that ran | margin " << kMinStepsPerCollision
      << " / n_blow-up | μ: shift 100 → 50 | μ: run SE | μ: trend z | φ: shift 100 → 50 | φ: run SE | φ: trend z |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const TimeStepScan& s : scans) {
-    if (!s.probes.empty() && s.probes.front().outcome.status == ProbeStatus::kRefused) {
-      md << "| " << G(s.K) << " | " << G(s.C) << " | refused before any run: "
-         << OneLine(s.probes.front().outcome.reason) << " | | | | | | | | |\n";
-      continue;
-    }
-    md << "| " << G(s.K) << " | " << G(s.C) << " | "
-       << (s.largest_unstable > 0 ? std::to_string(s.largest_unstable)
-                                  : "none down to " + std::to_string(o.steps_per_collision.back()))
-       << " | " << (s.smallest_stable > 0 ? std::to_string(s.smallest_stable) : "—") << " | "
-       << (std::isfinite(s.margin()) ? Fixed(s.margin(), 1)
-                                     : "> " + Fixed(double(kMinStepsPerCollision) / o.steps_per_collision.back(), 1));
-    for (const auto& [t, q] : {std::pair<const TimeStepTrend&, Estimate ProbeOutcome::*>{s.mu_trend, &ProbeOutcome::mu},
-                               {s.phi_trend, &ProbeOutcome::phi}}) {
-      std::vector<double> se;
-      for (const TimeStepProbe& p : s.probes)
-        if (p.outcome.finished()) se.push_back((p.outcome.*q).se);
-      std::sort(se.begin(), se.end());
-      if (t.points < 3) {
-        md << " | — | — | —";
-        continue;
-      }
-      const double shift = t.slope * (1.0 / 50 - 1.0 / 100), shift_se = t.slope_se * (1.0 / 50 - 1.0 / 100);
-      md << " | " << Sci(shift) << " ± " << Sci(shift_se) << " | " << Sci(se[se.size() / 2]) << " | "
-         << Fixed(t.z(), 2);
-    }
-    md << " |\n";
-  }
+  for (const TimeStepScan& s : env.scans) WriteLimitRow(md, s, o);
+}
 
+// One table per scan, one row per n.
+void WriteTimeStepTables(std::ostream& md, const std::vector<TimeStepScan>& scans) {
   md << "\n## Each time step\n\n";
   for (const TimeStepScan& s : scans) {
-    md << "### K = " << G(s.K) << ", C = " << G(s.C) << "\n\n"
+    md << "### K = " << format::Sig(s.K) << ", C = " << format::Sig(s.C) << "\n\n"
        << "| n | outcome | μ | φ | z_μ | z_φ | kinetic energy / grain | mean max overlap / d | wall s |\n"
        << "|---|---|---|---|---|---|---|---|---|\n";
     for (const TimeStepProbe& p : s.probes) {
       const ProbeOutcome& q = p.outcome;
       md << "| " << p.steps_per_collision << " | " << ProbeStatusName(q.status);
       if (q.status == ProbeStatus::kBlewUp || q.status == ProbeStatus::kRefused)
-        md << ": " << OneLine(q.reason) << " | | | | | | | " << Fixed(q.wall_seconds, 1) << " |\n";
+        md << ": " << OneLine(q.reason) << " | | | | | | | " << format::Fixed(q.wall_seconds, 1) << " |\n";
       else
-        md << " | " << Pm(q.mu) << " | " << Pm(q.phi) << " | " << Fixed(p.z_mu, 2) << " | " << Fixed(p.z_phi, 2)
-           << " | " << G(q.kinetic_energy) << " | " << G(q.max_overlap) << " | " << Fixed(q.wall_seconds, 1)
-           << " |\n";
+        md << " | " << Pm(q.mu) << " | " << Pm(q.phi) << " | " << format::Fixed(p.z_mu, 2) << " | "
+           << format::Fixed(p.z_phi, 2) << " | " << format::Sig(q.kinetic_energy) << " | "
+           << format::Sig(q.max_overlap) << " | " << format::Fixed(q.wall_seconds, 1) << " |\n";
     }
     md << "\n";
   }
+}
 
+void WriteCorners(std::ostream& md, const std::vector<CornerOutcome>& corners) {
   md << "## Corners\n\n"
      << "Each must finish with finite, physical measurements, or be refused with a reason. Default time step "
         "(n = 50).\n\n"
@@ -531,41 +547,58 @@ std::string StabilityEnvelope::Markdown(const std::string& command_line, const s
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CornerOutcome& c : corners) {
     const ProbeOutcome& q = c.outcome;
-    md << "| " << c.corner.name << " | " << G(c.corner.I) << " | " << G(c.corner.C) << " | " << G(c.corner.K)
-       << " | " << ProbeStatusName(q.status) << " | ";
+    md << "| " << c.corner.name << " | " << format::Sig(c.corner.I) << " | " << format::Sig(c.corner.C) << " | "
+       << format::Sig(c.corner.K) << " | " << ProbeStatusName(q.status) << " | ";
     if (q.finished())
       md << Pm(q.mu) << " | " << Pm(q.phi) << " | " << Pm(q.Z, 3) << " | " << (q.banded ? "yes" : "no");
     else
       md << " | | | ";
-    md << " | " << OneLine(q.reason) << " | " << Fixed(q.wall_seconds, 1) << " |\n";
+    md << " | " << OneLine(q.reason) << " | " << format::Fixed(q.wall_seconds, 1) << " |\n";
   }
   md << "\n";
+}
 
+void WriteBarostatRow(std::ostream& md, const BarostatStepResponse& b) {
+  md << "| " << format::Sig(b.K) << " | ";
+  if (!b.error.empty()) {
+    md << "failed: " << OneLine(b.error) << " | | | | | |\n";
+    return;
+  }
+  const bool first_block = b.settle_strain > 0 && b.settle_strain <= b.block_strain.front() * (1 + 1e-9);
+  md << (b.settle_strain <= 0 ? "never"
+         : first_block       ? "≤ " + format::Fixed(b.settle_strain, 2) + " (the first block)"
+                             : format::Fixed(b.settle_strain, 2))
+     << " | " << format::Fixed(b.mean_after, 3) << " | " << format::Fixed(b.sd_after, 3) << " | "
+     << format::Fixed(b.sd_before, 3) << " | " << (b.settled ? "yes" : "**no**") << " | ";
+  for (std::size_t k = 0; k < b.block_syy.size(); ++k) md << (k ? ", " : "") << format::Fixed(b.block_syy[k], 3);
+  md << " |\n";
+}
+
+void WriteBarostat(std::ostream& md, const StabilityOptions& o, const std::vector<BarostatStepResponse>& barostat) {
   md << "## Barostat: a step change of P\n\n"
-     << "After the preparation and one strain at P = 1 (C = 0, I = " << G(o.scan_I) << "), the target "
-     << "pressure steps to " << G(1 + o.barostat_step) << ". Block means of syy / P over " << G(o.barostat_block)
-     << " strain. Reached: the end of the first block within ±" << G(100 * o.barostat_band)
-     << "% of the new P. Settled: reached, the later blocks' mean within ±" << G(50 * o.barostat_band)
+     << "After the preparation and one strain at P = 1 (C = 0, I = " << format::Sig(o.scan_I) << "), the target "
+     << "pressure steps to " << format::Sig(1 + o.barostat_step) << ". Block means of syy / P over "
+     << format::Sig(o.barostat_block) << " strain. Reached: the end of the first block within ±"
+     << format::Sig(100 * o.barostat_band) << "% of the new P. Settled: reached, the later blocks' mean within ±"
+     << format::Sig(50 * o.barostat_band)
      << "%, and their scatter at most twice the scatter of the blocks before the step at P = 1 (the "
      << "blocks' own noise; ringing or a runaway would add to it).\n\n"
      << "| K | reached after strain | later mean syy / P | later sd | sd before the step | settled | "
         "syy / P per block |\n|---|---|---|---|---|---|---|\n";
-  for (const BarostatStepResponse& b : barostat) {
-    md << "| " << G(b.K) << " | ";
-    if (!b.error.empty()) {
-      md << "failed: " << OneLine(b.error) << " | | | | | |\n";
-      continue;
-    }
-    const bool first_block = b.settle_strain > 0 && b.settle_strain <= b.block_strain.front() * (1 + 1e-9);
-    md << (b.settle_strain <= 0 ? "never"
-           : first_block       ? "≤ " + Fixed(b.settle_strain, 2) + " (the first block)"
-                               : Fixed(b.settle_strain, 2))
-       << " | " << Fixed(b.mean_after, 3) << " | "
-       << Fixed(b.sd_after, 3) << " | " << Fixed(b.sd_before, 3) << " | " << (b.settled ? "yes" : "**no**") << " | ";
-    for (std::size_t k = 0; k < b.block_syy.size(); ++k) md << (k ? ", " : "") << Fixed(b.block_syy[k], 3);
-    md << " |\n";
-  }
+  for (const BarostatStepResponse& b : barostat) WriteBarostatRow(md, b);
   md << "\n";
+}
+
+}  // namespace
+
+std::string StabilityEnvelope::Markdown(const std::string& command_line, const std::string& version) const {
+  std::ostringstream md;
+  WriteIntro(md, *this, command_line, version);
+  WriteVerdict(md, options, Failures());
+  WriteLimitTable(md, *this);
+  WriteTimeStepTables(md, scans);
+  WriteCorners(md, corners);
+  WriteBarostat(md, options, barostat);
   return md.str();
 }
 

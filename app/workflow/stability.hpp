@@ -80,8 +80,9 @@ struct StabilityOptions {
   // Told one line per finished run (may be empty).
   std::function<void(const std::string&)> progress;
 
-  // Empty when valid; otherwise "field: reason" for the first bad field.
-  std::string Validate() const;
+  // True when valid; otherwise false, with "field: reason" for the first bad
+  // field in *why (when why is not null).
+  bool IsValid(std::string* why) const;
 };
 
 // How one run ended.
@@ -184,7 +185,7 @@ struct StabilityEnvelope {
   std::string Markdown(const std::string& command_line, const std::string& version) const;
 };
 
-// Throws std::invalid_argument when options.Validate() fails.
+// Throws std::invalid_argument (the reason) when !options.IsValid().
 StabilityEnvelope MapStabilityEnvelope(const StabilityOptions& options);
 
 }  // namespace granrheo::workflow

@@ -4,6 +4,7 @@
 // trend of mu or phi with dt, and every corner of the range finishes sane or
 // is refused with its reason. reports/stability.md is the same map at 1000
 // grains (granrheo stability --profile full).
+#include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -63,4 +64,29 @@ TEST(StabilityEnvelope, StrongCohesionOnSoftGrainsIsRefusedUpFront) {
   EXPECT_EQ(gd::SimulationOptions{}.Validate(scene), "");
   EXPECT_DOUBLE_EQ(gd::AutoMaxOverlap(1e-3), 0.1);
   EXPECT_DOUBLE_EQ(gd::AutoMaxOverlap(1e-2), 0.2);
+}
+
+// IsValid: true for the defaults; else false with "field: reason", which
+// MapStabilityEnvelope throws before any run.
+TEST(StabilityEnvelope, OptionsNameTheFirstBadField) {
+  gw::StabilityOptions o;
+  std::string why = "untouched";
+  EXPECT_TRUE(o.IsValid(&why));
+  EXPECT_EQ(why, "untouched");
+  EXPECT_TRUE(o.IsValid(nullptr));
+  o.steps_per_collision = {10, 20};
+  EXPECT_FALSE(o.IsValid(nullptr));
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "steps_per_collision: must be strictly decreasing (finest first: the reference)");
+  o.trend_seeds = 0;
+  EXPECT_THROW(
+      {
+        try {
+          gw::MapStabilityEnvelope(o);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_STREQ(e.what(), "trend_seeds: must be >= 1 (got 0)");
+          throw;
+        }
+      },
+      std::invalid_argument);
 }
