@@ -143,7 +143,7 @@ int granrheo::app::RunReplicas(int argc, char** argv) {
   }
   if (dirs.empty()) return BadInput("--dir is required");
   for (const auto& m : kMethods) o.methods.emplace_back(m.name);
-  if (const std::string bad = o.IsValid(); !bad.empty()) return BadInput("--" + bad);
+  if (std::string why; !o.IsValid(&why)) return BadInput("--" + why);
   for (const auto& d : dirs)
     if (!fs::is_directory(d)) return BadInput("--dir '" + d + "' is not a directory");
   if (out_dir.empty()) out_dir = dirs.front();

@@ -333,9 +333,9 @@ std::string granrheo::app::CheckSimulateRequest(SimulateRequest& request) {
   const gd::RunOptions& run = request.params.run;
   const std::string& out_path = request.out_path;
   const std::string& csv_path = request.csv_path;
-  // Validate() names a field; the user typed a flag ("--strain 0: ...", not window_strain).
-  if (const std::string bad = sim.Validate(scene); !bad.empty()) return gd::WithFlagName(bad);
-  if (const std::string bad = run.Validate(); !bad.empty()) return gd::WithFlagName(bad);
+  // IsValid() names a field; the user typed a flag ("--strain 0: ...", not window_strain).
+  if (std::string why; !sim.IsValid(scene, &why)) return gd::WithFlagName(why);
+  if (std::string why; !run.IsValid(&why)) return gd::WithFlagName(why);
   const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
   const double threads = sim.threads > 0 ? sim.threads : static_cast<double>(cores > 0 ? cores : 1);
   if (const double need = (kBytesPerGrain + kBytesPerGrainThread * threads) * scene.grains,

@@ -81,33 +81,37 @@ double TargetWindowFactor(const Estimate& e, double target_se, double min_effect
   return std::isfinite(f) ? f : 1.0;
 }
 
-std::string RunOptions::Validate() const {
+bool RunOptions::IsValid(std::string* why) const {
+  auto fail = [why](std::string reason) {
+    if (why) *why = std::move(reason);
+    return false;
+  };
   if (!(sample_strain > 0) || !std::isfinite(sample_strain))
-    return FieldError("sample_strain", sample_strain, "must be > 0");
+    return fail(FieldError("sample_strain", sample_strain, "must be > 0"));
   if (!(window_strain > 0) || !std::isfinite(window_strain))
-    return FieldError("window_strain", window_strain, "must be > 0");
+    return fail(FieldError("window_strain", window_strain, "must be > 0"));
   // Blocking needs 2 * min_blocks samples in the window.
   if (window_strain / sample_strain < 2.0 * blocking.min_blocks)
-    return FieldError("window_strain", window_strain,
-               "holds too few samples for block averaging (need >= 2 * min_blocks samples)");
+    return fail(FieldError("window_strain", window_strain,
+                           "holds too few samples for block averaging (need >= 2 * min_blocks samples)"));
   if (!(max_transient_strain >= 0) || !std::isfinite(max_transient_strain))
-    return FieldError("max_transient_strain", max_transient_strain, "must be >= 0");
+    return fail(FieldError("max_transient_strain", max_transient_strain, "must be >= 0"));
   if (!(target_mu_rel_se >= 0) || !std::isfinite(target_mu_rel_se))
-    return FieldError("target_mu_rel_se", target_mu_rel_se, "must be >= 0 (0 = off)");
+    return fail(FieldError("target_mu_rel_se", target_mu_rel_se, "must be >= 0 (0 = off)"));
   if (!(target_phi_se >= 0) || !std::isfinite(target_phi_se))
-    return FieldError("target_phi_se", target_phi_se, "must be >= 0 (0 = off)");
+    return fail(FieldError("target_phi_se", target_phi_se, "must be >= 0 (0 = off)"));
   if (!(min_window_strain > 0) || !std::isfinite(min_window_strain))
-    return FieldError("min_window_strain", min_window_strain, "must be > 0");
+    return fail(FieldError("min_window_strain", min_window_strain, "must be > 0"));
   if (!(check_strain > 0) || !std::isfinite(check_strain))
-    return FieldError("check_strain", check_strain, "must be > 0");
+    return fail(FieldError("check_strain", check_strain, "must be > 0"));
   if (!(frame_every_strain >= 0) || !std::isfinite(frame_every_strain))
-    return FieldError("frame_every_strain", frame_every_strain, "must be >= 0 (0 = no frames)");
-  if (profile_bins < 0) return FieldError("profile_bins", profile_bins, "must be >= 0");
+    return fail(FieldError("frame_every_strain", frame_every_strain, "must be >= 0 (0 = no frames)"));
+  if (profile_bins < 0) return fail(FieldError("profile_bins", profile_bins, "must be >= 0"));
   if (!(steady.min_transient_strain >= 0))
-    return FieldError("steady.min_transient_strain", steady.min_transient_strain, "must be >= 0");
+    return fail(FieldError("steady.min_transient_strain", steady.min_transient_strain, "must be >= 0"));
   if (!(steady.transient_safety_factor >= 1))
-    return FieldError("steady.transient_safety_factor", steady.transient_safety_factor, "must be >= 1");
-  return {};
+    return fail(FieldError("steady.transient_safety_factor", steady.transient_safety_factor, "must be >= 1"));
+  return true;
 }
 
 void AnalyzeRun(RunResult& r) {
@@ -313,8 +317,8 @@ void FinishRun(std::shared_ptr<Simulation> sim, RunLoopState& st, const RunClock
 // the top of any iteration.
 RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
                          const RunOptions& run_options, const RunControl& control) {
-  if (const std::string bad = simulation_options.Validate(scene); !bad.empty()) throw std::invalid_argument(bad);
-  if (const std::string bad = run_options.Validate(); !bad.empty()) throw std::invalid_argument(bad);
+  if (std::string why; !simulation_options.IsValid(scene, &why)) throw std::invalid_argument(why);
+  if (std::string why; !run_options.IsValid(&why)) throw std::invalid_argument(why);
   RunClock clock;
   clock.t0 = Clock::now();
   RunResult r;

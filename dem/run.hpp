@@ -72,8 +72,9 @@ struct RunOptions {
   // Called after every sample (throttle on the receiving side). May be empty.
   std::function<void(const RunProgress&)> progress;
 
-  // Empty when valid; otherwise "field: reason" for the first bad field.
-  std::string Validate() const;
+  // True when valid; otherwise false, with "field = value: reason" for the
+  // first bad field in *why (unless why is null).
+  bool IsValid(std::string* why) const;
 };
 
 struct RunResult {

@@ -237,7 +237,7 @@ const ParameterRow* ParameterOfMessage(std::string_view message) {
   const std::string_view field = message.substr(0, message.find_first_of(" :"));
   for (const char* group : {"scene", "run"})
     if (const auto* r = ParameterByName(group, field)) return r;
-  // SimulationOptions::Validate() names its fields bare.
+  // SimulationOptions::IsValid() names its fields bare.
   return ParameterByName("run", "simulation." + std::string(field));
 }
 

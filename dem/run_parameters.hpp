@@ -5,7 +5,7 @@
 // the words a sweep hands to each case are all generated from this table.
 //
 // Adding a parameter: its field (Scene, SimulationOptions or RunOptions, with
-// its default), its check in that struct's Validate(), one row in
+// its default), its check in that struct's IsValid(), one row in
 // run_parameters.cpp, and its use. Nothing else lists parameters.
 
 #include <cstdint>
@@ -39,7 +39,7 @@ enum class ParameterSection { kScene, kRun, kOutput };  // simulate --help's gro
 
 struct ParameterRow {
   const char* group;  // run-file group: "scene" or "run"
-  const char* name;   // attribute there; Validate() messages start with it (without "simulation.")
+  const char* name;   // attribute there; IsValid() messages start with it (without "simulation.")
   // simulate's flag and INI key, without "--"; nullptr: recorded only
   // (derived from others, or an internal setting no flag reaches).
   const char* flag;
@@ -57,7 +57,7 @@ std::span<const ParameterRow> RunParameterTable();
 const ParameterRow* ParameterByFlag(std::string_view flag);
 const ParameterRow* ParameterByName(std::string_view group, std::string_view name);
 
-// The row a Validate() message ("field = value: reason", dem/field_error.hpp)
+// The row an IsValid() message ("field = value: reason", dem/field_error.hpp)
 // is about; nullptr when its field has no row.
 const ParameterRow* ParameterOfMessage(std::string_view message);
 

@@ -12,30 +12,34 @@ const char* CoulombBaseName(CoulombBase b) { return b == CoulombBase::kTotal ? "
 
 const char* SizeSamplingName(SizeSampling s) { return s == SizeSampling::kRandom ? "random" : "stratified"; }
 
-std::string Scene::Validate(int min_steps_per_collision) const {
-  if (!(I > 0) || !std::isfinite(I)) return FieldError("I", I, "must be > 0");
-  if (!(C >= 0) || !std::isfinite(C)) return FieldError("C", C, "must be >= 0");
-  if (!(K > 0) || !(K < 0.1)) return FieldError("K", K, "must satisfy 0 < K < 0.1");
-  if (grains < 100) return FieldError("grains", grains, "must be >= 100");
+bool Scene::IsValid(std::string* why, int min_steps_per_collision) const {
+  auto fail = [why](std::string reason) {
+    if (why) *why = std::move(reason);
+    return false;
+  };
+  if (!(I > 0) || !std::isfinite(I)) return fail(FieldError("I", I, "must be > 0"));
+  if (!(C >= 0) || !std::isfinite(C)) return fail(FieldError("C", C, "must be >= 0"));
+  if (!(K > 0) || !(K < 0.1)) return fail(FieldError("K", K, "must satisfy 0 < K < 0.1"));
+  if (grains < 100) return fail(FieldError("grains", grains, "must be >= 100"));
   if (!(polydispersity >= 0) || !(polydispersity < 1))
-    return FieldError("polydispersity", polydispersity, "must satisfy 0 <= p < 1");
+    return fail(FieldError("polydispersity", polydispersity, "must satisfy 0 <= p < 1"));
   if (!(restitution > 0) || !(restitution <= 1))
-    return FieldError("restitution", restitution, "must satisfy 0 < e_n <= 1");
-  if (!(friction >= 0) || !std::isfinite(friction)) return FieldError("friction", friction, "must be >= 0");
+    return fail(FieldError("restitution", restitution, "must satisfy 0 < e_n <= 1"));
+  if (!(friction >= 0) || !std::isfinite(friction)) return fail(FieldError("friction", friction, "must be >= 0"));
   if (!(kt_over_k >= 0) || !std::isfinite(kt_over_k))
-    return FieldError("kt_over_k", kt_over_k, "must be >= 0");
+    return fail(FieldError("kt_over_k", kt_over_k, "must be >= 0"));
   // Velocity Verlet needs omega*dt < 2 (n > pi/2 for a lone pair); dense
   // packings have faster modes, so the limit is measured (kMinStepsPerCollision).
   if (steps_per_collision < min_steps_per_collision) {
     const std::string reason = "must be >= " + std::to_string(min_steps_per_collision) +
                                " (the stability limit with its margin, reports/stability.md)";
-    return FieldError("steps_per_collision", steps_per_collision, reason.c_str());
+    return fail(FieldError("steps_per_collision", steps_per_collision, reason.c_str()));
   }
   if (!(barostat_gain > 0) || !std::isfinite(barostat_gain))
-    return FieldError("barostat_gain", barostat_gain, "must be > 0");
+    return fail(FieldError("barostat_gain", barostat_gain, "must be > 0"));
   if (!(barostat_max_rate > 0) || !std::isfinite(barostat_max_rate))
-    return FieldError("barostat_max_rate", barostat_max_rate, "must be > 0");
-  return {};
+    return fail(FieldError("barostat_max_rate", barostat_max_rate, "must be > 0"));
+  return true;
 }
 
 PhysicalParameters DeriveParameters(const Scene& scene) {

@@ -3,7 +3,7 @@
 // steady plane-shear experiment. Units: d = rho = P = 1 (2D: rho is mass per
 // area, stresses are forces per unit length). See README "2D conventions".
 //
-// The Scene is a plain value; `Validate()` names the first bad field.
+// The Scene is a plain value; `IsValid()` names the first bad field.
 
 #include <cstdint>
 #include <string>
@@ -65,10 +65,11 @@ struct Scene {
 
   std::uint64_t seed = 1;
 
-  // Empty when valid; otherwise "field: reason" for the first bad field.
-  // `min_steps_per_collision` is the refusal limit; only the stability
-  // envelope (app/workflow/stability.hpp) lowers it, to find where runs blow up.
-  std::string Validate(int min_steps_per_collision = kMinStepsPerCollision) const;
+  // True when valid; otherwise false, with "field = value: reason" for the
+  // first bad field in *why (unless why is null). `min_steps_per_collision`
+  // is the refusal limit; only the stability envelope
+  // (app/workflow/stability.hpp) lowers it, to find where runs blow up.
+  bool IsValid(std::string* why, int min_steps_per_collision = kMinStepsPerCollision) const;
 };
 
 // Dimensional parameters derived once from a Scene (d = rho = P = 1).

@@ -99,16 +99,21 @@ double SimulationOptions::MaxOverlapFor(const Scene& scene) const {
   return max_overlap > 0 ? max_overlap : AutoMaxOverlap(scene.K);
 }
 
-std::string SimulationOptions::Validate(const Scene& scene) const {
-  if (min_steps_per_collision < 1) return FieldError("min_steps_per_collision", min_steps_per_collision, "must be >= 1");
-  if (const std::string bad = scene.Validate(min_steps_per_collision); !bad.empty()) return bad;
-  if (threads < 0) return FieldError("threads", threads, "must be >= 0");
-  if (profile_bins < 0) return FieldError("profile_bins", profile_bins, "must be >= 0");
-  if (!(skin > 0)) return FieldError("skin", skin, "must be > 0");
+bool SimulationOptions::IsValid(const Scene& scene, std::string* why) const {
+  auto fail = [why](std::string reason) {
+    if (why) *why = std::move(reason);
+    return false;
+  };
+  if (min_steps_per_collision < 1)
+    return fail(FieldError("min_steps_per_collision", min_steps_per_collision, "must be >= 1"));
+  if (!scene.IsValid(why, min_steps_per_collision)) return false;
+  if (threads < 0) return fail(FieldError("threads", threads, "must be >= 0"));
+  if (profile_bins < 0) return fail(FieldError("profile_bins", profile_bins, "must be >= 0"));
+  if (!(skin > 0)) return fail(FieldError("skin", skin, "must be > 0"));
   if (!(accel_filter_time >= 0) || !std::isfinite(accel_filter_time))
-    return FieldError("accel_filter_time", accel_filter_time, "must be >= 0 (0 = off)");
+    return fail(FieldError("accel_filter_time", accel_filter_time, "must be >= 0 (0 = off)"));
   if (!(max_overlap >= 0) || !std::isfinite(max_overlap))
-    return FieldError("max_overlap", max_overlap, "must be >= 0 (0 = automatic)");
+    return fail(FieldError("max_overlap", max_overlap, "must be >= 0 (0 = automatic)"));
   // Adhesion alone holds a contact at k delta = f0, i.e. delta = C K d; an
   // arriving grain overshoots to twice that, and cluster collapse and force
   // chains add more. Measured at 200 grains, max_overlap 0.1: C = 10 ran at
@@ -121,20 +126,27 @@ std::string SimulationOptions::Validate(const Scene& scene) const {
                   "C = %g: with K = %g the adhesion alone holds contacts at an overlap C K d = %g d, at least "
                   "a quarter of max_overlap = %g d: such runs stop on it (lower C or K, or raise max_overlap)",
                   scene.C, scene.K, scene.C * scene.K, limit);
-    return buf;
+    return fail(buf);
   }
-  if (prepare_tile_above < 0) return FieldError("prepare_tile_above", prepare_tile_above, "must be >= 0 (0 = never tile)");
-  if (prepare_tile_grains < 100) return FieldError("prepare_tile_grains", prepare_tile_grains, "must be >= 100");
+  if (prepare_tile_above < 0)
+    return fail(FieldError("prepare_tile_above", prepare_tile_above, "must be >= 0 (0 = never tile)"));
+  if (prepare_tile_grains < 100)
+    return fail(FieldError("prepare_tile_grains", prepare_tile_grains, "must be >= 100"));
   if (!(prepare_loose_fraction > 0 && prepare_loose_fraction < 0.5))
-    return FieldError("prepare_loose_fraction", prepare_loose_fraction, "must be in (0, 0.5)");
+    return fail(FieldError("prepare_loose_fraction", prepare_loose_fraction, "must be in (0, 0.5)"));
   if (!(prepare_final_fraction > prepare_loose_fraction && prepare_final_fraction < 0.9))
-    return FieldError("prepare_final_fraction", prepare_final_fraction, "must be in (loose fraction, 0.9)");
-  return {};
+    return fail(FieldError("prepare_final_fraction", prepare_final_fraction, "must be in (loose fraction, 0.9)"));
+  return true;
+}
+
+std::string SimulationOptions::Validate(const Scene& scene) const {
+  std::string why;
+  return IsValid(scene, &why) ? std::string() : why;
 }
 
 Simulation::Simulation(const Scene& scene, const SimulationOptions& options)
     : impl_(std::make_unique<Impl>()) {
-  if (const std::string bad = options.Validate(scene); !bad.empty()) throw std::invalid_argument(bad);
+  if (std::string why; !options.IsValid(scene, &why)) throw std::invalid_argument(why);
   impl_->scene = scene;
   impl_->options = options;
   impl_->params = DeriveParameters(scene);

@@ -86,8 +86,13 @@ struct SimulationOptions {
   // envelope (app/workflow/stability.hpp) lowers it, to find where runs blow up.
   int min_steps_per_collision = kMinStepsPerCollision;
 
-  // Empty when these options can run `scene` (scene.Validate() included);
-  // otherwise "field: reason" or "field = value: reason" for the first bad one.
+  // True when these options can run `scene` (scene.IsValid() included);
+  // otherwise false, with "field = value: reason" for the first bad one in
+  // *why (unless why is null).
+  bool IsValid(const Scene& scene, std::string* why) const;
+  // IsValid's reason, "" when valid. Transitional: only
+  // tests/validation/test_envelope_stability.cpp still calls it (twice, in
+  // StrongCohesionOnSoftGrainsIsRefusedUpFront); remove it with those calls.
   std::string Validate(const Scene& scene) const;
   // max_overlap, or AutoMaxOverlap(scene.K) when it is 0.
   double MaxOverlapFor(const Scene& scene) const;
@@ -96,7 +101,7 @@ struct SimulationOptions {
 
 class Simulation {
  public:
-  // Throws std::invalid_argument naming the field when scene.Validate() fails.
+  // Throws std::invalid_argument naming the field when options.IsValid(scene) fails.
   Simulation(const Scene& scene, const SimulationOptions& options);
   ~Simulation();
   Simulation(Simulation&&) noexcept;

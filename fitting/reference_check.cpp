@@ -52,10 +52,15 @@ std::string SignedZ(double z) {
 
 }  // namespace
 
-std::string ReferenceCheckOptions::IsValid() const {
-  if (columns.empty()) return "columns: none given";
-  if (!(family_alpha > 0 && family_alpha < 1)) return "family_alpha: must be in (0, 1), got " + format::Sig(family_alpha);
-  return "";
+bool ReferenceCheckOptions::IsValid(std::string* why) const {
+  auto fail = [why](std::string reason) {
+    if (why) *why = std::move(reason);
+    return false;
+  };
+  if (columns.empty()) return fail("columns: none given");
+  if (!(family_alpha > 0 && family_alpha < 1))
+    return fail("family_alpha: must be in (0, 1), got " + format::Sig(family_alpha));
+  return true;
 }
 
 bool ReferenceCheck::Passed() const {
@@ -90,8 +95,7 @@ std::string ReferenceCheck::Markdown() const {
 
 ReferenceCheck CheckAgainstReference(const Dataset& runs, const Dataset& reference,
                                      const ReferenceCheckOptions& options) {
-  if (const std::string bad = options.IsValid(); !bad.empty())
-    throw std::invalid_argument("reference check: " + bad);
+  if (std::string why; !options.IsValid(&why)) throw std::invalid_argument("reference check: " + why);
   std::vector<std::string> needed = KeyColumns();
   needed.push_back("strain");  // named in the messages
   for (const auto& c : options.columns) {

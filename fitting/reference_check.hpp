@@ -24,8 +24,8 @@ namespace granrheo::fitting {
 struct ReferenceCheckOptions {
   std::vector<std::string> columns = {"mu", "phi"};  // each needs a column + "_se"
   double family_alpha = 0.01;  // false-alarm probability of the whole check
-  // "" when valid, else what is wrong.
-  std::string IsValid() const;
+  // True when valid, else false with what is wrong in *why (unless why is null).
+  bool IsValid(std::string* why) const;
 };
 
 struct ReferenceComparison {

@@ -79,17 +79,20 @@ void ScoreCoverage(const std::vector<const ReplicaValue*>& g, std::size_t m, Rep
 
 }  // namespace
 
-std::string ReplicaCheckOptions::IsValid() const {
-  if (methods.empty()) return "methods: at least one SE method is needed";
-  if (!(confidence > 0 && confidence < 1)) return "confidence: must be in (0, 1)";
-  if (!(tolerance > 0 && tolerance < 1)) return "tolerance: must be in (0, 1)";
-  return "";
+bool ReplicaCheckOptions::IsValid(std::string* why) const {
+  auto fail = [why](std::string reason) {
+    if (why) *why = std::move(reason);
+    return false;
+  };
+  if (methods.empty()) return fail("methods: at least one SE method is needed");
+  if (!(confidence > 0 && confidence < 1)) return fail("confidence: must be in (0, 1)");
+  if (!(tolerance > 0 && tolerance < 1)) return fail("tolerance: must be in (0, 1)");
+  return true;
 }
 
 std::vector<ReplicaRow> CheckReplicas(const std::vector<ReplicaValue>& values,
                                       const ReplicaCheckOptions& options) {
-  if (const std::string bad = options.IsValid(); !bad.empty())
-    throw std::invalid_argument("ReplicaCheckOptions::" + bad);
+  if (std::string why; !options.IsValid(&why)) throw std::invalid_argument("ReplicaCheckOptions::" + why);
   const std::size_t M = options.methods.size();
   std::vector<std::string> order;
   std::map<std::string, std::vector<const ReplicaValue*>> groups;

@@ -24,7 +24,7 @@ struct ReplicaCheckOptions {
   // 1 / (1 - tolerance) (SE low by more than `tolerance`), "high" when it lies
   // below 1 / (1 + tolerance); otherwise consistent.
   double tolerance = 0.10;
-  std::string IsValid() const;  // "" or what is wrong
+  bool IsValid(std::string* why) const;  // false with what is wrong in *why (unless null)
 };
 
 struct ReplicaRatio {

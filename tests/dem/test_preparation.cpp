@@ -87,5 +87,7 @@ TEST(Preparation, TilingKeepsTheGrainCountAndTheThresholdHolds) {
   EXPECT_EQ(plain.tile_steps(), 0);
   EXPECT_GT(plain.steps(), 0);
   SimulationOptions bad = Tiling(1000, 50);
-  EXPECT_NE(bad.Validate(Cohesive(1990)).find("prepare_tile_grains"), std::string::npos);
+  std::string why;
+  ASSERT_FALSE(bad.IsValid(Cohesive(1990), &why));
+  EXPECT_NE(why.find("prepare_tile_grains"), std::string::npos) << why;
 }

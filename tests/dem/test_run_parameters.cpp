@@ -93,26 +93,66 @@ TEST(RunParameters, BadTextIsRefusedWithTheKindOfValueExpected) {
   EXPECT_EQ(p.scene.I, 0.0123456789);
 }
 
-// Validate() names a field; the table turns it into the flag a user typed.
+// IsValid() names a field; the table turns it into the flag a user typed.
 TEST(RunParameters, ValidationMessagesLeadToTheirRow) {
+  std::string why;
   gd::RunOptions run;
   run.frame_every_strain = -1;
-  const auto* r = gd::ParameterOfMessage(run.Validate());
-  ASSERT_NE(r, nullptr) << run.Validate();
+  ASSERT_FALSE(run.IsValid(&why));
+  const auto* r = gd::ParameterOfMessage(why);
+  ASSERT_NE(r, nullptr) << why;
   EXPECT_STREQ(r->flag, "snapshots");
   run = {};
   run.window_strain = 0;
-  ASSERT_NE(gd::ParameterOfMessage(run.Validate()), nullptr);
-  EXPECT_STREQ(gd::ParameterOfMessage(run.Validate())->flag, "strain");
+  ASSERT_FALSE(run.IsValid(&why));
+  EXPECT_EQ(why, "window_strain = 0: must be > 0");
+  ASSERT_NE(gd::ParameterOfMessage(why), nullptr);
+  EXPECT_STREQ(gd::ParameterOfMessage(why)->flag, "strain");
+  EXPECT_EQ(gd::WithFlagName(why), "--strain 0: must be > 0");
   run = {};
   run.steady.transient_safety_factor = 0.5;
-  EXPECT_STREQ(gd::ParameterOfMessage(run.Validate())->flag, "transient-safety");
+  ASSERT_FALSE(run.IsValid(&why));
+  EXPECT_STREQ(gd::ParameterOfMessage(why)->flag, "transient-safety");
   gd::Scene scene;
   scene.grains = 10;
-  EXPECT_STREQ(gd::ParameterOfMessage(scene.Validate())->flag, "grains");
+  ASSERT_FALSE(scene.IsValid(&why));
+  EXPECT_STREQ(gd::ParameterOfMessage(why)->flag, "grains");
   gd::SimulationOptions sim;
   sim.skin = 0;
-  EXPECT_STREQ(gd::ParameterOfMessage(sim.Validate(gd::Scene{}))->flag, "skin");
+  ASSERT_FALSE(sim.IsValid(gd::Scene{}, &why));
+  EXPECT_STREQ(gd::ParameterOfMessage(why)->flag, "skin");
+  // A bad scene is SimulationOptions' refusal too, with the scene's reason.
+  ASSERT_FALSE(gd::SimulationOptions{}.IsValid(scene, &why));
+  EXPECT_EQ(why, "grains = 10: must be >= 100");
+}
+
+// IsValid's contract (Ceres's): true leaves *why alone, false writes it, and
+// why may be null.
+TEST(RunParameters, IsValidTakesANullWhyAndWritesOnlyOnFailure) {
+  std::string why = "untouched";
+  EXPECT_TRUE(gd::Scene{}.IsValid(&why));
+  EXPECT_TRUE(gd::SimulationOptions{}.IsValid(gd::Scene{}, &why));
+  EXPECT_TRUE(gd::RunOptions{}.IsValid(&why));
+  EXPECT_EQ(why, "untouched");
+  EXPECT_TRUE(gd::Scene{}.IsValid(nullptr));
+  EXPECT_TRUE(gd::SimulationOptions{}.IsValid(gd::Scene{}, nullptr));
+  EXPECT_TRUE(gd::RunOptions{}.IsValid(nullptr));
+  gd::Scene scene;
+  scene.I = 0;
+  gd::SimulationOptions sim;
+  sim.threads = -1;
+  gd::RunOptions run;
+  run.check_strain = 0;
+  EXPECT_FALSE(scene.IsValid(nullptr));
+  EXPECT_FALSE(gd::SimulationOptions{}.IsValid(scene, nullptr));
+  EXPECT_FALSE(sim.IsValid(gd::Scene{}, nullptr));
+  EXPECT_FALSE(run.IsValid(nullptr));
+  // The limit the stability envelope lowers.
+  scene = {};
+  scene.steps_per_collision = 5;
+  EXPECT_FALSE(scene.IsValid(&why));
+  EXPECT_EQ(why.rfind("steps_per_collision = 5: must be >= ", 0), 0u) << why;
+  EXPECT_TRUE(scene.IsValid(&why, 5));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -130,4 +131,29 @@ TEST(ReferenceCheck, TheMeasuredWindowIsNotPartOfTheCase) {
   // Another seed is another case.
   std::istringstream other("I,C,K,seed,grains,strain,mu,mu_se,phi,phi_se\n0.01,0,0.001,2,300,3,0.3,0.01,0.8,0.002\n");
   EXPECT_FALSE(gf::CheckAgainstReference(gf::ReadCsvStream(other, "o.csv"), ref).unmatched.empty());
+}
+
+// IsValid: true for the defaults (leaving *why alone); else false with the
+// reason, which CheckAgainstReference throws before comparing anything.
+TEST(ReferenceCheck, OptionsNameWhatIsWrong) {
+  gf::ReferenceCheckOptions o;
+  std::string why = "untouched";
+  EXPECT_TRUE(o.IsValid(&why));
+  EXPECT_TRUE(o.IsValid(nullptr));
+  EXPECT_EQ(why, "untouched");
+  o.family_alpha = 1;
+  EXPECT_FALSE(o.IsValid(nullptr));
+  ASSERT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "family_alpha: must be in (0, 1), got 1");
+  o = {};
+  o.columns.clear();
+  ASSERT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "columns: none given");
+  const auto ref = Make(Reference());
+  try {
+    gf::CheckAgainstReference(ref, ref, o);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "reference check: columns: none given");
+  }
 }

@@ -88,8 +88,13 @@ TEST(ReplicaCheck, SingleReplicasAreSkippedAndBadInputNamed) {
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0].case_key, "b");
   EXPECT_THROW(gw::CheckReplicas({{"a", 1, {0.1, 0.2}}}, o), std::invalid_argument);
+  std::string why = "untouched";
+  EXPECT_TRUE(o.IsValid(&why));
+  EXPECT_EQ(why, "untouched");
   o.methods.clear();
-  EXPECT_NE(o.IsValid(), "");
+  EXPECT_FALSE(o.IsValid(nullptr));
+  ASSERT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "methods: at least one SE method is needed");
   EXPECT_THROW(gw::CheckReplicas({}, o), std::invalid_argument);
 }
 
