@@ -207,6 +207,52 @@ std::vector<RecordedParameter> RecordedParameters(const Scene& s, const Simulati
   return RecordedParametersOf(RunParameters{s, so, o});
 }
 
+namespace {
+
+// One recorded attribute, read as the type `like` holds (the table's type
+// for that row); throws naming `where` when it is not one value.
+RecordedParameter::Value ReadRecordedValue(const H5::Group& g, const std::string& name,
+                                           const RecordedParameter::Value& like, const std::string& where) {
+  H5::Attribute a = g.openAttribute(name);
+  h5::CheckOneValue(a, where);
+  if (std::holds_alternative<std::string>(like)) {
+    std::string x;
+    a.read(a.getStrType(), x);
+    return x;
+  }
+  if (std::holds_alternative<double>(like)) {
+    double x = 0;
+    a.read(H5::PredType::NATIVE_DOUBLE, &x);
+    return x;
+  }
+  if (std::holds_alternative<long long>(like)) {
+    std::int64_t x = 0;
+    a.read(H5::PredType::NATIVE_INT64, &x);
+    return static_cast<long long>(x);
+  }
+  std::uint64_t x = 0;
+  a.read(H5::PredType::NATIVE_UINT64, &x);
+  return x;
+}
+
+}  // namespace
+
+RunParameters ReadRunParameters(const std::filesystem::path& path) {
+  return WithFile(path, "its parameters", [&](H5::H5File& file) {
+    RunParameters p;
+    for (const ParameterRow& row : RunParameterTable()) {
+      if (!row.set) continue;  // derived or internal: follows from the others
+      H5::Group g = file.openGroup(std::string("/") + row.group);
+      if (!g.attrExists(row.name)) continue;  // added after the file was written: its default
+      const std::string where = std::string(row.group) + "." + row.name;
+      const RecordedParameter::Value value = ReadRecordedValue(g, row.name, row.get(p), where);
+      if (const std::string bad = row.set(p, ValueText(value)); !bad.empty())
+        throw std::runtime_error(where + " = " + ValueText(value) + ": " + bad);
+    }
+    return p;
+  });
+}
+
 std::string FirstParameterDifference(const std::filesystem::path& path, const Scene& scene,
                                      const SimulationOptions& simulation, const RunOptions& run) {
   return FirstParameterDifference(path, scene, simulation, run, [](const RecordedParameter&) { return true; });
@@ -234,26 +280,8 @@ std::string FirstParameterDifference(const std::filesystem::path& path, const Sc
         if (is_default(p)) continue;
         return where + ": not recorded in the run file (requested " + p.Text() + ", not its default)";
       }
-      H5::Attribute a = g.openAttribute(p.name);
-      h5::CheckOneValue(a, where);
       RecordedParameter have = p;
-      if (std::holds_alternative<std::string>(p.value)) {
-        std::string x;
-        a.read(a.getStrType(), x);
-        have.value = x;
-      } else if (std::holds_alternative<double>(p.value)) {
-        double x = 0;
-        a.read(H5::PredType::NATIVE_DOUBLE, &x);
-        have.value = x;
-      } else if (std::holds_alternative<long long>(p.value)) {
-        std::int64_t x = 0;
-        a.read(H5::PredType::NATIVE_INT64, &x);
-        have.value = static_cast<long long>(x);
-      } else {
-        std::uint64_t x = 0;
-        a.read(H5::PredType::NATIVE_UINT64, &x);
-        have.value = x;
-      }
+      have.value = ReadRecordedValue(g, p.name, p.value, where);
       if (have.value != p.value) return where + ": run file has " + have.Text() + ", requested " + p.Text();
     }
     return std::string();

@@ -79,6 +79,12 @@ std::string FirstParameterDifference(const std::filesystem::path& path, const Sc
                                      const SimulationOptions& simulation, const RunOptions& run,
                                      const std::function<bool(const RecordedParameter&)>& compared);
 
+// The parameters a run file records, read back through RunParameterTable():
+// every row a flag can set; a row added after the file was written keeps its
+// default. Derived rows (k_n, dt, ...) are not read: they follow from these.
+// Throws std::runtime_error naming the file and the attribute.
+RunParameters ReadRunParameters(const std::filesystem::path& path);
+
 // Pieces shared with the checkpoint file (dem/io/checkpoint.hpp): the
 // parameter attributes of /scene and /run, and a lossless time series.
 void WriteParameterGroups(H5::Group& scene_group, H5::Group& run_group, const Scene& scene,

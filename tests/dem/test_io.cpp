@@ -351,6 +351,58 @@ TEST(RunFile, FirstParameterDifferenceNamesTheParameter) {
             "scene.seed: not recorded in the run file (requested 42, not its default)");
 }
 
+// The run file read back through the parameter table: every settable row,
+// each moved off its default, comes back exactly; a row the file lacks (added
+// after it was written) keeps its default.
+TEST(RunFile, ReadRunParametersGivesBackEverySettableRow) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  gd::RunParameters want;
+  int moved = 0;
+  for (const auto& row : gd::RunParameterTable()) {
+    if (!row.set) continue;
+    const auto v = row.get(want);
+    std::string text;
+    char b[40];
+    if (const auto* d = std::get_if<double>(&v)) {
+      std::snprintf(b, sizeof b, "%.17g", *d * 1.5 + 0.0123456789);
+      text = b;
+    } else if (const auto* i = std::get_if<long long>(&v)) {
+      text = std::to_string(*i + 3);
+    } else if (const auto* u = std::get_if<std::uint64_t>(&v)) {
+      text = std::to_string(*u + 12345678901234567ULL);
+    } else {
+      for (const char* w : {"stratified", "random", "repulsive", "total", "spectral", "blocking"}) {
+        gd::RunParameters p = want;
+        if (row.set(p, w).empty() && row.get(p) != v) text = w;
+      }
+    }
+    if (!text.empty() && row.set(want, text).empty()) ++moved;
+  }
+  auto r = SomeResult();
+  r.scene = want.scene;
+  r.simulation_options = want.simulation;
+  r.options = want.run;
+  io::WriteRunFile(h5, r);
+  const gd::RunParameters got = io::ReadRunParameters(h5);
+  int compared = 0;
+  for (const auto& row : gd::RunParameterTable()) {
+    if (!row.set) continue;
+    EXPECT_EQ(gd::ValueText(row.get(got)), gd::ValueText(row.get(want))) << row.group << "." << row.name;
+    EXPECT_NE(row.get(got), row.get(gd::RunParameters{})) << row.group << "." << row.name << " was not moved";
+    ++compared;
+  }
+  EXPECT_EQ(moved, compared);
+  EXPECT_GE(compared, 30);
+  // A file from before `friction` existed: the default comes back.
+  {
+    H5::H5File f(h5.string(), H5F_ACC_RDWR);
+    f.openGroup("/scene").removeAttr("friction");
+  }
+  EXPECT_EQ(io::ReadRunParameters(h5).scene.friction, gd::Scene{}.friction);
+  EXPECT_THROW(io::ReadRunParameters(dir.path() / "absent.h5"), std::runtime_error);
+}
+
 TEST(RunFile, LayoutAndRoundTrip) {
   TempDir dir;
   const fs::path h5 = dir.path() / "run.h5";
