@@ -239,118 +239,153 @@ void Engine::SetExternalForces(std::vector<double> fx, std::vector<double> fy) {
   ext_fy_ = std::move(fy);
 }
 
+namespace {
+
+// What the force passes read: grains and neighbour pairs, and the cell's
+// shift of the pairs across the Lees-Edwards boundary. Each pass copies the
+// pointers into __restrict locals (GCC trusts those, not struct members),
+// and is inlined into the chunk loop, so the code is that of one function.
+struct PairOperands {
+  const double *x, *y, *vx, *vy, *w, *r, *im;
+  const std::int32_t *pi, *pj;
+  const double *xshift, *syd;
+  double* hist;
+  double drift, hbox, vjump, dt;
+};
+
+// Per touching pair: the two grains, the force on i, the torques on i and j.
+struct PairForces {
+  std::int32_t *ci, *cj;
+  double *fx, *fy, *ti, *tj;
+};
+
+// Pass 1: indices of the touching pairs of [p0, p1), branch-free, and
+// nothing else (few live values: no spills); histories of separated pairs
+// reset. Returns how many touch.
+[[gnu::always_inline]] inline int TouchingPairs(const PairOperands& o, std::size_t p0, std::size_t p1,
+                                                std::int32_t* __restrict cand) {
+  const double* __restrict x = o.x;
+  const double* __restrict y = o.y;
+  const double* __restrict r = o.r;
+  const std::int32_t* __restrict pi = o.pi;
+  const std::int32_t* __restrict pj = o.pj;
+  const double* __restrict pxs = o.xshift;
+  const double* __restrict psyd = o.syd;
+  double* __restrict hist = o.hist;
+  const double drift = o.drift, hbox = o.hbox;
+  int nc = 0;
+  for (std::size_t q = p0; q < p1; ++q) {
+    const int i = pi[q], j = pj[q];
+    const double sy = psyd[q];
+    const double dx = x[i] - x[j] - pxs[q] - sy * drift;
+    const double dy = y[i] - y[j] - sy * hbox;
+    const double rr = r[i] + r[j];
+    const bool touch = dx * dx + dy * dy < rr * rr;
+    hist[q] *= static_cast<double>(touch);
+    cand[nc] = static_cast<std::int32_t>(q);
+    nc += touch;
+  }
+  return nc;
+}
+
+// Pass 2: contact forces of the touching pairs, a pure map over gathered
+// operands (vectorised; each pair appears once, so the history scatter has
+// no conflicts). Adds to syy (sum of fy dy) and raises max_delta.
 template <class Law>
-void Engine::ComputeForces(const Law& law_ref) {
-  const Law law = law_ref;  // local copy: no aliasing with the output arrays
-  const int T = static_cast<int>(chunks_.size());
-  const double dt = config_.dt;
-  const double vjump = box_.shear_rate * box_.h;
-  const double hbox = box_.h;
-  const double drift = offset_since_;
-  const double* __restrict x = p_.x.data();
-  const double* __restrict y = p_.y.data();
-  const double* __restrict vx = p_.vx.data();
-  const double* __restrict vy = p_.vy.data();
-  const double* __restrict w = p_.omega.data();
-  const double* __restrict r = p_.radius.data();
-  const double* __restrict im = p_.inv_mass.data();
-  const std::int32_t* __restrict pi = pairs_.i.data();
-  const std::int32_t* __restrict pj = pairs_.j.data();
-  const double* __restrict pxs = pairs_.xshift.data();
-  const double* __restrict psyd = pairs_.syd.data();
-  double* __restrict hist = pairs_.history.data();
+[[gnu::always_inline]] inline void TouchingForces(const PairOperands& o, const Law& law,
+                                                  const std::int32_t* __restrict cand, int nc, const PairForces& out,
+                                                  double& syy_out, double& max_delta_out) {
+  const double* __restrict x = o.x;
+  const double* __restrict y = o.y;
+  const double* __restrict vx = o.vx;
+  const double* __restrict vy = o.vy;
+  const double* __restrict w = o.w;
+  const double* __restrict r = o.r;
+  const double* __restrict im = o.im;
+  const std::int32_t* __restrict pi = o.pi;
+  const std::int32_t* __restrict pj = o.pj;
+  const double* __restrict pxs = o.xshift;
+  const double* __restrict psyd = o.syd;
+  double* __restrict hist = o.hist;
+  std::int32_t* __restrict ci = out.ci;
+  std::int32_t* __restrict cj = out.cj;
+  double* __restrict cfx = out.fx;
+  double* __restrict cfy = out.fy;
+  double* __restrict cti = out.ti;
+  double* __restrict ctj = out.tj;
+  const double drift = o.drift, hbox = o.hbox, vjump = o.vjump, dt = o.dt;
+  double syy = 0, maxd = 0;
+#pragma omp simd reduction(+ : syy) reduction(max : maxd)
+  for (int k = 0; k < nc; ++k) {
+    const int q = cand[k];
+    const int i = pi[q], j = pj[q];
+    const double sy = psyd[q];
+    const double dx = x[i] - x[j] - pxs[q] - sy * drift;
+    const double dy = y[i] - y[j] - sy * hbox;
+    const double dist = std::sqrt(dx * dx + dy * dy);
+    const double inv = 1.0 / dist;
+    const double nx = dx * inv, ny = dy * inv;
+    const double delta = r[i] + r[j] - dist;
+    const double ai = r[i] - 0.5 * delta, aj = r[j] - 0.5 * delta;
+    const double dvx = vx[i] - vx[j] - sy * vjump;
+    const double dvy = vy[i] - vy[j];
+    const double vn = dvx * nx + dvy * ny;
+    const double vt = -dvx * ny + dvy * nx - ai * w[i] - aj * w[j];
+    const double meff = 1.0 / (im[i] + im[j]);
+    const auto f = law.Evaluate(delta, vn, vt, meff, hist[q], dt);
+    hist[q] = f.s;
+    const double fx = f.fn * nx - f.ft * ny;
+    const double fy = f.fn * ny + f.ft * nx;
+    ci[k] = i;
+    cj[k] = j;
+    cfx[k] = fx;
+    cfy[k] = fy;
+    cti[k] = -ai * f.ft;
+    ctj[k] = -aj * f.ft;
+    syy += fy * dy;
+    maxd = std::max(maxd, delta);
+  }
+  syy_out = syy;
+  max_delta_out = maxd;
+}
+
+}  // namespace
+
+// Pass 3: forces on the chunk's own grains [o0, o1) directly (no atomics,
+// no per-thread copies of the force arrays); the few on other chunks'
+// grains (chunk edges, Lees-Edwards neighbours) are queued in ch.foreign.
+void Engine::AddOwnForces(Chunk& ch, int nc, double* __restrict bx, double* __restrict by, double* __restrict bt) {
+  const int o0 = ch.own0, o1 = ch.own1;
+  const std::int32_t* __restrict ci = ch.ci.data();
+  const std::int32_t* __restrict cj = ch.cj.data();
+  const double* __restrict cfx = ch.fx.data();
+  const double* __restrict cfy = ch.fy.data();
+  const double* __restrict cti = ch.ti.data();
+  const double* __restrict ctj = ch.tj.data();
+  Chunk::Foreign* __restrict fl = ch.foreign.data();
+  int nf = 0;
+  for (int k = 0; k < nc; ++k) {
+    const int i = ci[k], j = cj[k];
+    if (i >= o0 && i < o1) {
+      bx[i] += cfx[k]; by[i] += cfy[k]; bt[i] += cti[k];
+    } else {
+      fl[nf++] = {i, cfx[k], cfy[k], cti[k]};
+    }
+    if (j >= o0 && j < o1) {
+      bx[j] -= cfx[k]; by[j] -= cfy[k]; bt[j] += ctj[k];
+    } else {
+      fl[nf++] = {j, -cfx[k], -cfy[k], ctj[k]};
+    }
+  }
+  ch.nforeign = nf;
+}
+
+// The queued forces in a fixed order (results depend only on the thread
+// count), and the chunks' sums: the contact stress and the largest overlap.
+void Engine::AddForeignForcesAndSums() {
   double* __restrict bx = p_.fx.data();
   double* __restrict by = p_.fy.data();
   double* __restrict bt = p_.torque.data();
-
-#pragma omp parallel for num_threads(T) schedule(static, 1)
-  for (int c = 0; c < T; ++c) {
-    Chunk& ch = chunks_[c];
-    const int o0 = ch.own0, o1 = ch.own1;
-    std::fill(bx + o0, bx + o1, 0.0);
-    std::fill(by + o0, by + o1, 0.0);
-    std::fill(bt + o0, bt + o1, 0.0);
-
-    // Pass 1: indices of the touching pairs, branch-free, and nothing else
-    // (few live values: no spills); histories of separated pairs reset.
-    std::int32_t* __restrict cand = ch.cand.data();
-    int nc = 0;
-    for (std::size_t q = ch.p0; q < ch.p1; ++q) {
-      const int i = pi[q], j = pj[q];
-      const double sy = psyd[q];
-      const double dx = x[i] - x[j] - pxs[q] - sy * drift;
-      const double dy = y[i] - y[j] - sy * hbox;
-      const double rr = r[i] + r[j];
-      const bool touch = dx * dx + dy * dy < rr * rr;
-      hist[q] *= static_cast<double>(touch);
-      cand[nc] = static_cast<std::int32_t>(q);
-      nc += touch;
-    }
-
-    // Pass 2: contact forces of the touching pairs, a pure map over gathered
-    // operands (vectorised; each pair appears once, so the history scatter
-    // has no conflicts).
-    std::int32_t* __restrict ci = ch.ci.data();
-    std::int32_t* __restrict cj = ch.cj.data();
-    double* __restrict cfx = ch.fx.data();
-    double* __restrict cfy = ch.fy.data();
-    double* __restrict cti = ch.ti.data();
-    double* __restrict ctj = ch.tj.data();
-    double syy = 0, maxd = 0;
-#pragma omp simd reduction(+ : syy) reduction(max : maxd)
-    for (int k = 0; k < nc; ++k) {
-      const int q = cand[k];
-      const int i = pi[q], j = pj[q];
-      const double sy = psyd[q];
-      const double dx = x[i] - x[j] - pxs[q] - sy * drift;
-      const double dy = y[i] - y[j] - sy * hbox;
-      const double dist = std::sqrt(dx * dx + dy * dy);
-      const double inv = 1.0 / dist;
-      const double nx = dx * inv, ny = dy * inv;
-      const double delta = r[i] + r[j] - dist;
-      const double ai = r[i] - 0.5 * delta, aj = r[j] - 0.5 * delta;
-      const double dvx = vx[i] - vx[j] - sy * vjump;
-      const double dvy = vy[i] - vy[j];
-      const double vn = dvx * nx + dvy * ny;
-      const double vt = -dvx * ny + dvy * nx - ai * w[i] - aj * w[j];
-      const double meff = 1.0 / (im[i] + im[j]);
-      const auto f = law.Evaluate(delta, vn, vt, meff, hist[q], dt);
-      hist[q] = f.s;
-      const double fx = f.fn * nx - f.ft * ny;
-      const double fy = f.fn * ny + f.ft * nx;
-      ci[k] = i;
-      cj[k] = j;
-      cfx[k] = fx;
-      cfy[k] = fy;
-      cti[k] = -ai * f.ft;
-      ctj[k] = -aj * f.ft;
-      syy += fy * dy;
-      maxd = std::max(maxd, delta);
-    }
-    ch.syy = syy;
-    ch.max_delta = maxd;
-
-    // Pass 3: forces on the chunk's own grains directly (no atomics, no
-    // per-thread copies of the force arrays); the few on other chunks' grains
-    // (chunk edges, Lees-Edwards neighbours) are queued.
-    Chunk::Foreign* __restrict fl = ch.foreign.data();
-    int nf = 0;
-    for (int k = 0; k < nc; ++k) {
-      const int i = ci[k], j = cj[k];
-      if (i >= o0 && i < o1) {
-        bx[i] += cfx[k]; by[i] += cfy[k]; bt[i] += cti[k];
-      } else {
-        fl[nf++] = {i, cfx[k], cfy[k], cti[k]};
-      }
-      if (j >= o0 && j < o1) {
-        bx[j] -= cfx[k]; by[j] -= cfy[k]; bt[j] += ctj[k];
-      } else {
-        fl[nf++] = {j, -cfx[k], -cfy[k], ctj[k]};
-      }
-    }
-    ch.nforeign = nf;
-  }
-  // Queued forces, in a fixed order (results depend only on the thread count).
   for (const Chunk& ch : chunks_) {
     for (int k = 0; k < ch.nforeign; ++k) {
       const auto& e = ch.foreign[k];
@@ -364,6 +399,35 @@ void Engine::ComputeForces(const Law& law_ref) {
   }
   syy_contact_ = syy / (box_.L * box_.h);
   max_overlap_ = maxd;
+}
+
+// Contact forces in three passes per chunk of pairs, one chunk per thread:
+// which pairs touch, their forces, and the forces added to the grains.
+template <class Law>
+void Engine::ComputeForces(const Law& law_ref) {
+  const Law law = law_ref;  // local copy: no aliasing with the output arrays
+  const int T = static_cast<int>(chunks_.size());
+  const PairOperands o{p_.x.data(),     p_.y.data(),     p_.vx.data(),     p_.vy.data(),   p_.omega.data(),
+                       p_.radius.data(), p_.inv_mass.data(), pairs_.i.data(), pairs_.j.data(),
+                       pairs_.xshift.data(), pairs_.syd.data(), pairs_.history.data(),
+                       offset_since_, box_.h, box_.shear_rate * box_.h, config_.dt};
+  double* __restrict bx = p_.fx.data();
+  double* __restrict by = p_.fy.data();
+  double* __restrict bt = p_.torque.data();
+
+#pragma omp parallel for num_threads(T) schedule(static, 1)
+  for (int c = 0; c < T; ++c) {
+    Chunk& ch = chunks_[c];
+    std::fill(bx + ch.own0, bx + ch.own1, 0.0);
+    std::fill(by + ch.own0, by + ch.own1, 0.0);
+    std::fill(bt + ch.own0, bt + ch.own1, 0.0);
+    const int nc = TouchingPairs(o, ch.p0, ch.p1, ch.cand.data());
+    TouchingForces(o, law, ch.cand.data(), nc,
+                   {ch.ci.data(), ch.cj.data(), ch.fx.data(), ch.fy.data(), ch.ti.data(), ch.tj.data()}, ch.syy,
+                   ch.max_delta);
+    AddOwnForces(ch, nc, bx, by, bt);
+  }
+  AddForeignForcesAndSums();
 }
 
 // One velocity-Verlet step under the barostat, in its named stages:

@@ -188,6 +188,10 @@ class Engine {
     double syy = 0, max_delta = 0;
   };
   std::vector<Chunk> chunks_;
+  // ComputeForces' last passes: a chunk's forces onto its own grains (the
+  // others queued), then the queued ones and the chunks' sums.
+  static void AddOwnForces(Chunk& ch, int nc, double* __restrict bx, double* __restrict by, double* __restrict bt);
+  void AddForeignForcesAndSums();
   std::vector<double> ext_fx_, ext_fy_;
   std::vector<double> u2max_, kin_;  // per-chunk partial reductions
 };
