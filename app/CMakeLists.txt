@@ -2,7 +2,8 @@
 # Everything but main() is granrheo_app_lib, so the fuzz targets
 # (tests/fuzz) can call the subcommands' parsers (e.g. ParseSimulate).
 # app/workflow: what runs a case or a campaign (checkpoints, resume, warm
-# starts, outputs and their rescue); the commands in app/ parse, call it and print.
+# starts, outputs and their rescue; sweeps; the reproduce stages, checks,
+# report and figures); the commands in app/ parse, call it and print.
 file(GLOB GRANRHEO_WORKFLOW_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/workflow/*.cpp)
 add_library(granrheo_workflow STATIC ${GRANRHEO_WORKFLOW_SOURCES})
 target_link_libraries(granrheo_workflow PUBLIC granrheo_dem granrheo_fitting)

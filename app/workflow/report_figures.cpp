@@ -1,4 +1,4 @@
-#include "app/report_figures.hpp"
+#include "app/workflow/report_figures.hpp"
 
 #include "app/workflow/sweep_files.hpp"
 
@@ -17,7 +17,7 @@
 namespace fs = std::filesystem;
 namespace gf = granrheo::fitting;
 
-namespace granrheo::app {
+namespace granrheo::workflow {
 
 namespace {
 
@@ -728,4 +728,4 @@ FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const fs::pa
   return r;
 }
 
-}  // namespace granrheo::app
+}  // namespace granrheo::workflow

@@ -17,7 +17,7 @@
 #include "fitting/dataset.hpp"
 #include "fitting/fit.hpp"
 
-namespace granrheo::app {
+namespace granrheo::workflow {
 
 // Which runs a figure draws.
 enum class FigureRows {
@@ -125,4 +125,4 @@ std::string ReadFileOrEmpty(const std::filesystem::path& p);
 // `looked` says where it looked.
 std::string FindGnuplot(std::string* looked);
 
-}  // namespace granrheo::app
+}  // namespace granrheo::workflow

@@ -1,4 +1,4 @@
-#include "app/reproduce_plan.hpp"
+#include "app/workflow/reproduce_plan.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -9,7 +9,7 @@
 
 namespace fs = std::filesystem;
 
-namespace granrheo::app {
+namespace granrheo::workflow {
 namespace {
 
 std::string Trim(const std::string& s) {
@@ -189,4 +189,4 @@ fs::path ProfilePlanPath(const std::string& profile) {
                               " (known: " + (known.empty() ? "none" : known) + ")");
 }
 
-}  // namespace granrheo::app
+}  // namespace granrheo::workflow

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-namespace granrheo::app {
+namespace granrheo::workflow {
 
 struct PlanSeries {
   std::string name;
@@ -52,4 +52,4 @@ ReproducePlan ReadReproducePlan(const std::filesystem::path& path);
 // naming the profile and the known ones when there is no such file.
 std::filesystem::path ProfilePlanPath(const std::string& profile);
 
-}  // namespace granrheo::app
+}  // namespace granrheo::workflow

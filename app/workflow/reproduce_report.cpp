@@ -1,4 +1,4 @@
-#include "app/reproduce_report.hpp"
+#include "app/workflow/reproduce_report.hpp"
 
 #include <sys/utsname.h>
 
@@ -20,7 +20,7 @@
 namespace fs = std::filesystem;
 namespace gf = granrheo::fitting;
 
-namespace granrheo::app {
+namespace granrheo::workflow {
 
 namespace {
 
@@ -409,4 +409,4 @@ std::vector<FigureResult> WriteReport(const fs::path& dir, const ReportInput& in
   return figs;
 }
 
-}  // namespace granrheo::app
+}  // namespace granrheo::workflow

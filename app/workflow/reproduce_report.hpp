@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "app/report_figures.hpp"
+#include "app/workflow/report_figures.hpp"
 #include "fitting/compare.hpp"
 #include "fitting/dataset.hpp"
 
-namespace granrheo::app {
+namespace granrheo::workflow {
 
 struct ReportInput {
   std::string profile;           // profile name or "custom"
@@ -48,4 +48,4 @@ std::string MarkdownToHtml(const std::string& markdown, const std::filesystem::p
 
 std::string Base64(const std::string& bytes);
 
-}  // namespace granrheo::app
+}  // namespace granrheo::workflow

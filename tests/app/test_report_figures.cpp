@@ -14,11 +14,11 @@
 
 #include <gtest/gtest.h>
 
-#include "app/report_figures.hpp"
+#include "app/workflow/report_figures.hpp"
 #include "fitting/dataset.hpp"
 
 namespace fs = std::filesystem;
-namespace ga = granrheo::app;
+namespace ga = granrheo::workflow;
 namespace gf = granrheo::fitting;
 
 namespace {

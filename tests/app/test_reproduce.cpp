@@ -19,7 +19,7 @@
 
 #include <gtest/gtest.h>
 
-#include "app/report_figures.hpp"
+#include "app/workflow/report_figures.hpp"
 #include "binary_fixture.hpp"
 
 namespace fs = std::filesystem;
@@ -126,10 +126,10 @@ TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
   EXPECT_NE(Out().find("mu = beta F holds in 9 runs"), std::string::npos) << Out();
   const std::string html = Slurp(rep / "report.html");
   // Every figure of the table is drawn and embedded: the file stands alone.
-  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), granrheo::app::ReportFigures().size())
+  EXPECT_EQ(Count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), granrheo::workflow::ReportFigures().size())
       << "one embedded PNG per figure\n" << md;
   EXPECT_NE(md.find("| SE of each mean | spectral"), std::string::npos) << md;
-  for (const auto& [id, why] : granrheo::app::NotDrawnFigures())  // the ones not drawn say so
+  for (const auto& [id, why] : granrheo::workflow::NotDrawnFigures())  // the ones not drawn say so
     EXPECT_NE(md.find("Fig. " + id + ":"), std::string::npos) << id;
   // The derived figures recompute from the runs' CSV and the fitted constants (comparison.csv).
   {

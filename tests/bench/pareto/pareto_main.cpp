@@ -24,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "app/report_figures.hpp"
+#include "app/workflow/report_figures.hpp"
 #include "dem/io/atomic_file.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
@@ -450,7 +450,7 @@ int main(int argc, char** argv) {
 
   // Figures: error against cost per case, every setting and the front.
   std::string looked;
-  const std::string gnuplot = granrheo::app::FindGnuplot(&looked);
+  const std::string gnuplot = granrheo::workflow::FindGnuplot(&looked);
   std::vector<std::string> cases;
   for (const auto& [key, ref] : refs) cases.push_back(key);
   try {
