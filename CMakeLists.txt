@@ -58,6 +58,12 @@ add_subdirectory(dem)
 add_subdirectory(fitting)
 add_subdirectory(app)
 
+# `cmake --install build --prefix P`: P/bin/granrheo finds its data in
+# P/share/granrheo/data (common/data_dir.hpp), not in this checkout.
+include(GNUInstallDirs)
+install(TARGETS granrheo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY data/paper data/plans data/reference DESTINATION ${CMAKE_INSTALL_DATADIR}/granrheo/data)
+
 if(GRANRHEO_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "GRANRHEO_FUZZ needs clang (CXX=clang++)")

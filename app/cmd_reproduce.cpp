@@ -24,6 +24,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/workflow/identity_check.hpp"
+#include "common/data_dir.hpp"
 #include "app/workflow/reproduce.hpp"
 #include "app/workflow/sweep_files.hpp"
 #include "fitting/dataset.hpp"
@@ -50,6 +51,9 @@ std::string CommandLine(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) command += std::string(" ") + argv[i];
   return command;
 }
+
+// DataDirectory()/sub (common/data_dir.hpp), for --help.
+std::string DataText(const char* sub) { return (granrheo::DataDirectory() / sub).string(); }
 
 struct Options {
   std::string profile = "quick", plan_file, out, check_reference;
@@ -166,7 +170,7 @@ po::options_description ReproduceFlags(Options& o) {
       "usage: granrheo reproduce [--profile smoke|quick|full | --plan FILE] [--out DIR] [--jobs N]\n\n"
       "Runs the plan's DEM sweep into DIR/runs (a rerun keeps finished cases), fits the paper's laws\n"
       "(DIR/comparison.*, as 'fit --out') and writes DIR/report.md, a self-contained DIR/report.html\n"
-      "and DIR/figures/ (gnuplot data and scripts). Plans: " GRANRHEO_SOURCE_DIR "/data/plans/.\n\noptions");
+      "and DIR/figures/ (gnuplot data and scripts). Plans: " + DataText("plans") + ".\n\noptions");
   opts.add_options()
       ("help,h", "show this help")
       ("profile", po::value(&o.profile)->default_value(o.profile),
@@ -178,9 +182,9 @@ po::options_description ReproduceFlags(Options& o) {
       ("rerun-changed", po::bool_switch(&o.rerun_changed),
        "run again the finished cases the plan now contradicts (default: refuse, naming them)")
       ("check-reference", po::value(&o.check_reference),
-       "compare every run's mu and phi with the same case in REF/measurements.csv (e.g. " GRANRHEO_SOURCE_DIR
-       "/data/reference/smoke) within bands of their combined SE (fitting/reference_check.hpp); "
-       "writes DIR/reference_check.md, adds it to the report, and exits 1 when a run is outside its band");
+       ("compare every run's mu and phi with the same case in REF/measurements.csv (e.g. " + DataText("reference/smoke") +
+       ") within bands of their combined SE (fitting/reference_check.hpp); "
+       "writes DIR/reference_check.md, adds it to the report, and exits 1 when a run is outside its band").c_str());
   return opts;
 }
 
@@ -265,7 +269,7 @@ int ParseReportArgs(int argc, char** argv, ReportArgs& a) {
       "Fits the paper's laws to measurements already made and writes the reproduce report\n"
       "(OUT/report.md, OUT/report.html, OUT/figures/, OUT/comparison.*) without simulating.\n"
       "DIR is a reproduce directory or a directory holding measurements.csv (e.g.\n"
-      GRANRHEO_SOURCE_DIR "/data/reference/quick). The data: --data files (CSV or HDF5), else\n"
+      + DataText("reference/quick") + "). The data: --data files (CSV or HDF5), else\n"
       "DIR/runs/measurements.csv, else DIR/measurements.csv. DIR/plan.plan, when present, says\n"
       "what was run; snapshots (Fig. 4d) are read from DIR/runs/snapshots or DIR/snapshots.\n\noptions");
   opts.add_options()

@@ -6,6 +6,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "common/data_dir.hpp"
 #include "fitting/dataset.hpp"
 
 namespace granrheo::fitting {
@@ -122,7 +123,7 @@ PaperSampling ReadPaperSampling(const std::string& path) {
   return out;
 }
 
-std::string DefaultPaperConstantsPath() { return GRANRHEO_SOURCE_DIR "/data/paper/constants.csv"; }
+std::string DefaultPaperConstantsPath() { return (DataDirectory() / "paper" / "constants.csv").string(); }
 
 std::string SamplingPathFor(const std::string& constants_path) {
   return (std::filesystem::path(constants_path).parent_path() / "sampling.csv").string();

@@ -50,7 +50,7 @@ struct PaperSampling {
 // Columns name,min,max,source.
 PaperSampling ReadPaperSampling(const std::string& path);
 
-// GRANRHEO_SOURCE_DIR "/data/paper/constants.csv" (the CLI's --paper default).
+// DataDirectory()/paper/constants.csv (common/data_dir.hpp; the CLI's --paper default).
 std::string DefaultPaperConstantsPath();
 // sampling.csv next to a constants file.
 std::string SamplingPathFor(const std::string& constants_path);

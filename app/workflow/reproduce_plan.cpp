@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/data_dir.hpp"
+
 namespace fs = std::filesystem;
 
 namespace granrheo::workflow {
@@ -178,15 +180,17 @@ std::string ReproducePlan::Text() const {
 ReproducePlan ReadReproducePlan(const fs::path& path) { return Parser(path).Parse(); }
 
 fs::path ProfilePlanPath(const std::string& profile) {
-  const fs::path dir = fs::path(GRANRHEO_SOURCE_DIR) / "data" / "plans";
+  const fs::path dir = DataDirectory() / "plans";
   const fs::path p = dir / (profile + ".plan");
   if (profile.find('/') == std::string::npos && fs::exists(p)) return p;
   std::string known;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec))
     if (e.path().extension() == ".plan") known += (known.empty() ? "" : ", ") + e.path().stem().string();
+  const char* env = std::getenv("GRANRHEO_DATA");
   throw std::invalid_argument("--profile: no plan '" + profile + "' in " + dir.string() +
-                              " (known: " + (known.empty() ? "none" : known) + ")");
+                              " (known: " + (known.empty() ? "none" : known) + ")" +
+                              (env && *env ? std::string("; GRANRHEO_DATA chose that directory") : std::string()));
 }
 
 }  // namespace granrheo::workflow

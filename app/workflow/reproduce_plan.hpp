@@ -48,7 +48,7 @@ struct ReproducePlan {
 // the line and the key ("quick.plan:7: grains: 'x' is not an integer >= 100").
 ReproducePlan ReadReproducePlan(const std::filesystem::path& path);
 
-// data/plans/<profile>.plan in the source tree; throws std::invalid_argument
+// DataDirectory()/plans/<profile>.plan (common/data_dir.hpp); throws std::invalid_argument
 // naming the profile and the known ones when there is no such file.
 std::filesystem::path ProfilePlanPath(const std::string& profile);
 
