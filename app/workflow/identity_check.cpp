@@ -5,7 +5,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "app/workflow/report_figures.hpp"
+#include "common/format.hpp"
 #include "dem/io/run_file.hpp"
 #include "fitting/statistics.hpp"
 
@@ -66,7 +66,7 @@ IdentityCheck CheckIdentity(const std::vector<fs::path>& files, double family_al
 }
 
 std::string IdentityCheck::Markdown() const {
-  const auto n = [](double v) { return ReportNumber(v); };
+  const auto n = [](double v) { return format::Sig(v); };
   std::ostringstream md;
   md << "## Check: mu = beta F in every run\n\n"
      << "beta F P (beta = n_c alpha_l corr, our n_c and alpha_l) is the contact stress sigma_yx^c, so the "

@@ -1,5 +1,7 @@
 #include "app/workflow/report_figures.hpp"
 
+#include "common/format.hpp"
+
 #include "app/workflow/sweep_files.hpp"
 
 #include <unistd.h>
@@ -21,7 +23,7 @@ namespace granrheo::workflow {
 
 namespace {
 
-std::string Num(double v) { return ReportNumber(v); }
+using format::Sig;
 
 // The fit's name of a per-C constant: kappa_C2 (fitting/pipeline.cpp, "%g").
 std::string PerC(const std::string& stem, double C) {
@@ -287,13 +289,13 @@ std::vector<Curve> CollectCurves(const FigureSpec& f, const FigureInput& in, std
   }
   if (out.empty())
     *why = f.rows == FigureRows::kStiffnessSeries ? "no (I, C) was run at two K or more"
-                                                   : "no measured point at K = " + Num(*in.K);
+                                                   : "no measured point at K = " + Sig(*in.K);
   return out;
 }
 
 std::string CurveTitle(const Curve& c) {
   if (std::isnan(c.c)) return "DEM";
-  return "C = " + Num(c.c) + (std::isnan(c.i) ? "" : ", I = " + Num(c.i));
+  return "C = " + Sig(c.c) + (std::isnan(c.i) ? "" : ", I = " + Sig(c.i));
 }
 
 // figID.dat: one block per curve (gnuplot 'index k').
@@ -305,8 +307,8 @@ void WriteFigureData(const FigureSpec& f, const std::vector<Curve>& curves, cons
     if (k) o << "\n\n";
     o << "# " << CurveTitle(curves[k]) << "\n";
     for (const Point& p : curves[k].points) {
-      o << Num(p.x) << " " << Num(p.y) << " " << Num(p.se) << " " << Num(p.c) << " " << Num(p.i);
-      if (*f.colour) o << " " << Num(p.colour);
+      o << Sig(p.x) << " " << Sig(p.y) << " " << Sig(p.se) << " " << Sig(p.c) << " " << Sig(p.i);
+      if (*f.colour) o << " " << Sig(p.colour);
       o << "\n";
     }
   }
@@ -413,7 +415,7 @@ void WriteLawLines(const FigureSpec& f, const std::vector<Curve>& curves, const 
     if (n) o << "\n\n";
     o << "# " << CurveTitle(curves[lines[n].curve]) << ", " << (lines[n].paper ? "the paper's" : "fitted")
       << " constants\n";
-    for (const auto& [x, y] : lines[n].xy) o << Num(x) << " " << Num(y) << "\n";
+    for (const auto& [x, y] : lines[n].xy) o << Sig(x) << " " << Sig(y) << "\n";
   }
   WriteText(file, o.str());
 }
@@ -430,7 +432,7 @@ void WriteLawMap(const FigureSpec& f, const std::vector<Curve>& curves, const Fi
   for (const double x : Grid(x0, x1, true, 100))
     for (const double y : Grid(y0, y1, true, 100)) {
       const double v = model.eval(theta.data(), f.law->at(x, y, NAN, NAN, *in.K), nullptr);
-      if (std::isfinite(v)) o << Num(x) << " " << Num(y) << " " << Num(v) << "\n";
+      if (std::isfinite(v)) o << Sig(x) << " " << Sig(y) << " " << Sig(v) << "\n";
     }
   WriteText(file, o.str());
 }
@@ -442,7 +444,7 @@ std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves,
   std::ostringstream g;
   g << "# " << f.title << "\n# re-render: cd figures && gnuplot " << id << ".gp\n"
     << "set terminal pngcairo size 800,560 font ',11'\nset output '" << id << ".png'\n"
-    << "set title \"" << TwoLineTitle(f.title) << (all_k ? "" : " (K = " + Num(*in.K) + ")") << "\" noenhanced\n"
+    << "set title \"" << TwoLineTitle(f.title) << (all_k ? "" : " (K = " + Sig(*in.K) + ")") << "\" noenhanced\n"
     << "set xlabel '" << f.xlabel << "' noenhanced\nset ylabel '" << f.ylabel << "' noenhanced\n"
     << (f.logx ? "set logscale x\n" : "") << (f.logy ? "set logscale y\n" : "")
     << (f.style == FigureStyle::kRegimeMap ? "set key below noenhanced\n" : "set key outside right noenhanced\n")
@@ -459,13 +461,13 @@ std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves,
     double cmax = 1.5;  // colour range [1, cmax]: g >= 1 by the law; the data's largest g plus 10%
     for (const auto& c : curves)
       for (const auto& p : c.points) cmax = std::max(cmax, 1.1 * p.colour);
-    g << "set xrange [" << Num(x0) << ":" << Num(x1) << "]\nset yrange [" << Num(y0) << ":" << Num(y1)
-      << "]\nset palette rgb 33,13,10\nset cbrange [1:" << Num(cmax) << "]\nset cblabel '" << f.colour
+    g << "set xrange [" << Sig(x0) << ":" << Sig(x1) << "]\nset yrange [" << Sig(y0) << ":" << Sig(y1)
+      << "]\nset palette rgb 33,13,10\nset cbrange [1:" << Sig(cmax) << "]\nset cblabel '" << f.colour
       << "' noenhanced\n";
     if (map_background) {
       // gnuplot 5.4 drew only one of two palette-coloured elements here, so the
       // background computes the same colours (rgbformulae 33, 13, 10) itself.
-      g << "clip(v) = v < 0 ? 0 : v > 1 ? 1 : v\nfrac(v) = clip((v - 1) / (" << Num(cmax) << " - 1))\n"
+      g << "clip(v) = v < 0 ? 0 : v > 1 ? 1 : v\nfrac(v) = clip((v - 1) / (" << Sig(cmax) << " - 1))\n"
         << "rgb(f) = int(255*clip(abs(2*f - 0.5)))*65536 + int(255*clip(sin(pi*f)))*256 + int(255*clip(cos(pi/2*f)))\n";
       items.push_back("'" + id + ".law.dat' using 1:2:(rgb(frac($3))) with points pt 5 ps 1.5 lc rgb variable title '" +
                       law_title + " at the fitted constants (background)'");
@@ -587,11 +589,11 @@ std::vector<Snapshot> WriteForceChainData(const std::vector<Snapshot>& runs, con
       while (n < 8 && std::getline(cells, cell, ',')) v[n++] = std::strtod(cell.c_str(), nullptr);
       if (n < 8 || !(v[7] > 0)) continue;
       const int b = v[7] < kBins[0] ? 0 : v[7] < kBins[1] ? 1 : 2;
-      block[b] << Num(v[2]) << " " << Num(v[3]) << " " << Num(v[4] - v[2]) << " " << Num(v[5] - v[3]) << " "
-               << Num(std::log10(v[7])) << " " << Num(v[7]) << "\n";
+      block[b] << Sig(v[2]) << " " << Sig(v[3]) << " " << Sig(v[4] - v[2]) << " " << Sig(v[5] - v[3]) << " "
+               << Sig(std::log10(v[7])) << " " << Sig(v[7]) << "\n";
     }
     for (int b = 0; b < 3; ++b) {
-      o << "# I = " << Num(s.I) << ", C = " << Num(s.C) << ", block " << b << "\n";
+      o << "# I = " << Sig(s.I) << ", C = " << Sig(s.C) << ", block " << b << "\n";
       const std::string text = block[b].str();
       o << (text.empty() ? "NaN NaN NaN NaN NaN NaN\n" : text) << "\n\n";  // a block gnuplot can skip
     }
@@ -609,9 +611,9 @@ std::string ForceChainScript(const FigureSpec& f, const std::vector<Snapshot>& r
     << "set size ratio -1\nset palette rgb 33,13,10\n"
     << "set cbrange [-2:1]\nset cblabel 'log10 |f| / (P d)'\nunset key\n"
     << "set multiplot layout " << (runs.size() > 2 ? 2 : 1) << "," << (runs.size() > 1 ? 2 : 1) << " title \""
-    << TwoLineTitle(f.title) << " (K = " << Num(*in.K) << ")\" noenhanced\n";
+    << TwoLineTitle(f.title) << " (K = " << Sig(*in.K) << ")\" noenhanced\n";
   for (std::size_t k = 0; k < runs.size(); ++k) {
-    g << "set title 'I = " << Num(runs[k].I) << ", C = " << Num(runs[k].C) << "'\nset xlabel '" << f.xlabel
+    g << "set title 'I = " << Sig(runs[k].I) << ", C = " << Sig(runs[k].C) << "'\nset xlabel '" << f.xlabel
       << "'\nset ylabel '" << f.ylabel << "'\nplot ";
     for (int b = 0; b < 3; ++b)
       g << (b ? ", \\\n     " : "") << "'" << id << ".dat' index " << 3 * k + b
@@ -656,12 +658,6 @@ FigureResult MakeForceChainFigure(const FigureSpec& f, const FigureInput& in, co
 }
 
 }  // namespace
-
-std::string ReportNumber(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
 
 std::string ReadFileOrEmpty(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

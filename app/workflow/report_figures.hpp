@@ -116,9 +116,8 @@ struct FigureInput {
 // std::runtime_error when a file cannot be written.
 FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const std::filesystem::path& fig_dir);
 
-// Text helpers shared by the figures and the report: a number in "%.6g", and
-// a file's whole content ("" when it cannot be read).
-std::string ReportNumber(double v);
+// A file's whole content ("" when it cannot be read), for the figures and
+// the report.
 std::string ReadFileOrEmpty(const std::filesystem::path& p);
 
 // GRANRHEO_GNUPLOT, else `gnuplot` in PATH; "" when none is executable, and

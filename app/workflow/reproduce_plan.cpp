@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "common/data_dir.hpp"
+#include "common/format.hpp"
 
 namespace fs = std::filesystem;
 
@@ -146,17 +147,11 @@ class Parser {
   std::map<std::string, int> seen_;
 };
 
-std::string Shortest(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 std::vector<std::string> ReproducePlan::SweepWords(const PlanSeries& s) const {
   std::vector<std::string> w = {"--I", s.I, "--C", s.C, "--K", s.K, "--seeds", seeds,
-                                "--grains", std::to_string(grains), "--strain", Shortest(strain)};
+                                "--grains", std::to_string(grains), "--strain", format::RoundTripG(strain)};
   std::istringstream extra(sweep_flags);
   bool threads = false;
   for (std::string word; extra >> word;) {
@@ -171,7 +166,7 @@ std::vector<std::string> ReproducePlan::SweepWords(const PlanSeries& s) const {
 
 std::string ReproducePlan::Text() const {
   std::ostringstream o;
-  o << "grains = " << grains << "\nstrain = " << Shortest(strain) << "\nseeds = " << seeds << "\n";
+  o << "grains = " << grains << "\nstrain = " << format::RoundTripG(strain) << "\nseeds = " << seeds << "\n";
   if (!sweep_flags.empty()) o << "sweep_flags = " << sweep_flags << "\n";
   for (const auto& s : series) o << "[series " << s.name << "] I = " << s.I << "; C = " << s.C << "; K = " << s.K << "\n";
   return o.str();

@@ -1,5 +1,7 @@
 #include "app/workflow/reproduce_report.hpp"
 
+#include "common/format.hpp"
+
 #include <sys/utsname.h>
 
 #include <algorithm>
@@ -24,7 +26,8 @@ namespace granrheo::workflow {
 
 namespace {
 
-std::string Num(double v) { return ReportNumber(v); }
+using format::Seconds;
+using format::Sig;
 
 std::string Slurp(const fs::path& p) { return ReadFileOrEmpty(p); }
 
@@ -75,13 +78,6 @@ std::string Now() {
   const std::time_t t = std::time(nullptr);
   char b[64];
   std::strftime(b, sizeof b, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&t));
-  return b;
-}
-
-std::string Seconds(double s) {
-  char b[64];
-  if (s >= 60) std::snprintf(b, sizeof b, "%.0f s (%.1f min)", s, s / 60);
-  else std::snprintf(b, sizeof b, "%.1f s", s);
   return b;
 }
 
@@ -150,7 +146,7 @@ std::string ConventionsMarkdown(const ReportInput& in, std::optional<double> K) 
     }
     const double mean = n ? s / n : NAN;
     const double sd = n > 1 ? std::sqrt(std::max(0.0, (ss - n * mean * mean) / (n - 1))) : NAN;
-    return Num(mean) + " +- " + Num(sd) + " (" + std::to_string(n) + " runs)";
+    return Sig(mean) + " +- " + Sig(sd) + " (" + std::to_string(n) + " runs)";
   };
   const auto col = [&](const char* c) { return [&ds, c](std::size_t r) { return ds.Column(c)[r]; }; };
   const auto ratio = [&](const char* beta) {
@@ -163,10 +159,10 @@ std::string ConventionsMarkdown(const ReportInput& in, std::optional<double> K) 
   }
   o << "The paper defines l as joining a grain's centre to the contact point and n_c as contacts per unit "
        "volume (with n_c = phi Z), and quotes alpha_l = std(l^x)/d = "
-    << Num(paper_alpha)
+    << Sig(paper_alpha)
     << " (data/paper/constants.csv). We measure over contact ends (each contact twice) with the centre-to-contact "
        "l, for which beta F P equals the contact stress sigma_yx^c per sample (and sigma_xy^c on average); both conventions are shown, over the runs at K = "
-    << Num(*K) << " (mean +- sd over runs):\n\n"
+    << Sig(*K) << " (mean +- sd over runs):\n\n"
     << "| convention | alpha_l | beta F / mu |\n|---|---|---|\n"
     << "| ours: contact ends, centre to contact (nc alpha_l corr) | " << stats(col("alpha_l")) << " | "
     << stats(ratio("beta_ends")) << " |\n"
@@ -174,7 +170,7 @@ std::string ConventionsMarkdown(const ReportInput& in, std::optional<double> K) 
     << stats(ratio("beta_cc")) << " |\n"
     << "| the paper's n_c = phi Z, centre to centre (phi Z alpha_l_cc corr) | " << stats(col("alpha_l_cc")) << " | "
     << stats(ratio("beta_phiZ")) << " |\n"
-    << "| the paper | " << Num(paper_alpha) << " | 1 (Eq. mu = beta F) |\n\n"
+    << "| the paper | " << Sig(paper_alpha) << " | 1 (Eq. mu = beta F) |\n\n"
     << "beta F / mu differs from 1 by the kinetic part of the stress (mu includes it, beta F does not); the "
        "convention that closes the paper's mu = beta F is the row nearest 1. In 2D phi Z = (pi/4) <d^2> nc. "
        "Figs. 3a and 4b draw our nc (contact ends per area).\n";
@@ -192,13 +188,13 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
     << "| plan | " << in.plan_path << " |\n"
     << "| grains | " << (in.grains > 0 ? std::to_string(in.grains) : "not planned: see the data's grains column")
     << " |\n"
-    << "| strain window | " << (in.strain > 0 ? Num(in.strain) : "not planned: see the data's strain column")
+    << "| strain window | " << (in.strain > 0 ? Sig(in.strain) : "not planned: see the data's strain column")
     << " |\n"
     << "| seeds | " << (in.seeds.empty() ? "not planned: see the data's seed column" : in.seeds) << " |\n"
     << "| SE of each mean | " << (in.se_methods.empty() ? std::string("n/a") : in.se_methods)
     << " (dem/MEASUREMENTS.md) |\n"
     << "| measured runs | " << (in.data ? in.data->rows() : 0) << " |\n"
-    << "| figure K | " << (K ? Num(*K) : std::string("n/a")) << " |\n"
+    << "| figure K | " << (K ? Sig(*K) : std::string("n/a")) << " |\n"
     << "| code version | " << granrheo::kVersion << " (" << granrheo::kGitDescribe << ") |\n"
     << "| machine | " << Machine() << " |\n"
     << "| wall time | sweep " << Seconds(in.sweep_seconds) << ", fit " << Seconds(in.fit_seconds)
@@ -227,7 +223,7 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
   }
   o << ConventionsMarkdown(in, K);
   o << "\n## Figures\n\nData and gnuplot scripts are in `figures/` (`cd figures && gnuplot figNN.gp`). The figures "
-       "show the runs at K = " << (K ? Num(*K) : std::string("n/a"))
+       "show the runs at K = " << (K ? Sig(*K) : std::string("n/a"))
     << " (the K with most runs, as the paper's Figs. 2-6), except Fig. 2c, which draws the stiffness series at "
        "every K; runs at other K enter the fits (b, I1, phi). Each law is drawn twice from the functor the fit used "
        "(fitting/laws.hpp; the points in figures/figNN.law.dat): solid at the fitted constants above, dashed at the "
