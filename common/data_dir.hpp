@@ -9,6 +9,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <string>
 #include <system_error>
 
 namespace granrheo {
@@ -23,6 +24,20 @@ inline std::filesystem::path DataDirectory() {
     if (fs::is_directory(installed, ec)) return installed;
   }
   return fs::path(GRANRHEO_SOURCE_DIR) / "data";
+}
+
+// A path inside DataDirectory() as the repository names it ("data/paper/
+// constants.csv"), so that reports and tables written on one machine (and
+// committed) do not carry its absolute paths; any other path unchanged.
+inline std::string DataPathText(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir = fs::weakly_canonical(DataDirectory(), ec);
+  const fs::path p = fs::weakly_canonical(path, ec);
+  if (ec || dir.empty()) return path;
+  const fs::path rel = p.lexically_relative(dir);
+  if (rel.empty() || *rel.begin() == "..") return path;
+  return (fs::path("data") / rel).string();
 }
 
 }  // namespace granrheo

@@ -11,6 +11,7 @@
 
 #include <Eigen/Dense>
 
+#include "common/data_dir.hpp"
 #include "common/format.hpp"
 #include "fitting/statistics.hpp"
 
@@ -286,7 +287,7 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
   if (!options.IsValid(&why)) throw std::invalid_argument("ComparisonOptions: " + why);
   ComparisonTable t;
   t.provenance = provenance;
-  t.paper_path = paper.path;
+  t.paper_path = DataPathText(paper.path);  // "data/paper/constants.csv", not this machine's path
   t.misfit_p = options.misfit_p;
   std::vector<Slot> slots;  // beside t.parameters
   for (const auto& f : fits) {

@@ -142,7 +142,7 @@ struct ComparisonTable {
   std::vector<ParameterComparison> parameters;
   std::vector<FitRecord> fits;
   std::string provenance;  // the data
-  std::string paper_path;
+  std::string paper_path;  // as DataPathText gives it: "data/paper/constants.csv" for the shipped file
   std::vector<std::string> notes;  // dataset-level selection notes (pipeline)
   JointTest joint;
   double misfit_p = 0.001;  // ComparisonOptions::misfit_p, for the renderings
