@@ -9,6 +9,7 @@
 // Exit: 0 ok, 1 some case or the fit failed (the report still says what
 // there is), 2 bad input or a plan that contradicts finished runs.
 #include <glog/logging.h>
+#include <unistd.h>
 
 #include <boost/program_options.hpp>
 #include <chrono>
@@ -23,8 +24,11 @@
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "app/simulate_request.hpp"
 #include "app/workflow/identity_check.hpp"
+#include "app/workflow/plan_cost.hpp"
 #include "common/data_dir.hpp"
+#include "common/format.hpp"
 #include "app/workflow/reproduce.hpp"
 #include "app/workflow/sweep_files.hpp"
 #include "fitting/dataset.hpp"
@@ -58,7 +62,7 @@ std::string DataText(const char* sub) { return (granrheo::DataDirectory() / sub)
 struct Options {
   std::string profile = "quick", plan_file, out, check_reference;
   int jobs = 0;
-  bool keep_banded = false, rerun_changed = false;
+  bool keep_banded = false, rerun_changed = false, dry_run = false;
 };
 
 // Stage sweep: `granrheo sweep` per series. Returns -1 when every series ran,
@@ -164,6 +168,58 @@ int ReportStage(const char* name, const fs::path& dir, const gw::ReportInput& re
 }
 
 
+// --dry-run: what the plan costs and how to run it; nothing is run or
+// written. 0, or 2 when the plan's simulate options are refused.
+int DryRun(const gw::ReproducePlan& plan, const Options& o, const std::string& profile, const fs::path& dir) {
+  gw::CaseRequest base;
+  std::vector<std::string> words = {"simulate"};
+  for (auto& w : plan.SimulateWords()) words.push_back(w);
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  if (ga::ParseSimulateOptions(static_cast<int>(words.size()), argv.data(), base) != -1) {
+    std::cerr << kName << ": the plan's simulate options are refused (message above)\n";
+    return 2;
+  }
+  gw::PlanCost cost;
+  gw::StepRate rate;
+  try {
+    cost = gw::EstimatePlan(plan, base, dir / "runs");
+    rate = gw::MeasureStepRate(base);
+  } catch (const std::exception& e) {
+    return BadInput(plan.path + ": " + e.what());
+  }
+  const int cores = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN)));
+  const double ns = rate.ns_per_particle_step * 1e-9;
+  using granrheo::format::Duration;
+  using granrheo::format::Sig;
+  std::cout << kName << ": dry run of " << plan.path << " (profile " << profile << "); nothing is run\n";
+  for (const auto& s : cost.series)
+    std::cout << "  series '" << s.name << "': " << s.cases << " cases (" << s.new_cases << " not in an earlier series)\n";
+  std::cout << "  " << cost.cases.size() << " cases, " << Sig(cost.particle_steps, 3) << " particle-steps; "
+            << cost.cases.size() - cost.todo.size() << " already answered by a run file in " << (dir / "runs").string()
+            << ", " << cost.todo.size() << " to run (" << Sig(cost.particle_steps_to_run, 3) << " particle-steps)\n"
+            << "  step rate here: " << Sig(rate.ns_per_particle_step, 3) << " ns per particle-step on one thread ("
+            << rate.grains << " grains, " << rate.steps << " steps; " << gw::ProcessorModel() << ")\n"
+            << "  expected: " << Duration(cost.particle_steps_to_run * ns) << " of CPU; wall time on " << cores
+            << " cores at least " << Duration(std::max(cost.particle_steps_to_run * ns / cores, cost.longest_to_run * ns))
+            << " (the longest case alone " << Duration(cost.longest_to_run * ns)
+            << "), more on a loaded machine; the cost model counts window + least transient strain over gammadot dt\n";
+  const std::string out = " --out " + dir.string();
+  std::cout << "  here:         granrheo reproduce "
+            << (profile == "custom" ? "--plan " + plan.path : "--profile " + profile) << out << " --jobs " << cores
+            << "\n  in N shards (a job array; every shard writes into " << (dir / "runs").string()
+            << ", the command above then fits and reports, keeping them), for each series:\n";
+  for (const auto& s : plan.series) {
+    std::cout << "    granrheo sweep";
+    for (const auto& w : plan.SweepWords(s)) std::cout << " " << w;
+    std::cout << " --dir " << (dir / "runs").string() << " --snapshots --shard $i/N\n";
+  }
+  std::cout << "  under MPI (R ranks, one case each), for each series: mpirun -n R granrheo sweep ... --dir "
+            << (dir / "runs").string() << " --snapshots (the same words, without --shard)\n";
+  return 0;
+}
+
 // reproduce's flags, with their defaults from `o`.
 po::options_description ReproduceFlags(Options& o) {
   po::options_description opts(
@@ -181,6 +237,10 @@ po::options_description ReproduceFlags(Options& o) {
       ("keep-banded", po::bool_switch(&o.keep_banded), "fit banded (inhomogeneous) runs too (default: dropped, as the paper)")
       ("rerun-changed", po::bool_switch(&o.rerun_changed),
        "run again the finished cases the plan now contradicts (default: refuse, naming them)")
+      ("dry-run", po::bool_switch(&o.dry_run),
+       "run nothing: print the plan's cases, those already done in DIR/runs, the expected particle-steps and "
+       "time on --jobs cores (at this machine's step rate, measured in about 2 s), and the commands that run it "
+       "here, in shards (batch systems) or under MPI")
       ("check-reference", po::value(&o.check_reference),
        ("compare every run's mu and phi with the same case in REF/measurements.csv (e.g. " + DataText("reference/smoke") +
        ") within bands of their combined SE (fitting/reference_check.hpp); "
@@ -208,6 +268,7 @@ int granrheo::app::RunReproduce(int argc, char** argv) {
     return BadInput(e.what());
   }
   const fs::path dir = o.out.empty() ? fs::path("reproduce-" + profile) : fs::path(o.out);
+  if (o.dry_run) return DryRun(plan, o, profile, dir);
   std::error_code ec;
   fs::create_directories(dir / "runs", ec);
   if (ec) return BadInput("--out: cannot create '" + (dir / "runs").string() + "': " + ec.message());

@@ -149,9 +149,8 @@ class Parser {
 
 }  // namespace
 
-std::vector<std::string> ReproducePlan::SweepWords(const PlanSeries& s) const {
-  std::vector<std::string> w = {"--I", s.I, "--C", s.C, "--K", s.K, "--seeds", seeds,
-                                "--grains", std::to_string(grains), "--strain", format::RoundTripG(strain)};
+std::vector<std::string> ReproducePlan::SimulateWords() const {
+  std::vector<std::string> w = {"--grains", std::to_string(grains), "--strain", format::RoundTripG(strain)};
   std::istringstream extra(sweep_flags);
   bool threads = false;
   for (std::string word; extra >> word;) {
@@ -161,6 +160,12 @@ std::vector<std::string> ReproducePlan::SweepWords(const PlanSeries& s) const {
   // Run files record the thread count and a rerun must match it: one fixed
   // default, so that changing --jobs never invalidates finished cases.
   if (!threads) w.insert(w.end(), {"--threads", "1"});
+  return w;
+}
+
+std::vector<std::string> ReproducePlan::SweepWords(const PlanSeries& s) const {
+  std::vector<std::string> w = {"--I", s.I, "--C", s.C, "--K", s.K, "--seeds", seeds};
+  for (auto& word : SimulateWords()) w.push_back(std::move(word));
   return w;
 }
 

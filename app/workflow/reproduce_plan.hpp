@@ -37,9 +37,12 @@ struct ReproducePlan {
   std::string identifies;   // free text: the constants this profile identifies
   std::vector<PlanSeries> series;
 
-  // The words `granrheo sweep` gets for one series (without --dir, --jobs);
-  // --threads 1 unless sweep_flags sets --threads.
+  // The words `granrheo sweep` gets for one series (without --dir, --jobs):
+  // the series' grid and SimulateWords().
   std::vector<std::string> SweepWords(const PlanSeries& s) const;
+  // The words every case's simulate gets: grains, strain, sweep_flags, and
+  // --threads 1 unless sweep_flags sets --threads.
+  std::vector<std::string> SimulateWords() const;
   // The plan as key = value lines (for the report).
   std::string Text() const;
 };

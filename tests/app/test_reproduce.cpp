@@ -233,6 +233,26 @@ TEST_F(Reproduce, RerunKeepsFinishedCasesAndAChangedPlanIsRefusedNamingTheParame
   EXPECT_EQ(fs::last_write_time(run), stamp) << "a finished case was run again";
   EXPECT_NE(Out().find("2 kept"), std::string::npos) << Out();
 
+  // --dry-run: the finished cases are counted, nothing runs, no directory is made.
+  ASSERT_EQ(Run("--plan a.plan --out rep --dry-run"), 0) << Err();
+  EXPECT_NE(Out().find("2 cases"), std::string::npos) << Out();
+  EXPECT_NE(Out().find("2 already answered by a run file in rep/runs, 0 to run (0 particle-steps)"),
+            std::string::npos) << Out();
+  EXPECT_EQ(fs::last_write_time(run), stamp);
+  ASSERT_EQ(Run("--plan a.plan --out fresh --dry-run"), 0) << Err();
+  EXPECT_NE(Out().find("0 already answered by a run file in fresh/runs, 2 to run"), std::string::npos) << Out();
+  EXPECT_FALSE(fs::exists(dir_ / "fresh"));
+  // The shard command it prints makes run files that answer the plan: a
+  // reproduce afterwards keeps them.
+  std::string shard;
+  for (const auto& line : Lines(Out()))
+    if (line.find("granrheo sweep --I") != std::string::npos) shard = line.substr(line.find("sweep"));
+  ASSERT_NE(shard, "") << Out();
+  shard.replace(shard.find("$i/N"), 4, "1/1");
+  ASSERT_EQ(RunCommand(shard), 0) << Err() << shard;
+  ASSERT_EQ(Run("--plan a.plan --out fresh"), 0) << Err() << Out();
+  EXPECT_NE(Out().find("2 kept"), std::string::npos) << Out();
+
   WritePlan("b.plan", "grains = 120\n" + small.substr(small.find('\n') + 1));
   EXPECT_EQ(Run("--plan b.plan --out rep --jobs 2"), 2) << Out();
   EXPECT_NE(Err().find("scene.grains"), std::string::npos) << Err();
