@@ -7,6 +7,9 @@ granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/fitting fitting granrheo_fitti
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/validation validation granrheo_workflow granrheo_dem granrheo_fitting)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app app granrheo_app_lib)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app/workflow workflow granrheo_workflow)
+# The install test runs `cmake --install` of this build tree to a temporary prefix.
+target_compile_definitions(app_test_data_dir PRIVATE GRANRHEO_CMAKE="${CMAKE_COMMAND}"
+                           GRANRHEO_BUILD_DIR="${CMAKE_BINARY_DIR}")
 # The sweep's MPI mode, only when the binary has it: mpirun -n 2 against one process.
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_executable(app_test_sweep_mpi ${CMAKE_CURRENT_SOURCE_DIR}/app/mpi_test_sweep.cpp)

@@ -53,6 +53,33 @@ TEST_F(DataDir, AnInstalledCopyReadsItsOwnShareDirectory) {
   EXPECT_NE(Err().find(std::string(GRANRHEO_SOURCE_DIR) + "/data/plans"), std::string::npos) << Err();
 }
 
+// `cmake --install` to a temporary prefix: the installed binary, run from
+// a directory that is neither the prefix nor the checkout, fits synthetic
+// data against the paper's constants and plans the smoke profile.
+TEST_F(DataDir, InstallToAPrefixGivesAToolThatRunsFromAnywhere) {
+  const fs::path prefix = dir_ / "inst";
+  const std::string install = "'" GRANRHEO_CMAKE "' --install '" GRANRHEO_BUILD_DIR "' --prefix '" +
+                              prefix.string() + "' >install.txt 2>&1";
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "' && " + install).c_str()), 0) << Slurp(dir_ / "install.txt");
+  const fs::path bin = prefix / "bin" / "granrheo";
+  ASSERT_TRUE(fs::exists(bin));
+  ASSERT_TRUE(fs::exists(prefix / "share/granrheo/data/paper/constants.csv"));
+  fs::create_directories(dir_ / "elsewhere");
+  EXPECT_EQ(Run(bin, "--version"), 0);
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "/elsewhere' && '" + bin.string() +
+                         "' fit --synthetic 1 >../stdout.txt 2>../stderr.txt").c_str()),
+            0)
+      << Err();
+  EXPECT_NE(Out().find("mu0"), std::string::npos) << Out();
+  ASSERT_EQ(std::system(("cd '" + dir_.string() + "/elsewhere' && '" + bin.string() +
+                         "' reproduce --profile smoke --dry-run >../stdout.txt 2>../stderr.txt").c_str()),
+            0)
+      << Err();
+  EXPECT_NE(Out().find((prefix / "share/granrheo/data/plans/smoke.plan").string()), std::string::npos) << Out();
+  EXPECT_NE(Out().find("13 cases"), std::string::npos) << Out();
+  EXPECT_FALSE(fs::exists(dir_ / "elsewhere" / "reproduce-smoke"));
+}
+
 TEST_F(DataDir, GranrheoDataOverridesAndAWrongOneIsNamed) {
   const fs::path mine = MakeData(dir_ / "mine", "mine");
   EXPECT_EQ(RunCommand("reproduce --profile nope", "GRANRHEO_DATA='" + mine.string() + "'"), 2);
