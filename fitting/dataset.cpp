@@ -304,6 +304,14 @@ Dataset ReadHdf5(const std::string& path) {
 }
 
 Dataset ReadDataset(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    const std::filesystem::path in = std::filesystem::path(path) / "measurements.csv";
+    throw DatasetError(path, 0, "",
+                       "is a directory, not a measurements file" +
+                           (std::filesystem::exists(in, ec) ? " (its measurements: " + in.string() + ")"
+                                                            : std::string(" (give a CSV or HDF5 file)")));
+  }
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext == ".h5" || ext == ".hdf5" || ext == ".hdf") return ReadHdf5(path);
   return ReadCsv(path);

@@ -212,6 +212,12 @@ TEST(Dataset, ReadErrorsNameFileLineAndColumn) {
   ExpectError([&] { ReadCsv(dup); }, dup, 1, "I", "twice");
   ExpectError([&] { ReadCsv(t.Path("missing.csv")); }, t.Path("missing.csv"), 0, "", "cannot open");
   ExpectError([&] { ReadDatasets({}); }, "--data", 0, "", "no input");
+  // A directory is named as one (it read as an empty file), with its measurements.csv when it has one.
+  fs::create_directories(t.Path("runs"));
+  ExpectError([&] { granrheo::fitting::ReadDataset(t.Path("runs")); }, t.Path("runs"), 0, "", "is a directory, not a measurements file (give");
+  t.Write("runs/measurements.csv", "I,C,mu\n");
+  ExpectError([&] { granrheo::fitting::ReadDataset(t.Path("runs")); }, t.Path("runs"), 0, "",
+              "(its measurements: " + t.Path("runs") + "/measurements.csv)");
 }
 
 TEST(Dataset, ReadsHdf5MeasurementsGroupIncludingIntegerColumns) {
