@@ -94,7 +94,21 @@ const DerivedColumn* FindDerived(const std::string& name) {
 
 }  // namespace
 
-std::string MissingFor(const gf::Dataset& ds, const std::string& column, const std::map<std::string, double>& fitted) {
+std::string UnfittedNames(const std::vector<std::string>& names, const std::map<std::string, std::string>& unfitted) {
+  std::string out, group_reason;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const auto it = unfitted.find(names[k]);
+    const std::string reason = it == unfitted.end() ? "" : it->second;
+    if (k > 0) out += reason == group_reason ? ", " : (group_reason.empty() ? ", " : " (" + group_reason + "), ");
+    out += names[k];
+    group_reason = reason;
+  }
+  if (!group_reason.empty()) out += " (" + group_reason + ")";
+  return out;
+}
+
+std::string MissingFor(const gf::Dataset& ds, const std::string& column, const std::map<std::string, double>& fitted,
+                       const std::map<std::string, std::string>& unfitted) {
   const DerivedColumn* d = FindDerived(column);
   if (!d) return ds.HasColumn(column) ? "" : "the measurements have no column '" + column + "'";
   for (const auto& c : d->columns)
@@ -104,7 +118,8 @@ std::string MissingFor(const gf::Dataset& ds, const std::string& column, const s
       const bool any = std::any_of(fitted.begin(), fitted.end(), [](auto& p) { return p.first.starts_with("kappa_C"); });
       if (!any) return "no fitted value for kappa_C<C> (for " + column + ")";
     } else if (!fitted.count(k)) {
-      return "no fitted value for " + k + " (for " + column + ")";
+      const auto why = unfitted.find(k);
+      return "no fitted value for " + k + " (for " + column + (why == unfitted.end() ? "" : "; " + why->second) + ")";
     }
   }
   return "";
@@ -258,12 +273,12 @@ std::vector<Curve> CollectCurves(const FigureSpec& f, const FigureInput& in, std
   std::vector<std::string> needed = {f.x, f.y};
   if (*f.colour) needed.push_back(f.colour);
   for (const auto& col : needed)
-    if (const std::string m = MissingFor(ds, col, in.fitted); !m.empty()) {
+    if (const std::string m = MissingFor(ds, col, in.fitted, in.unfitted); !m.empty()) {
       *why = m;
       return {};
     }
   const std::string se = std::string(f.y) + "_se";
-  const bool has_se = f.style == FigureStyle::kErrorBars && MissingFor(ds, se, in.fitted).empty();
+  const bool has_se = f.style == FigureStyle::kErrorBars && MissingFor(ds, se, in.fitted, in.unfitted).empty();
   std::map<std::pair<double, double>, Curve> curves;  // ordered by (C, I)
   for (const std::size_t r : SelectRows(f, ds, *in.K)) {
     const double c = ds.Column("C")[r], i = ds.Column("I")[r];
@@ -709,7 +724,7 @@ FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const fs::pa
     std::vector<std::string> no_fit, no_paper;
     const auto fitted = LawTheta(*f.law, in.fitted, &no_fit);
     const auto paper = LawTheta(*f.law, in.paper, &no_paper);
-    if (!fitted) r.notes.push_back("fitted law not drawn: no fitted value for " + named(no_fit));
+    if (!fitted) r.notes.push_back("fitted law not drawn: no fitted value for " + UnfittedNames(no_fit, in.unfitted));
     if (f.style == FigureStyle::kRegimeMap) {
       if (fitted) WriteLawMap(f, curves, in, *fitted, fig_dir / (id + ".law.dat"));
       map_background = fitted.has_value();

@@ -84,9 +84,12 @@ struct DerivedColumn {
 const std::vector<DerivedColumn>& DerivedColumns();
 
 // "" when `column` (measured or derived) can be computed from `ds` and
-// `fitted`, else what is missing ("no fitted value for alphac").
+// `fitted`, else what is missing ("no fitted value for alphac (F0: why)").
 std::string MissingFor(const fitting::Dataset& ds, const std::string& column,
-                       const std::map<std::string, double>& fitted);
+                       const std::map<std::string, double>& fitted, const std::map<std::string, std::string>& unfitted);
+// "mu0, mu2 (mu_d: why), alphac (F0: why)": the names, each group with the
+// reason `unfitted` gives (none when it gives none).
+std::string UnfittedNames(const std::vector<std::string>& names, const std::map<std::string, std::string>& unfitted);
 // The value of a measured or derived column at row r (NaN when a per-C
 // constant is missing for that row's C). Call MissingFor first.
 double ColumnValue(const fitting::Dataset& ds, std::size_t r, const std::string& column,
@@ -105,6 +108,9 @@ struct FigureInput {
   std::optional<double> K;                 // the figure K
   std::map<std::string, double> fitted;    // fitted constants by name
   std::map<std::string, double> paper;     // the paper's constants by name (data/paper/constants.csv)
+  // Why a constant has no fitted value, by name: its law's fit and what it
+  // lacked, e.g. "mu_d: too few points to identify the law (n = 1 <= p = 3 ...)".
+  std::map<std::string, std::string> unfitted;
   std::string gnuplot;                     // executable, "" when none
   std::string no_gnuplot;                  // why there is none
   // Where the runs' final configurations are (sweep --snapshots): one

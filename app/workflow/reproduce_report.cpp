@@ -49,6 +49,24 @@ std::map<std::string, double> FittedValues(const std::optional<gf::ComparisonTab
   return out;
 }
 
+// Why each constant of a fit without a value has none: the fit's first
+// warning (too few points, not converged, ...), named by its law.
+std::map<std::string, std::string> UnfittedReasons(const std::optional<gf::ComparisonTable>& t) {
+  std::map<std::string, std::string> out;
+  if (!t) return out;
+  const auto fitted = FittedValues(t);
+  for (const gf::FitRecord& fit : t->fits) {
+    // The warning's first clause: "too few points to identify the law (n = 1 <= p = 3 free parameters)".
+    const std::string first = fit.warnings.empty() ? std::string("no value") : fit.warnings.front();
+    const std::string why = fit.law + ": " + first.substr(0, first.find(';'));
+    for (const auto& name : fit.parameter_names)
+      if (!fitted.count(name)) out.emplace(name, why.starts_with(fit.law + ": " + fit.law + ": ")
+                                                     ? why.substr(fit.law.size() + 2)
+                                                     : why);
+  }
+  return out;
+}
+
 // The paper's constants the figures draw their dashed lines with: the
 // table's paper column, and any other the constants file holds.
 std::map<std::string, double> PaperValues(const std::optional<gf::ComparisonTable>& t) {
@@ -395,6 +413,7 @@ std::vector<FigureResult> WriteReport(const fs::path& dir, const ReportInput& in
   fin.K = in.data ? FigureK(*in.data, in.figure_K) : std::nullopt;
   fin.fitted = FittedValues(in.table);
   fin.paper = PaperValues(in.table);
+  fin.unfitted = UnfittedReasons(in.table);
   fin.snapshot_dir = in.snapshot_dir;
   const auto K = fin.K;
   std::vector<FigureResult> figs;

@@ -136,4 +136,22 @@ TEST_F(ReportFigures, AMissingConstantIsSaidAndItsLineLeftOut) {
   EXPECT_TRUE(said);
 }
 
+// A fitted constant the fit could not give: the note names it with its law's
+// reason, grouped as UnfittedNames groups them.
+TEST_F(ReportFigures, AnUnfittedConstantIsNamedWithItsLawsReason) {
+  for (const char* k : {"mu0", "mu2", "I0", "b"}) in_.fitted.erase(k);
+  in_.unfitted = {{"mu0", "mu_d: too few points (n = 1 <= p = 3)"},
+                  {"mu2", "mu_d: too few points (n = 1 <= p = 3)"},
+                  {"I0", "mu_d: too few points (n = 1 <= p = 3)"},
+                  {"b", "mu: not converged"}};
+  const ga::FigureResult r = ga::MakeFigure(Figure("2a"), in_, dir_);
+  bool said = false;
+  for (const auto& n : r.notes)
+    said = said || n == "fitted law not drawn: no fitted value for mu0, mu2, I0 (mu_d: too few points (n = 1 <= p = "
+                        "3)), b (mu: not converged)";
+  EXPECT_TRUE(said) << (r.notes.empty() ? "" : r.notes.front());
+  EXPECT_EQ(ga::UnfittedNames({"a", "b"}, {}), "a, b");
+  EXPECT_EQ(ga::UnfittedNames({"a", "b", "c"}, {{"b", "why"}}), "a, b (why), c");
+}
+
 }  // namespace
