@@ -1,6 +1,7 @@
 #include "fitting/pipeline.hpp"
 
 #include <algorithm>
+#include <numeric>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -618,8 +619,12 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
       what = name + ": " + spec.y_column + " at the lowest I of each C" + atK;
       notes = plan.low_notes();
       break;
-    case RowSelection::kPerC:
-      for (std::size_t k = 0; k < plan.c_values().size(); ++k) {
+    case RowSelection::kPerC: {
+      // In increasing C, whatever order the rows came in (kappa_C0, C0.5, C1, ...).
+      std::vector<std::size_t> order(plan.c_values().size());
+      std::iota(order.begin(), order.end(), std::size_t{0});
+      std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return plan.c_values()[a] < plan.c_values()[b]; });
+      for (const std::size_t k : order) {
         const double c = plan.c_values()[k];
         const auto at_c = plan.Select(
             [&](std::size_t r) { return Same(plan.C(r), c) && Same(plan.cols().Get("K", r), plan.figK()); });
@@ -633,6 +638,7 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
         if (auto f = FitOnF0(spec, d, base, o, plan, k, res)) res->fits.push_back(std::move(*f));
       }
       return;
+    }
   }
   const LawData d = CollectFor(spec, plan, rows, what);
   if (spec.upstream == Upstream::kMuD) {

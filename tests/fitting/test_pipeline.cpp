@@ -3,6 +3,7 @@
 // plus the law-selection rules.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -310,6 +311,22 @@ TEST(Pipeline, KappaF0Choices) {
     if (ds.Column("C")[r] == 4 && ds.Column("K")[r] == so.K && ds.Column("I")[r] == so.I.front())
       f_low = ds.Column("F")[r];
   EXPECT_EQ(FitNamed(rm, "kappa_C4").summary.fixed.at("F0"), f_low);
+}
+
+// The per-C fits come in increasing C whatever the rows' order (the report's
+// kappa rows read kappa_C0, kappa_C0.5, kappa_C1, ...).
+TEST(Pipeline, PerCFitsComeInIncreasingC) {
+  auto so = PaperSynthetic(4);
+  std::reverse(so.C.begin(), so.C.end());  // rows now start at the largest C
+  ASSERT_GT(so.C.front(), so.C.back());
+  PipelineOptions po;
+  po.laws = {"F0", "kappa"};
+  const auto r = RunPipeline(MakeSyntheticDataset(so), po);
+  std::vector<double> cs;
+  for (const auto& f : r.fits)
+    if (f.law.rfind("kappa_C", 0) == 0) cs.push_back(std::stod(f.law.substr(7)));
+  EXPECT_EQ(cs.size(), so.C.size());
+  EXPECT_TRUE(std::is_sorted(cs.begin(), cs.end()));
 }
 
 TEST(Pipeline, TooFewPointsIsReportedNotHidden) {
