@@ -101,7 +101,7 @@ T ReadScalar(const H5::Group& g, const std::string& name) {
   return value;
 }
 
-inline void WriteString(H5::Group& g, const std::string& name, const std::string& s) {
+inline void WriteString(H5::H5Object& g, const std::string& name, const std::string& s) {  // a group or a dataset
   H5::StrType type(H5::PredType::C_S1, s.empty() ? 1 : s.size());
   H5::Attribute a = g.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
   a.write(type, s);

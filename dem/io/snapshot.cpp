@@ -78,6 +78,43 @@ SnapshotFrame CaptureFrame(const Engine& e, double strain, double time) {
   return f;
 }
 
+namespace {
+
+// Units and meanings of a frame's attributes and datasets (dem/MEASUREMENTS.md):
+// each dataset gets `unit` and `description` attributes, each attribute a
+// string attribute "<name>.unit" beside it.
+struct FrameField {
+  const char* name;
+  const char* unit;
+  const char* meaning;
+};
+constexpr FrameField kFrameAttributes[] = {
+    {"strain", "1", "shear strain since shear start"},
+    {"time", "t_i", "time since shear start, t_i = d sqrt(rho/P)"},
+    {"L", "d", "cell width"},
+    {"h", "d", "cell height"},
+    {"offset", "d", "Lees-Edwards offset: the image above is shifted by +offset in x, in [0, L)"},
+};
+constexpr FrameField kFrameDatasets[] = {
+    {"id", "1", "grain id (stable across frames; rows are in the engine's order)"},
+    {"x", "d", "position, wrapped into [0, L)"},
+    {"y", "d", "position, wrapped into [0, h)"},
+    {"vx", "d/t_i", "velocity x (of the wrapped position: Lees-Edwards images differ by gammadot h)"},
+    {"vy", "d/t_i", "velocity y"},
+    {"omega", "1/t_i", "angular velocity, counter-clockwise positive"},
+    {"radius", "d", "radius"},
+    {"contact_i", "1", "row of grain i of each contact"},
+    {"contact_j", "1", "row of grain j of each contact"},
+    {"contact_xj", "d", "x of the image of j that touches i (i's wrapped frame)"},
+    {"contact_yj", "d", "y of the image of j that touches i (i's wrapped frame)"},
+    {"force_normal", "P d",
+     "normal contact force on i from j along the unit vector from j to i: > 0 repulsive, < 0 attractive "
+     "(adhesion); j feels the opposite"},
+    {"force_magnitude", "P d", "|f| of the whole contact force (normal and tangential) on i from j"},
+};
+
+}  // namespace
+
 void WriteFrame(H5::Group& g, const SnapshotFrame& f) {
   using namespace h5;
   for (auto [name, v] : {std::pair{"strain", f.strain}, {"time", f.time}, {"L", f.L}, {"h", f.h},
@@ -98,6 +135,12 @@ void WriteFrame(H5::Group& g, const SnapshotFrame& f) {
   WriteVector(g, "contact_yj", f.yj);
   WriteVector(g, "force_normal", f.force_normal);
   WriteVector(g, "force_magnitude", f.force_magnitude);
+  for (const FrameField& a : kFrameAttributes) WriteString(g, std::string(a.name) + ".unit", a.unit);
+  for (const FrameField& d : kFrameDatasets) {
+    H5::DataSet ds = g.openDataSet(d.name);
+    WriteString(ds, "unit", d.unit);
+    WriteString(ds, "description", d.meaning);
+  }
 }
 
 SnapshotFrame ReadFrame(const H5::Group& g, const std::string& where) {
@@ -218,7 +261,9 @@ void WriteVtp(const std::filesystem::path& path, const SnapshotFrame& f) {
   o << "<?xml version=\"1.0\"?>\n"
     << "<!-- granrheo snapshot: strain " << D(f.strain) << ", time " << D(f.time) << ", cell L = "
     << D(f.L) << ", h = " << D(f.h) << ", Lees-Edwards offset " << D(f.offset)
-    << ". Grains: vertices (Glyph by 'radius'); contacts: lines (colour by 'force_magnitude'). -->\n"
+    << ". Grains: vertices (Glyph by 'radius'); contacts: lines (colour by 'force_magnitude'). "
+    << "force_normal: the normal force on the line's first grain from its second, along the unit vector from the "
+    << "second to the first, > 0 repulsive, < 0 attractive (adhesion); units d = rho = P = 1 (forces in P d). -->\n"
     << "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <PolyData>\n"
     << "    <Piece NumberOfPoints=\"" << points << "\" NumberOfVerts=\"" << n << "\" NumberOfLines=\"" << f.contacts()
     << "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n";
@@ -252,10 +297,22 @@ void WriteVtp(const std::filesystem::path& path, const SnapshotFrame& f) {
   Commit(path, o.str());
 }
 
+namespace {
+
+// The x shift of the cell's second vector: the Lees-Edwards offset taken
+// to [-L/2, L/2), the least skewed cell with the same periodic images.
+double ShearedCellShift(const SnapshotFrame& f) { return f.offset >= 0.5 * f.L ? f.offset - f.L : f.offset; }
+
+}  // namespace
+
+// One frame of extended XYZ (Ovito, ASE): the cell is the sheared one,
+// a = (L, 0, 0) and b = (shift, h, 0), so Ovito draws the periodic images
+// where Lees-Edwards puts them; positions stay wrapped into [0, L) x [0, h),
+// so some grains lie just outside the drawn parallelogram.
 std::string ExtendedXyzText(const SnapshotFrame& f) {
   std::ostringstream o;
   o << f.grains() << "\n"
-    << "Lattice=\"" << D(f.L) << " 0 0 0 " << D(f.h) << " 0 0 0 1\" Origin=\"0 0 0\" pbc=\"T T F\" "
+    << "Lattice=\"" << D(f.L) << " 0 0 " << D(ShearedCellShift(f)) << " " << D(f.h) << " 0 0 0 1\" Origin=\"0 0 0\" pbc=\"T T F\" "
     << "Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1:omega:R:1 Time=" << D(f.time)
     << " strain=" << D(f.strain) << " lees_edwards_offset=" << D(f.offset) << "\n";
   for (std::size_t i = 0; i < f.grains(); ++i)

@@ -92,11 +92,29 @@ TEST_F(Snapshot, ExtendedXyzHoldsEveryGrainAndTheCell) {
   std::ostringstream lattice;
   EXPECT_NE(header.find("Properties=id:I:1:pos:R:3:velo:R:3:radius:R:1"), std::string::npos) << header;
   EXPECT_NE(header.find("pbc=\"T T F\""), std::string::npos);
-  double L = 0, h = 0, zero = 0;
+  double L = 0, h = 0, zero = 0, bx = 0;
   std::istringstream lat(header.substr(header.find("Lattice=\"") + 9));
-  lat >> L >> zero >> zero >> zero >> h;
+  lat >> L >> zero >> zero >> bx >> h;
   EXPECT_EQ(L, e.box().L);
   EXPECT_EQ(h, e.box().h);
+  // The cell is the sheared one: every contact partner's image (where the
+  // engine's Lees-Edwards images put it) is the grain moved by whole cell
+  // vectors a = (L, 0) and b = (bx, h). An orthogonal cell fails this for
+  // the contacts across y = 0 or h once the offset is not a multiple of L.
+  ASSERT_GT(std::fmod(e.box().offset, L), 1e-3 * L) << "the test needs a sheared cell";
+  EXPECT_LT(std::abs(bx), 0.5 * L + 1e-12);
+  const auto frame = Frame();
+  int across = 0;
+  for (std::size_t k = 0; k < frame.contacts(); ++k) {
+    const int j = frame.cj[k];
+    const double dx = frame.xj[k] - frame.x[j], dy = frame.yj[k] - frame.y[j];
+    const double nb = std::round(dy / h);
+    const double na = (dx - nb * bx) / L;
+    EXPECT_NEAR(dy, nb * h, 1e-9 * h) << "contact " << k;
+    EXPECT_NEAR(na, std::round(na), 1e-9) << "contact " << k << ": image not on the lattice";
+    across += nb != 0;
+  }
+  EXPECT_GT(across, 0) << "no contact across the sheared boundary";
   for (int i = 0; i < n; ++i) {
     long id;
     double x, y, z, vx, vy, vz, r, w;
@@ -237,6 +255,19 @@ TEST(Frames, RunKeepsThemThroughACheckpointAndTheyReadBackExactly) {
   EXPECT_EQ(f.y, whole.frames.back().y);
   EXPECT_EQ(f.ci, whole.frames.back().ci);
   EXPECT_EQ(f.offset, whole.frames.back().offset);
+  // Units on every dataset and attribute of a frame, and the force's sign.
+  {
+    H5::Group g0 = file.openGroup("/frames").openGroup("000000");
+    for (hsize_t k = 0; k < g0.getNumObjs(); ++k) {
+      const std::string name = g0.getObjnameByIdx(k);
+      EXPECT_TRUE(g0.openDataSet(name).attrExists("unit")) << name;
+    }
+    for (const char* a : {"strain", "time", "L", "h", "offset"}) EXPECT_TRUE(g0.attrExists(std::string(a) + ".unit")) << a;
+    std::string d;
+    H5::Attribute desc = g0.openDataSet("force_normal").openAttribute("description");
+    desc.read(desc.getStrType(), d);
+    EXPECT_NE(d.find("> 0 repulsive"), std::string::npos) << d;
+  }
   for (std::size_t i = 0; i < f.grains(); ++i) {
     ASSERT_GE(f.x[i], 0);
     ASSERT_LT(f.x[i], f.L);
