@@ -89,6 +89,19 @@ std::string Shortest(double v) {
   return b;
 }
 
+// "I0=0.5,mu0=0.3" ("none" when empty), for the settings line.
+std::string Pairs(const std::map<std::string, double>& m) {
+  std::string out;
+  for (const auto& [k, v] : m) out += (out.empty() ? "" : ",") + k + "=" + Shortest(v);
+  return out.empty() ? "none" : out;
+}
+
+std::string Bounds(const std::map<std::string, std::pair<double, double>>& m) {
+  std::string out;
+  for (const auto& [k, b] : m) out += (out.empty() ? "" : ",") + k + "=" + Shortest(b.first) + ":" + Shortest(b.second);
+  return out.empty() ? "none" : out;
+}
+
 // What a reader needs to tell two comparison files apart and re-run one.
 std::vector<std::pair<std::string, std::string>> Settings(int argc, char** argv,
                                                           const gf::PipelineOptions& p,
@@ -116,6 +129,9 @@ std::vector<std::pair<std::string, std::string>> Settings(int argc, char** argv,
           {"figure_K", p.figure_K ? Shortest(*p.figure_K) : "most rows"},
           {"kappa_f0", p.kappa_f0 == gf::KappaF0::kLaw ? "law" : "measured"},
           {"drop_banded", p.drop_banded ? "true" : "false"},
+          {"fixed_by_user", Pairs(p.fix)},
+          {"started_by_user", Pairs(p.start)},
+          {"bounds_by_user", Bounds(p.bounds)},
           {"synthetic_seed", synthetic_seed.empty() ? "none" : synthetic_seed}};
 }
 
@@ -131,6 +147,8 @@ struct FitArgs {
   double loss_scale = 1, mu_d_cmax = 0, cohesive_cmin = 0, figure_k = 0, qs_imax = 0, noise = 1;
   unsigned long long seed = 0;
   bool verbose = false, audit = false, synthetic = false, unweighted = false;
+  std::vector<std::string> fix, start, bounds;  // NAME=V, NAME=V, NAME=LO:HI (each repeatable, or comma lists)
+  double confidence = 0.95;
 };
 
 void AddFitOptions(po::options_description& opts, FitArgs& a) {
@@ -180,8 +198,52 @@ void AddFitOptions(po::options_description& opts, FitArgs& a) {
       ("synthetic-noise", po::value(&noise)->default_value(noise),
        "multiplies the synthetic relative noise (mu 1%, phi 0.2%, F 1%, A 1%)")
       ("write-synthetic", po::value(&write_synthetic), "also write the synthetic dataset as CSV")
+      ("fix", po::value(&a.fix)->composing(),
+       "hold a parameter at a value in every law that has it, NAME=V (repeat, or NAME=V,NAME2=V2); "
+       "a staged law downstream holds it too (e.g. --fix I0=0.5)")
+      ("start", po::value(&a.start)->composing(), "start a parameter from a value, NAME=V (default: the law's data-driven start)")
+      ("bounds", po::value(&a.bounds)->composing(),
+       "keep a parameter in [LO, HI], NAME=LO:HI (either end may be inf or -inf; a fit ending on one is flagged)")
+      ("confidence", po::value(&a.confidence)->default_value(a.confidence),
+       "level of the profile-likelihood (or Student-t) intervals, in (0, 1)")
       ("verbose,v", "print each fit's full report (estimates, correlation, chi2/dof, residuals)");
 
+}
+
+// --fix, --start, --bounds and --confidence into `popt`: "" or what is wrong,
+// naming the flag and the word.
+std::string ReadUserChoices(const FitArgs& a, gf::PipelineOptions& popt) {
+  const auto number = [](const std::string& t, double& v) {
+    char* end = nullptr;
+    v = std::strtod(t.c_str(), &end);
+    return !t.empty() && end == t.c_str() + t.size();
+  };
+  const auto each = [](const std::vector<std::string>& words) {
+    std::vector<std::string> out;
+    for (const auto& w : words)
+      for (auto& item : SplitList(w)) out.push_back(item);
+    return out;
+  };
+  for (const auto& [flag, words, into] : {std::tuple{"--fix", &a.fix, &popt.fix}, {"--start", &a.start, &popt.start}})
+    for (const auto& w : each(*words)) {
+      const auto eq = w.find('=');
+      double v = 0;
+      if (eq == std::string::npos || eq == 0 || !number(w.substr(eq + 1), v))
+        return std::string(flag) + " " + w + ": not NAME=VALUE (e.g. " + flag + " I0=0.5)";
+      (*into)[w.substr(0, eq)] = v;
+    }
+  for (const auto& w : each(a.bounds)) {
+    const auto eq = w.find('='), colon = w.find(':', eq == std::string::npos ? 0 : eq);
+    double lo = 0, hi = 0;
+    if (eq == std::string::npos || eq == 0 || colon == std::string::npos ||
+        !number(w.substr(eq + 1, colon - eq - 1), lo) || !number(w.substr(colon + 1), hi))
+      return "--bounds " + w + ": not NAME=LO:HI (e.g. --bounds I0=0:2)";
+    popt.bounds[w.substr(0, eq)] = {lo, hi};
+  }
+  if (!(a.confidence > 0 && a.confidence < 1)) return "--confidence " + Shortest(a.confidence) + ": must be in (0, 1)";
+  popt.fit.confidence = a.confidence;
+  if (std::string why; !popt.IsValid(&why)) return why;
+  return "";
 }
 
 // The pipeline's and the comparison's options from the flags: -1, or the exit code.
@@ -220,6 +282,7 @@ int MakeOptions(const FitArgs& a, const po::variables_map& vm, gf::PipelineOptio
   popt.propagate_upstream = vm.count("no-propagate") == 0;
   popt.pool_replica_se = vm.count("no-pool-replicas") == 0;
   popt.drop_banded = vm.count("drop-banded") > 0;
+  if (const std::string bad = ReadUserChoices(a, popt); !bad.empty()) return BadInput(bad);
   if (a.paper_se_missing == "none") copt.missing_paper_se = gf::MissingPaperSe::kNoVerdict;
   else if (a.paper_se_missing == "zero") copt.missing_paper_se = gf::MissingPaperSe::kTreatAsZero;
   else return BadInput("--paper-se-missing: '" + a.paper_se_missing + "' is not none or zero");

@@ -328,12 +328,14 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
         if (r.value) r.diff = *r.value - pc->value;
       }
       // The first failing condition names the verdict; z only when it means something.
+      // At a bound the value stands (it is the bound) but has no SE: said
+      // before "not identifiable", which its missing SE would otherwise read as.
       if (!s.converged) {
         r.verdict = "not converged";
+      } else if (e.at_bound && r.value) {
+        r.verdict = "at bound";
       } else if (!s.identifiable || !se_ok || !r.value || !(lo_ok && hi_ok)) {
         r.verdict = "not identifiable";
-      } else if (e.at_bound) {
-        r.verdict = "at bound";
       } else {
         // A misfit law's parameters say so whether or not the paper has a number.
         const bool has_z = r.paper && (r.paper_se || options.missing_paper_se == MissingPaperSe::kTreatAsZero);
@@ -372,8 +374,27 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
       t.parameters.push_back(r);
       slots.push_back({&f, static_cast<int>(&e - s.parameters.data())});
     }
+    // Held by the user: its row says so, at the value it was held at (no
+    // SE, no z, not in the joint test).
+    for (const auto& [name, v] : f.user_fixed) {
+      ParameterComparison r;
+      r.name = name + f.param_suffix;
+      r.law = f.law;
+      r.n = s.n;
+      r.value = v;
+      if (const auto* pc = paper.Find(r.name)) {
+        r.paper = pc->value;
+        r.paper_se = pc->se;
+        r.paper_source = pc->source;
+        r.diff = v - pc->value;
+      }
+      r.verdict = "fixed (--fix)";
+      t.parameters.push_back(r);
+      slots.push_back({&f, -1});
+    }
   }
   const double conf = fits.empty() ? 0.95 : fits.front().summary.confidence;
+  t.confidence = conf;
   HolmAdjust(t.parameters, options, conf);
   t.joint = JointTestOf(t.parameters, slots, options, conf);
   return t;
@@ -442,7 +463,7 @@ std::string JsonMatrix(const Eigen::MatrixXd& m) {
 std::string ComparisonTable::Markdown() const {
   std::ostringstream o;
   o << "## Fitted constants vs Macaulay & Rognon\n\n";
-  o << "| law | parameter | fitted ± SE | 95% CI | paper ± SE | difference | z | verdict | Holm |\n";
+  o << "| law | parameter | fitted ± SE | " << format::Sig(100 * confidence, 4) << "% CI | paper ± SE | difference | z | verdict | Holm |\n";
   o << "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : parameters) {
     std::string ci = IntervalText(r, true);

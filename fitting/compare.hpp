@@ -10,6 +10,7 @@
 //   granrheo::fitting::WriteComparisonFiles(table, "out/");
 
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +27,9 @@ struct LawFit {
                              // "acceleration", "kappa_C2", ...
   std::string param_suffix;  // appended to parameter names in the table ("_C2" for kappa)
   std::vector<std::string> fixed;  // parameters held fixed (not listed again)
+  // Of those, the ones the user held (fit --fix): listed in the table at
+  // their value, verdict "fixed (--fix)".
+  std::map<std::string, double> user_fixed;
   FitSummary summary;
   std::vector<std::string> notes;  // how the points were selected
   LawData data;                    // the points fitted (residual files name their source)
@@ -142,6 +146,7 @@ struct ComparisonTable {
   std::vector<ParameterComparison> parameters;
   std::vector<FitRecord> fits;
   std::string provenance;  // the data
+  double confidence = 0.95;  // of the intervals (the fits'; fit --confidence); JSON's "ci95" holds them whatever it is
   std::string paper_path;  // as DataPathText gives it: "data/paper/constants.csv" for the shipped file
   std::vector<std::string> notes;  // dataset-level selection notes (pipeline)
   JointTest joint;

@@ -488,15 +488,19 @@ LawFit FitOnMuD(const LawSpec& spec, const LawData& d, const FitOptions& base,
   const FitSummary* mud = Fitted(res, "mu_d");
   FitOptions fo = base;
   for (const char* n : {"mu0", "mu2", "I0"}) {
-    const auto* e = mud ? mud->Find(n) : nullptr;
-    fo.fixed[n] = e ? e->value : kNaN;
+    if (const auto* e = mud ? mud->Find(n) : nullptr) fo.fixed[n] = e->value;
+    else if (mud && mud->fixed.count(n)) fo.fixed[n] = mud->fixed.at(n);  // held in mu_d too (--fix)
+    else fo.fixed[n] = kNaN;
   }
   LawFit f = Run(spec.law, spec.name, d, fo, {"staged: mu0, mu2, I0 fixed at the mu_d fit"});
   std::optional<UpstreamPrior> prior;
-  if (o.propagate_upstream && mud && mud->parameters.size() == 3) {
-    Eigen::VectorXd up(3);
+  // mu_d's free parameters (three, fewer when the user fixed some) carry
+  // their uncertainty downstream.
+  const int m = mud ? static_cast<int>(mud->parameters.size()) : 0;
+  if (o.propagate_upstream && m > 0) {
+    Eigen::VectorXd up(m);
     std::vector<std::string> names;
-    for (int j = 0; j < 3; ++j) {
+    for (int j = 0; j < m; ++j) {
       up(j) = mud->parameters[j].value;
       names.push_back(mud->parameters[j].name);
     }
@@ -504,7 +508,7 @@ LawFit FitOnMuD(const LawSpec& spec, const LawData& d, const FitOptions& base,
     CalibrateStagedChi2(f, spec.law, d, fo, *prior);
     PropagateUpstream(f, spec.law, d, fo, up, mud->covariance, mud->parameters[0].dof,
                       [names](FitOptions& x, const Eigen::VectorXd& v) {
-                        for (int j = 0; j < 3; ++j) x.fixed[names[j]] = v(j);
+                        for (std::size_t j = 0; j < names.size(); ++j) x.fixed[names[j]] = v(static_cast<Eigen::Index>(j));
                       });
     f.upstream_law = "mu_d";
     f.upstream_names = names;
@@ -578,8 +582,29 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
 }
 
 // One law of the table on its rows: a single fit, or one per C (kPerC).
-void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const PipelineOptions& o,
-               PipelineResult* res) {
+// `base` with the user's --fix, --start and --bounds for this law's
+// parameters, each said in `notes`.
+FitOptions WithUserChoices(const FitOptions& base, Law law, const PipelineOptions& o,
+                           std::vector<std::string>* notes) {
+  FitOptions f = base;
+  for (const auto& name : ParameterNames(law)) {
+    if (const auto it = o.fix.find(name); it != o.fix.end()) {
+      f.fixed[name] = it->second;
+      notes->push_back(name + " fixed at " + format::Sig(it->second) + " (--fix)");
+    }
+    if (const auto it = o.start.find(name); it != o.start.end()) f.initial[name] = it->second;
+    if (const auto it = o.bounds.find(name); it != o.bounds.end()) {
+      f.lower_bounds[name] = it->second.first;
+      f.upper_bounds[name] = it->second.second;
+      notes->push_back(name + " bounded to [" + format::Sig(it->second.first) + ", " + format::Sig(it->second.second) +
+                       "] (--bounds)");
+    }
+  }
+  return f;
+}
+
+void FitLawRows(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const PipelineOptions& o,
+                PipelineResult* res) {
   const std::string name = spec.name;
   const bool figure = spec.rows == RowSelection::kAtFigureK || spec.rows == RowSelection::kLowestIPerC ||
                       spec.rows == RowSelection::kPerC;
@@ -653,9 +678,57 @@ void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& base, const
   }
 }
 
+// One law's fits (one, or one per C), with the user's --fix, --start and
+// --bounds applied and the parameters they held marked for the table.
+void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& law_base, const PipelineOptions& o,
+               PipelineResult* res) {
+  std::vector<std::string> user_notes;
+  const FitOptions base = WithUserChoices(law_base, spec.law, o, &user_notes);
+  for (const auto& n : user_notes) res->notes.push_back(spec.name + std::string(": ") + n);
+  const std::size_t first = res->fits.size();
+  FitLawRows(spec, plan, base, o, res);
+  for (std::size_t k = first; k < res->fits.size(); ++k)
+    for (const auto& name : ParameterNames(spec.law))
+      if (const auto it = o.fix.find(name); it != o.fix.end()) res->fits[k].user_fixed[name] = it->second;
+}
+
 }  // namespace
 
+std::vector<std::string> KnownParameterNames() {
+  std::vector<std::string> names;
+  for (const auto& spec : LawTable())
+    for (const auto& n : ParameterNames(spec.law))
+      if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+  return names;
+}
+
+bool PipelineOptions::IsValid(std::string* why) const {
+  const auto known = KnownParameterNames();
+  const auto check = [&](const char* flag, const std::string& name) {
+    if (std::find(known.begin(), known.end(), name) != known.end()) return true;
+    std::string list;
+    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+    *why = std::string(flag) + " " + name + ": no law has a parameter '" + name + "' (known: " + list + ")";
+    return false;
+  };
+  for (const auto& [k, v] : fix) {
+    if (!check("--fix", k)) return false;
+    if (!std::isfinite(v)) return *why = "--fix " + k + ": the value is not finite", false;
+  }
+  for (const auto& [k, v] : start) {
+    if (!check("--start", k)) return false;
+    if (!std::isfinite(v)) return *why = "--start " + k + ": the value is not finite", false;
+  }
+  for (const auto& [k, b] : bounds) {
+    if (!check("--bounds", k)) return false;
+    if (!(b.first < b.second)) return *why = "--bounds " + k + ": need LO < HI", false;
+    if (fix.count(k)) return *why = "--bounds " + k + ": also fixed by --fix", false;
+  }
+  return fit.IsValid(why);
+}
+
 PipelineResult RunPipeline(const Dataset& ds, const PipelineOptions& o) {
+  if (std::string why; !o.IsValid(&why)) throw std::invalid_argument("PipelineOptions: " + why);
   PipelineResult res;
   res.laws = ResolveLaws(ds, o, &res.notes);
   res.provenance = ds.Provenance();

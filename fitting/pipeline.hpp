@@ -6,6 +6,7 @@
 //   auto result = granrheo::fitting::RunPipeline(dataset, opts);
 //   auto table = granrheo::fitting::Compare(result.fits, paper, {}, result.provenance);
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,9 +78,23 @@ struct PipelineOptions {
   // (fitting/adequacy.hpp): ~100 refits per law. false: chi^2 test only.
   bool intrinsic_scatter = true;
 
+  // The user's choices by parameter name (fit --fix, --start, --bounds),
+  // for every law that has that parameter: held at a value (no SE; a staged
+  // law downstream then holds it too), started from one, kept in [lo, hi].
+  // Names no law has are refused by IsValid.
+  std::map<std::string, double> fix, start;
+  std::map<std::string, std::pair<double, double>> bounds;
+
   // Passed to every FitLaw; `fixed` and `initial` are filled per law.
   FitOptions fit;
+
+  // false with the reason when `fix`, `start` or `bounds` name a parameter
+  // no law has, or give a value that is not finite or an empty range.
+  bool IsValid(std::string* why) const;
 };
+
+// Every parameter name of every law in LawTable(), once, in table order.
+std::vector<std::string> KnownParameterNames();
 
 struct PipelineResult {
   std::vector<LawFit> fits;           // in order mu_d, mu|mu_joint, phi, F0, qs, acc, kappa_C*

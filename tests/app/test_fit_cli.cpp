@@ -327,3 +327,61 @@ TEST_F(FitCli, TooFewPointsAreNamedPerLaw) {
 }
 
 }  // namespace
+
+// lmfit's habits reach the fits: --fix holds a parameter (listed as fixed,
+// and the staged law downstream still converges on it), --start changes the
+// start and not the optimum, --bounds stops a parameter at its bound,
+// --confidence sets the intervals' level; bad words are named.
+TEST_F(FitCli, FixStartBoundsAndConfidenceReachTheFits) {
+  const std::string csv = SyntheticCsv(3);
+  const auto json_of = [&](const std::string& extra, const std::string& name) {
+    const fs::path out = dir_ / name;
+    const Result r = Run("--data " + csv + " --laws mu " + extra + " --out " + out.string());
+    EXPECT_EQ(r.code, 0) << extra << ": " << r.err;
+    return Slurp(out / "comparison.json");
+  };
+  const auto row = [](const std::string& json, const std::string& name) {
+    const auto at = json.find("\"name\": \"" + name + "\"");
+    return at == std::string::npos ? std::string() : json.substr(at, json.find('}', at) - at);
+  };
+  const std::string base = json_of("", "base");
+  const double mu0 = JsonNumberAfter(base, "value", base.find("\"name\": \"mu0\""));
+  ASSERT_TRUE(std::isfinite(mu0)) << base;
+
+  const std::string fixed = json_of("--fix I0=0.04", "fixed");
+  EXPECT_EQ(JsonNumberAfter(fixed, "value", fixed.find("\"name\": \"I0\"")), 0.04) << row(fixed, "I0");
+  EXPECT_NE(row(fixed, "I0").find("fixed (--fix)"), std::string::npos) << row(fixed, "I0");
+  EXPECT_EQ(row(fixed, "b").find("not converged"), std::string::npos) << row(fixed, "b");
+  EXPECT_NE(JsonNumberAfter(fixed, "value", fixed.find("\"name\": \"mu0\"")), mu0);
+
+  const std::string started = json_of("--start mu0=0.4,I0=0.1", "started");
+  EXPECT_NEAR(JsonNumberAfter(started, "value", started.find("\"name\": \"mu0\"")), mu0, 1e-6 * mu0);
+
+  const std::string bounded = json_of("--bounds b=0:0.5", "bounded");  // the truth is 0.527
+  EXPECT_NE(row(bounded, "b").find("at bound"), std::string::npos) << row(bounded, "b");
+
+  // A 90% interval of mu0 is narrower than the 95% one by about 1.645/1.96.
+  const auto half = [&](const std::string& json) {
+    const auto at = json.find("\"ci95\": [", json.find("\"name\": \"mu0\""));
+    char* end = nullptr;
+    const double lo = std::strtod(json.c_str() + at + 9, &end);
+    const double hi = std::strtod(end + 1, nullptr);
+    return (hi - lo) / 2;
+  };
+  const std::string c90 = json_of("--confidence 0.9", "c90");
+  EXPECT_NEAR(half(c90) / half(base), 1.6449 / 1.96, 0.05) << row(c90, "mu0") << "\n" << row(base, "mu0");
+  EXPECT_NE(Slurp(dir_ / "c90" / "comparison.md").find("| 90% CI |"), std::string::npos);
+
+  for (const auto& [args, said] : std::vector<std::pair<std::string, std::string>>{
+           {"--fix nosuch=1", "--fix nosuch: no law has a parameter 'nosuch'"},
+           {"--fix I0", "--fix I0: not NAME=VALUE"},
+           {"--start I0=abc", "--start I0=abc: not NAME=VALUE"},
+           {"--bounds b=1:0", "--bounds b: need LO < HI"},
+           {"--bounds b=1", "--bounds b=1: not NAME=LO:HI"},
+           {"--bounds I0=0:1 --fix I0=0.1", "--bounds I0: also fixed by --fix"},
+           {"--confidence 1.5", "--confidence 1.5: must be in (0, 1)"}}) {
+    const Result r = Run("--data " + csv + " " + args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_NE(r.err.find(said), std::string::npos) << args << ": " << r.err;
+  }
+}
