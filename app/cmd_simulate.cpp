@@ -245,6 +245,10 @@ void AddIoOptions(po::options_description& io, granrheo::app::SimulateRequest& r
        "... and/or every this much strain (0 = off)")
       ("progress-every", po::value(&request.progress_every_seconds)->default_value(request.progress_every_seconds, format::Sig(request.progress_every_seconds)),
        "seconds between progress lines on stdout (when it is not a terminal) and in the log")
+      ("thermo", po::value(&request.thermo_every_strain)->default_value(request.thermo_every_strain, format::Sig(request.thermo_every_strain)),
+       "a thermo line (step, strain, mu, phi, Z, kinetic energy, max overlap, rebuilds) every this much strain, "
+       "in the log and on stdout when it is not a terminal; given, also on a terminal instead of the progress bar "
+       "(0 = none)")
       ("help,h", "show this help");
 }
 
@@ -323,6 +327,7 @@ int granrheo::app::ParseSimulateOptions(int argc, char** argv, SimulateRequest& 
   }
   if (const std::string bad = SetParameters(vm, argc, argv, config_path, request.params); !bad.empty())
     return BadInput(bad);
+  request.thermo_on_terminal = vm.count("thermo") && !vm["thermo"].defaulted();
   return -1;
 }
 
@@ -345,7 +350,8 @@ std::string granrheo::app::CheckSimulateRequest(SimulateRequest& request) {
            " of memory; this machine has " + Gigabytes(have);
   for (const auto& [flag, v] : {std::pair{"--checkpoint-every", request.checkpoint_every_seconds},
                                 std::pair{"--checkpoint-strain", request.checkpoint_every_strain},
-                                std::pair{"--progress-every", request.progress_every_seconds}})
+                                std::pair{"--progress-every", request.progress_every_seconds},
+                                std::pair{"--thermo", request.thermo_every_strain}})
     if (!(v >= 0) || !std::isfinite(v)) return std::string(flag) + " " + format::Sig(v) + ": must be >= 0";
   if (!out_path.empty()) {
     if (const std::string bad = CheckOutputPath("--out", out_path); !bad.empty()) return bad;
@@ -431,7 +437,8 @@ int granrheo::app::RunSimulateRequest(SimulateRequest request) {
     }
   } restore{old_int, old_term};
 
-  ProgressPrinter printer(!request.quiet && ::isatty(STDERR_FILENO));
+  const bool thermo_shown = !request.quiet && (request.thermo_on_terminal || !::isatty(STDOUT_FILENO));
+  ProgressPrinter printer(!request.quiet && ::isatty(STDERR_FILENO) && !(thermo_shown && request.thermo_on_terminal));
   const bool lines_on_stdout = !request.quiet && !::isatty(STDOUT_FILENO);
   auto line = [](std::ostream& o, const std::string& text, const char* prefix) {
     o << prefix << text << (text.empty() || text.back() != '\n' ? "\n" : "") << std::flush;
@@ -444,6 +451,7 @@ int granrheo::app::RunSimulateRequest(SimulateRequest request) {
     if (lines_on_stdout) std::cout << t << std::endl;
   };
   io.progress_done = [&] { printer.Finish(); };
+  if (thermo_shown) io.thermo = [](const std::string& t) { std::cout << t << std::endl; };
   io.stop = &g_stop_signal;
   const granrheo::workflow::CaseOutcome outcome = granrheo::workflow::RunCase(std::move(request), io);
   if (outcome.exit_code == 2 && !outcome.bad_input.empty()) return BadInput(outcome.bad_input);

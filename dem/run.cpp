@@ -282,9 +282,13 @@ bool WindowComplete(const RunOptions& o, double strain, std::size_t min_for_mser
   return at_cap;
 }
 
-void ReportProgress(const RunOptions& run_options, double strain, const RunLoopState& st, const RunClock& clock) {
+void ReportProgress(const RunOptions& run_options, double strain, const Simulation& sim, const RunLoopState& st,
+                    const RunClock& clock) {
   if (!run_options.progress) return;
   RunProgress p;
+  p.sample = &st.samples.back();
+  p.steps = sim.steps();
+  p.neighbour_rebuilds = sim.neighbour_rebuilds();
   p.strain = strain;
   p.planned_strain = st.planned;
   p.steady_strain = st.steady_strain;
@@ -343,7 +347,7 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
     KeepFrameIfDue(*sim, o, st);
     const double strain = st.samples.back().strain - st.base_strain;
     if (WindowComplete(o, strain, min_for_mser, st, r)) break;
-    ReportProgress(run_options, strain, st, clock);
+    ReportProgress(run_options, strain, *sim, st, clock);
   }
   FinishRun(std::move(sim), st, clock, r);
   return r;

@@ -43,6 +43,8 @@ struct RunProgress {
   double steady_strain = 0;   // current estimate of the steady-state start
   double elapsed_seconds = 0;
   double eta_seconds = 0;     // from the strain rate so far; < 0 while unknown
+  const Sample* sample = nullptr;  // the latest sample, valid during the call (a thermo line's numbers)
+  std::int64_t steps = 0, neighbour_rebuilds = 0;  // of the simulation so far
 };
 
 struct RunOptions {

@@ -59,7 +59,8 @@ std::vector<std::string> CaseWords(const CaseRequest& r) {
   for (const auto& [flag, v, dv] :
        {std::tuple{"--checkpoint-every", r.checkpoint_every_seconds, d.checkpoint_every_seconds},
         std::tuple{"--checkpoint-strain", r.checkpoint_every_strain, d.checkpoint_every_strain},
-        std::tuple{"--progress-every", r.progress_every_seconds, d.progress_every_seconds}})
+        std::tuple{"--progress-every", r.progress_every_seconds, d.progress_every_seconds},
+        std::tuple{"--thermo", r.thermo_every_strain, d.thermo_every_strain}})
     if (v != dv) w.insert(w.end(), {flag, format::RoundTripG(v)});
   if (r.quiet) w.push_back("--quiet");
   if (r.dry_run) w.push_back("--dry-run");

@@ -27,6 +27,11 @@ struct CaseRequest {
   bool resume = false;
   double checkpoint_every_seconds = 300, checkpoint_every_strain = 0;
   double progress_every_seconds = 60;
+  // A thermo line (step, strain, mu, phi, Z, kinetic energy, max overlap,
+  // rebuilds) every this much strain, in the log and through CaseIo::thermo
+  // (LAMMPS's thermo); 0 = none.
+  double thermo_every_strain = 1.0;
+  bool thermo_on_terminal = false;  // --thermo given: shown on a terminal too (instead of the progress bar)
   // As recorded in the run file and the log: the words typed, or the words
   // app::SimulateWords gives for a request built in code (a sweep's case).
   std::string command_line;

@@ -71,6 +71,23 @@ std::string ProgressLine(const gd::RunProgress& p) {
   return buf;
 }
 
+// LAMMPS-style thermo output: a header, then one row per interval.
+std::string ThermoHeader() {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "thermo %12s %9s %9s %9s %7s %11s %11s %9s %9s", "step", "strain", "mu", "phi", "Z",
+                "KE", "max_overlap", "rebuilds", "elapsed_s");
+  return buf;
+}
+
+std::string ThermoRow(const gd::RunProgress& p) {
+  const gd::Sample& s = *p.sample;
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "thermo %12lld %9.4f %9.5f %9.5f %7.4f %11.4g %11.4g %9lld %9.0f",
+                static_cast<long long>(p.steps), p.strain, s.mu, s.phi, s.Z, s.kinetic_energy, s.max_overlap,
+                static_cast<long long>(p.neighbour_rebuilds), p.elapsed_seconds);
+  return buf;
+}
+
 // What the run file records as /run warm_start (NaN: the donor's I unknown,
 // after a resume that did not reload the donor).
 std::string WarmStartNote(const std::string& path, double donor_I) {
@@ -173,12 +190,24 @@ void ArmCheckpoints(const CaseRequest& r, gd::RunControl& control, const Say& sa
   control.checkpoint_failed = [&say](const std::string& what) { say.Err("warning: checkpoint not written: " + what); };
 }
 
-// Every sample to the terminal's bar; a line every progress_every_seconds.
+// Every sample to the terminal's bar; a line every progress_every_seconds;
+// a thermo row every thermo_every_strain.
 void WireProgress(CaseRequest& r, const Say& say) {
   auto last_line = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
-  const double every = r.progress_every_seconds;
-  r.params.run.progress = [&say, last_line, every](const gd::RunProgress& p) {
+  const double every = r.progress_every_seconds, thermo = r.thermo_every_strain;
+  auto next_thermo = std::make_shared<double>(-1);  // < 0: header not yet written
+  r.params.run.progress = [&say, last_line, every, thermo, next_thermo](const gd::RunProgress& p) {
     if (say.io.sample) say.io.sample(p);
+    if (thermo > 0 && p.sample && p.strain >= *next_thermo - 1e-9) {
+      const auto emit = [&say](const std::string& line) {
+        if (say.io.thermo) say.io.thermo(line);
+        say.log.Line(line);
+      };
+      if (*next_thermo < 0) emit(ThermoHeader());
+      emit(ThermoRow(p));
+      // The next multiple of the interval (a resumed run keeps the grid).
+      *next_thermo = (std::floor(p.strain / thermo + 1e-9) + 1) * thermo;
+    }
     const auto now = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(now - *last_line).count() < every) return;
     *last_line = now;

@@ -24,6 +24,9 @@ struct CaseIo {
   std::function<void(const dem::RunProgress&)> sample;
   std::function<void(const std::string&)> progress_line;
   std::function<void()> progress_done;  // before any other line after the run
+  // Thermo lines (CaseRequest::thermo_every_strain), the header first; also
+  // in the log. Empty: the log only.
+  std::function<void(const std::string&)> thermo;
   // Set by the command's signal handler to the signal number: the run
   // writes a checkpoint at the next sample and returns.
   const volatile std::sig_atomic_t* stop = nullptr;

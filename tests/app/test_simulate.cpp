@@ -108,6 +108,7 @@ const BadCase kBadCases[] = {
     {"--grains 1000000000", "of memory"},          // refused with the estimate, not std::bad_alloc
     {"--out /proc/o.h5", "--out"},                  // root may write nowhere in /proc: test-created
     {"--checkpoint-every -1", "--checkpoint-every"},
+    {"--thermo -1", "--thermo -1: must be >= 0"},
 };
 
 TEST_F(Simulate, BadInputExitsTwoNamingTheFlagAndWritesNothing) {
@@ -385,3 +386,46 @@ TEST_F(Simulate, SnapshotWritesParaViewAndOvitoFilesOfTheFinalState) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--snapshot: directory 'no/such/dir' does not exist"), std::string::npos) << bad.err;
 }
+
+// LAMMPS's thermo: a header and a row every --thermo strain on stdout (not a
+// terminal here) and in the log; each row's mu and phi are the run file's
+// sample at that strain; --thermo 0 prints none.
+TEST_F(Simulate, ThermoRowsAreTheSamplesAtEachInterval) {
+  const Result r = Run("--grains 200 --I 0.2 --strain 2 --threads 1 --thermo 0.5 --out run.h5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<std::string> rows;
+  std::istringstream out(r.out);
+  for (std::string line; std::getline(out, line);)
+    if (line.rfind("thermo ", 0) == 0) rows.push_back(line);
+  ASSERT_GE(rows.size(), 3u) << r.out;
+  EXPECT_NE(rows[0].find("step"), std::string::npos) << rows[0];
+  EXPECT_NE(rows[0].find("max_overlap"), std::string::npos) << rows[0];
+  H5::H5File f((dir_ / "work" / "run.h5").string(), H5F_ACC_RDONLY);
+  const auto series = [&](const char* name) {
+    H5::DataSet ds = f.openGroup("timeseries").openDataSet(name);
+    hsize_t n = 0;
+    ds.getSpace().getSimpleExtentDims(&n);
+    std::vector<double> v(n);
+    ds.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+    return v;
+  };
+  const auto strain = series("strain"), mu = series("mu"), phi = series("phi");
+  double last = -1;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    std::istringstream row(rows[k].substr(7));
+    double step, s, m, p;
+    ASSERT_TRUE(row >> step >> s >> m >> p) << rows[k];
+    EXPECT_GT(s, last + 0.45) << "rows every 0.5 strain: " << rows[k];
+    last = s;
+    const auto at = std::min_element(strain.begin(), strain.end(),
+                                     [&](double a, double b) { return std::abs(a - s) < std::abs(b - s); });
+    const std::size_t i = static_cast<std::size_t>(at - strain.begin());
+    EXPECT_NEAR(m, mu[i], 6e-6) << rows[k];
+    EXPECT_NEAR(p, phi[i], 6e-6) << rows[k];
+  }
+  EXPECT_NE(Slurp(dir_ / "work" / "run.log").find(rows[1]), std::string::npos) << "the log has the rows too";
+  const Result none = Run("--grains 200 --I 0.2 --strain 2 --threads 1 --thermo 0 --out run0.h5");
+  ASSERT_EQ(none.code, 0) << none.err;
+  EXPECT_EQ(none.out.find("thermo "), std::string::npos) << none.out;
+}
+
