@@ -8,16 +8,16 @@
 
 #include <boost/program_options.hpp>
 
+#include "app/workflow/check_case.hpp"
+
 namespace granrheo::app {
 
 // "granrheo <command>: <message>" and a pointer to --help on stderr; returns
 // the bad-input exit code 2. Defined in app/cli.cpp.
 int ReportBadInput(const char* command, const std::string& message);
 
-// Refuses an output path before a long run rather than after it: empty when
-// a file can be created beside `path` (really created and removed: access()
-// says yes to root everywhere, e.g. in /proc), else "<flag>: <reason>".
-std::string CheckOutputPath(const std::string& flag, const std::string& path);
+// workflow::CheckOutputPath (app/workflow/check_case.hpp), for the commands.
+using workflow::CheckOutputPath;
 
 // "0.01,0.03,0.1" -> numbers; throws std::invalid_argument naming the flag.
 std::vector<double> ParseList(const std::string& flag, const std::string& text);

@@ -27,6 +27,7 @@
 #include "app/cli.hpp"
 #include "app/commands.hpp"
 #include "app/simulate_request.hpp"
+#include "app/workflow/check_case.hpp"
 #include "app/workflow/run_case.hpp"
 #include "common/format.hpp"
 #include "dem/io/measurements_csv.hpp"
@@ -44,21 +45,6 @@ namespace {
 constexpr const char* kName = "granrheo simulate";
 
 int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
-
-// Rough peak memory of a run, per grain: particle arrays, pair list with
-// histories, neighbour and cell lists (measured: peak RSS 20.7 MB at 200
-// grains, 22.3 MB at 5000, --threads 1, i.e. ~0.35 kB per grain; taken ~3x),
-// plus per-thread force buffers.
-constexpr double kBytesPerGrain = 1000, kBytesPerGrainThread = 32;
-
-double PhysicalMemoryBytes() {
-  const long pages = ::sysconf(_SC_PHYS_PAGES), size = ::sysconf(_SC_PAGE_SIZE);
-  return pages > 0 && size > 0 ? static_cast<double>(pages) * static_cast<double>(size) : 0.0;
-}
-
-std::string Gigabytes(double bytes) {
-  return (bytes >= 1e11 ? format::Fixed(bytes / 1e9, 0) : format::Sig(bytes / 1e9, 3)) + " GB";
-}
 
 // The key of an INI line ("" for blanks, comments and sections).
 std::string ConfigKeyOf(const std::string& line) {
@@ -332,79 +318,9 @@ int granrheo::app::ParseSimulateOptions(int argc, char** argv, SimulateRequest& 
 }
 
 
-std::string granrheo::app::CheckSimulateRequest(SimulateRequest& request) {
-  const gd::Scene& scene = request.params.scene;
-  const gd::SimulationOptions& sim = request.params.simulation;
-  const gd::RunOptions& run = request.params.run;
-  const std::string& out_path = request.out_path;
-  const std::string& csv_path = request.csv_path;
-  // IsValid() names a field; the user typed a flag ("--strain 0: ...", not window_strain).
-  if (std::string why; !sim.IsValid(scene, &why)) return gd::WithFlagName(why);
-  if (std::string why; !run.IsValid(&why)) return gd::WithFlagName(why);
-  const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
-  const double threads = sim.threads > 0 ? sim.threads : static_cast<double>(cores > 0 ? cores : 1);
-  if (const double need = (kBytesPerGrain + kBytesPerGrainThread * threads) * scene.grains,
-      have = PhysicalMemoryBytes();
-      have > 0 && need > have)
-    return "--grains " + std::to_string(scene.grains) + ": needs about " + Gigabytes(need) +
-           " of memory; this machine has " + Gigabytes(have);
-  for (const auto& [flag, v] : {std::pair{"--checkpoint-every", request.checkpoint_every_seconds},
-                                std::pair{"--checkpoint-strain", request.checkpoint_every_strain},
-                                std::pair{"--progress-every", request.progress_every_seconds},
-                                std::pair{"--thermo", request.thermo_every_strain}})
-    if (!(v >= 0) || !std::isfinite(v)) return std::string(flag) + " " + format::Sig(v) + ": must be >= 0";
-  if (!out_path.empty()) {
-    if (const std::string bad = CheckOutputPath("--out", out_path); !bad.empty()) return bad;
-  }
-  // Frames live only in the run file: without one they would be computed and lost.
-  if (run.frame_every_strain > 0 && out_path.empty())
-    return "--snapshots " + format::Sig(run.frame_every_strain) +
-           ": frames are kept in the run file's /frames group; give --out FILE.h5 (or --snapshot PREFIX "
-           "for one final frame as files)";
-  if (!csv_path.empty()) {
-    if (const std::string bad = CheckOutputPath("--csv", csv_path); !bad.empty()) return bad;
-    if (const std::string bad = gd::io::CheckMeasurementsCsv(csv_path); !bad.empty()) return "--csv: " + bad;
-  }
-  if (!request.snapshot_prefix.empty())
-    for (const char* ext : {".vtp", ".xyz", ".contacts.csv"})
-      if (const std::string bad = CheckOutputPath("--snapshot", request.snapshot_prefix + ext); !bad.empty())
-        return bad;
-  if (!out_path.empty() && !csv_path.empty() && fs::absolute(out_path) == fs::absolute(csv_path))
-    return "--out and --csv name the same file";
-  if (!request.warm_start_path.empty()) {
-    std::error_code ec;
-    if (!fs::is_regular_file(request.warm_start_path, ec)) return "--warm-start " + request.warm_start_path + ": no such file";
-    if (!out_path.empty() && fs::absolute(out_path) == fs::absolute(request.warm_start_path))
-      return "--warm-start and --out name the same file";
-    // The donor must be this scene but for I (and the seed): same grains,
-    // sizes, C, K and contact parameters.
-    try {
-      const std::string diff = gd::io::FirstParameterDifference(
-          request.warm_start_path, scene, sim, run, [](const gd::io::RecordedParameter& p) {
-            return p.group == "scene" && p.name != "I" && p.name != "W" && p.name != "seed" && p.name != "shear_rate";
-          });
-      if (!diff.empty()) return "--warm-start " + request.warm_start_path + ": " + diff;
-    } catch (const std::exception& e) {
-      return "--warm-start " + request.warm_start_path + ": " + e.what();
-    }
-  }
-
-  if (request.checkpoint_path.empty()) request.checkpoint_path = DefaultCheckpointPath(request);
-  request.log_path = DefaultLogPath(request);
-  if (!request.checkpoint_path.empty()) {
-    if (const std::string bad = CheckOutputPath("--checkpoint", request.checkpoint_path); !bad.empty()) return bad;
-  } else if (request.resume) {
-    return "--resume: nothing to resume from (give --out, --csv or --checkpoint)";
-  }
-  if (!request.log_path.empty()) {
-    if (const std::string bad = CheckOutputPath("log file", request.log_path); !bad.empty()) return bad;
-  }
-  return "";
-}
-
 int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request) {
   if (const int code = ParseSimulateOptions(argc, argv, request); code != -1) return code;
-  if (const std::string bad = CheckSimulateRequest(request); !bad.empty()) return BadInput(bad);
+  if (const std::string bad = granrheo::workflow::CheckCaseRequest(request); !bad.empty()) return BadInput(bad);
   request.command_line = "granrheo";
   for (int i = 0; i < argc; ++i) request.command_line += std::string(" ") + argv[i];
   return -1;

@@ -40,6 +40,7 @@
 #include "app/commands.hpp"
 #include "app/simulate_request.hpp"
 #include "app/workflow/case_runners.hpp"
+#include "app/workflow/check_case.hpp"
 #include "app/workflow/sweep_files.hpp"
 #include "app/workflow/sweep_plan.hpp"
 #include "common/format.hpp"
@@ -324,7 +325,7 @@ int PlanSweep(const SweepArgs& a, gw::SweepPlan& plan, std::vector<gw::SweepCase
   }
   const gw::SweepGrid grid{plan.I, plan.C, plan.K, plan.seeds, a.dir, a.snapshots ? snapshot_dir : fs::path()};
   try {
-    cases = gw::PlanCases(grid, base, [](gw::CaseRequest& r) { return granrheo::app::CheckSimulateRequest(r); });
+    cases = gw::PlanCases(grid, base, [](gw::CaseRequest& r) { return gw::CheckCaseRequest(r); });
   } catch (const std::invalid_argument& e) {
     std::cerr << kName << ": " << e.what() << "; nothing was run\n";
     return 2;
@@ -368,7 +369,7 @@ int DecideRuns(const SweepArgs& a, const gw::MpiSession& mpi, const gw::SweepPla
 // A case run in this process (an MPI worker): checked again, as a child would
 // check it, since its donor and checkpoint are known only now.
 int RunHere(gw::CaseRequest r) {
-  if (const std::string bad = granrheo::app::CheckSimulateRequest(r); !bad.empty()) {
+  if (const std::string bad = gw::CheckCaseRequest(r); !bad.empty()) {
     std::cerr << "granrheo simulate: " << bad << "\n";
     return 2;
   }

@@ -27,17 +27,12 @@ int ParseSimulate(int argc, char** argv, SimulateRequest& request);
 // (from DefaultSimulateRequest()), without the checks below. Same returns.
 int ParseSimulateOptions(int argc, char** argv, SimulateRequest& request);
 
-// The checks ParseSimulate makes after reading the flags, for a request built
-// in code (a sweep's case): "" or what is wrong, naming the flag. Fills the
-// default checkpoint and log paths.
-std::string CheckSimulateRequest(SimulateRequest& request);
-
 // The arguments (after "simulate") that ParseSimulate reads back into the
 // same request: every parameter that differs from DefaultSimulateRequest()
 // in shortest round-trip text, and the outputs. For child processes.
 inline std::vector<std::string> SimulateWords(const SimulateRequest& request) { return workflow::CaseWords(request); }
 
-// Runs a checked request (ParseSimulate or CheckSimulateRequest), as
+// Runs a checked request (ParseSimulate or workflow::CheckCaseRequest), as
 // RunSimulate does after parsing; returns the exit code.
 int RunSimulateRequest(SimulateRequest request);
 

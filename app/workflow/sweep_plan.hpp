@@ -43,7 +43,7 @@ double ExpectedCost(const CaseRequest& request);
 
 // Every case of the grid, K, C, I and seed nested: `base` with the case's
 // numbers and outputs, checked by `check` ("" or what is wrong, e.g.
-// app::CheckSimulateRequest). Throws std::invalid_argument naming the case:
+// workflow::CheckCaseRequest). Throws std::invalid_argument naming the case:
 // refused by `check`, or two cases that would share one file name.
 std::vector<SweepCase> PlanCases(const SweepGrid& grid, const CaseRequest& base,
                                  const std::function<std::string(CaseRequest&)>& check);
