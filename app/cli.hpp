@@ -22,14 +22,6 @@ using workflow::CheckOutputPath;
 // "0.01,0.03,0.1" -> numbers; throws std::invalid_argument naming the flag.
 std::vector<double> ParseList(const std::string& flag, const std::string& text);
 
-// Shortest text of a value, so 0.1 prints as 0.1 rather than 0.10000000000000001
-// (--help defaults, run-file names, argument words).
-template <typename T>
-std::string Text(const T& v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 // Command-line style of every subcommand: boost's default without guessing,
 // so an abbreviation (--gra) never quietly means --grains.

@@ -79,9 +79,7 @@ int RunSeries(const gw::ReproducePlan& plan, const Options& o, const fs::path& r
     std::cout << kName << ": series '" << s.name << "': granrheo";
     for (const auto& w : words) std::cout << " " << w;
     std::cout << "\n" << std::flush;
-    std::vector<char*> argv;
-    for (auto& w : words) argv.push_back(w.data());
-    argv.push_back(nullptr);
+    auto argv = gw::ArgvOf(words);
     const int code = ga::RunSweep(static_cast<int>(words.size()), argv.data());
     if (code == 2) {
       std::cerr << kName << ": series '" << s.name << "' of " << plan.path
@@ -174,9 +172,7 @@ int DryRun(const gw::ReproducePlan& plan, const Options& o, const std::string& p
   gw::CaseRequest base;
   std::vector<std::string> words = {"simulate"};
   for (auto& w : plan.SimulateWords()) words.push_back(w);
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
+  auto argv = gw::ArgvOf(words);
   if (ga::ParseSimulateOptions(static_cast<int>(words.size()), argv.data(), base) != -1) {
     std::cerr << kName << ": the plan's simulate options are refused (message above)\n";
     return 2;

@@ -13,6 +13,7 @@
 
 #include "app/cli.hpp"
 #include "app/commands.hpp"
+#include "common/format.hpp"
 #include "dem/io/atomic_file.hpp"
 #include "app/workflow/stability.hpp"
 #include "granrheo/version.hpp"
@@ -45,7 +46,7 @@ std::string Join(const std::vector<double>& v) {
   std::string s;
   for (double x : v) {
     if (!s.empty()) s += ',';
-    s += granrheo::app::Text(x);
+    s += granrheo::format::Sig(x);
   }
   return s;
 }
@@ -104,7 +105,7 @@ std::string ApplyFlags(const po::variables_map& vm, const StabilityArgs& a, gw::
     o.steps_per_collision.clear();
     for (double n : granrheo::app::ParseList("--steps", a.steps_list)) {
       if (n != std::floor(n) || !(n >= 1 && n <= 1e6))
-        return "--steps: '" + granrheo::app::Text(n) + "' is not a whole number of steps >= 1";
+        return "--steps: '" + granrheo::format::Sig(n) + "' is not a whole number of steps >= 1";
       o.steps_per_collision.push_back(static_cast<int>(n));
     }
   }

@@ -86,12 +86,6 @@ bool HasFlag(const std::vector<std::string>& words, std::string_view flag) {
   return false;
 }
 
-std::vector<char*> Argv(std::vector<std::string>& words) {
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  return argv;
-}
 
 int CountCores() {
   const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
@@ -318,7 +312,7 @@ int PlanSweep(const SweepArgs& a, gw::SweepPlan& plan, std::vector<gw::SweepCase
   granrheo::app::SimulateRequest base;
   std::vector<std::string> words = a.passthrough;
   words.insert(words.begin(), "simulate");
-  auto av = Argv(words);
+  auto av = gw::ArgvOf(words);
   if (granrheo::app::ParseSimulateOptions(static_cast<int>(words.size()), av.data(), base) != -1) {
     std::cerr << kName << ": the simulate options are refused (message above); nothing was run\n";
     return 2;

@@ -139,11 +139,6 @@ bool SimulationOptions::IsValid(const Scene& scene, std::string* why) const {
   return true;
 }
 
-std::string SimulationOptions::Validate(const Scene& scene) const {
-  std::string why;
-  return IsValid(scene, &why) ? std::string() : why;
-}
-
 Simulation::Simulation(const Scene& scene, const SimulationOptions& options)
     : impl_(std::make_unique<Impl>()) {
   if (std::string why; !options.IsValid(scene, &why)) throw std::invalid_argument(why);

@@ -90,10 +90,6 @@ struct SimulationOptions {
   // otherwise false, with "field = value: reason" for the first bad one in
   // *why (unless why is null).
   bool IsValid(const Scene& scene, std::string* why) const;
-  // IsValid's reason, "" when valid. Transitional: only
-  // tests/validation/test_envelope_stability.cpp still calls it (twice, in
-  // StrongCohesionOnSoftGrainsIsRefusedUpFront); remove it with those calls.
-  std::string Validate(const Scene& scene) const;
   // max_overlap, or AutoMaxOverlap(scene.K) when it is 0.
   double MaxOverlapFor(const Scene& scene) const;
 };

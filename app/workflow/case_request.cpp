@@ -42,6 +42,13 @@ CaseRequest DefaultCaseRequest() {
   return r;
 }
 
+std::vector<char*> ArgvOf(std::vector<std::string>& words) {
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  return argv;
+}
+
 std::vector<std::string> CaseWords(const CaseRequest& r) {
   const CaseRequest d = DefaultCaseRequest();
   std::vector<std::string> w;

@@ -53,4 +53,8 @@ CaseRequest DefaultCaseRequest();
 // in shortest round-trip text, and the outputs. For child processes.
 std::vector<std::string> CaseWords(const CaseRequest& request);
 
+// argv for `words` (pointers into them, null-terminated): for exec and for
+// a command's parser called in process. `words` must outlive it.
+std::vector<char*> ArgvOf(std::vector<std::string>& words);
+
 }  // namespace granrheo::workflow

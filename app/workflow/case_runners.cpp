@@ -24,12 +24,6 @@ namespace fs = std::filesystem;
 namespace granrheo::workflow {
 namespace {
 
-std::vector<char*> Argv(std::vector<std::string>& words) {
-  std::vector<char*> argv;
-  for (auto& w : words) argv.push_back(w.data());
-  argv.push_back(nullptr);
-  return argv;
-}
 
 // Each case in a child process `granrheo simulate ...` (this very binary),
 // its stdout and stderr in DIR/logs/<case>.log.
@@ -52,7 +46,7 @@ class ProcessRunner : public CaseRunner {
     // The typed request as exact words (shortest round-trip numbers).
     std::vector<std::string> words = {"granrheo", "simulate"};
     for (auto& w : CaseWords(RequestToRun(cases_[k], cases_))) words.push_back(std::move(w));
-    auto argv = Argv(words);  // built before fork: the child only calls async-signal-safe functions
+    auto argv = ArgvOf(words);  // built before fork: the child only calls async-signal-safe functions
     const std::string log = LogOf(k).string();
     std::cout << std::flush;
     std::cerr << std::flush;

@@ -58,10 +58,12 @@ TEST(StabilityEnvelope, StrongCohesionOnSoftGrainsIsRefusedUpFront) {
   gd::Scene scene;
   scene.C = 10;
   scene.K = 1e-2;
-  const std::string bad = gd::SimulationOptions{}.Validate(scene);
+  std::string bad;
+  EXPECT_FALSE(gd::SimulationOptions{}.IsValid(scene, &bad));
   EXPECT_EQ(bad.rfind("C = 10:", 0), 0u) << bad;
   scene.C = 2;  // C K = 0.02 < 0.2 / 4
-  EXPECT_EQ(gd::SimulationOptions{}.Validate(scene), "");
+  std::string none;
+  EXPECT_TRUE(gd::SimulationOptions{}.IsValid(scene, &none)) << none;
   EXPECT_DOUBLE_EQ(gd::AutoMaxOverlap(1e-3), 0.1);
   EXPECT_DOUBLE_EQ(gd::AutoMaxOverlap(1e-2), 0.2);
 }
