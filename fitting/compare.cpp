@@ -281,6 +281,108 @@ JointTest JointTestOf(const std::vector<ParameterComparison>& rows, const std::v
 
 }  // namespace
 
+namespace {
+
+// One fitted parameter's row: its value, SE and interval, the paper's
+// value, z and the verdict (the first failing condition names it).
+ParameterComparison RowOf(const LawFit& f, const ParameterEstimate& e, const FitRecord& rec, const PaperConstants& paper,
+                          const ComparisonOptions& options) {
+  const FitSummary& s = f.summary;
+  ParameterComparison r;
+  r.name = e.name + f.param_suffix;
+  r.law = f.law;
+  r.n = s.n;
+  r.chi2_dof = rec.chi2_dof;
+  r.value = Finite(e.value);
+  r.misfit = rec.misfit;
+  r.start = Finite(e.start);
+  r.lower = Finite(e.lower);
+  r.upper = Finite(e.upper);
+  r.dof = Finite(e.dof);
+  const bool se_ok = std::isfinite(e.se) && e.se > 0;
+  if (se_ok) r.se = e.se;
+  const bool lo_ok = std::isfinite(e.ci_low) || e.ci_low_open;
+  const bool hi_ok = std::isfinite(e.ci_high) || e.ci_high_open;
+  if (lo_ok && hi_ok && se_ok) {
+    r.ci_low_open = e.ci_low_open;
+    r.ci_high_open = e.ci_high_open;
+    if (std::isfinite(e.ci_low)) r.ci_low = e.ci_low;
+    if (std::isfinite(e.ci_high)) r.ci_high = e.ci_high;
+  }
+  r.ci_method = e.ci_method == IntervalMethod::kProfileLikelihood ? "profile" : "student-t";
+  if (const auto* pc = paper.Find(r.name)) {
+    r.paper = pc->value;
+    r.paper_se = pc->se;
+    r.paper_source = pc->source;
+    if (r.value) r.diff = *r.value - pc->value;
+  }
+  // The first failing condition names the verdict; z only when it means something.
+  // At a bound the value stands (it is the bound) but has no SE: said
+  // before "not identifiable", which its missing SE would otherwise read as.
+  if (!s.converged) {
+    r.verdict = "not converged";
+  } else if (e.at_bound && r.value) {
+    r.verdict = "at bound";
+  } else if (!s.identifiable || !se_ok || !r.value || !(lo_ok && hi_ok)) {
+    r.verdict = "not identifiable";
+  } else {
+    // A misfit law's parameters say so whether or not the paper has a number.
+    const bool has_z = r.paper && (r.paper_se || options.missing_paper_se == MissingPaperSe::kTreatAsZero);
+    // z on the interval's t scale, reported as the normal deviate of the
+    // same tail probability (on 1 dof, t = 10.6 is only z = 1.9).
+    const double q = StudentTTwoSided(s.confidence, e.dof);
+    if (has_z) {
+      // A misfit law fitted with absolute sigma: z on the SEs scaled by
+      // sqrt(chi2/dof), as the default scaled covariance has them.
+      const double inflate = rec.misfit && s.s2 == 1.0 && s.chi2_dof > 1 ? std::sqrt(s.chi2_dof) : 1.0;
+      ParameterEstimate wide = e;
+      for (double* end : {&wide.ci_low, &wide.ci_high, &wide.t_low, &wide.t_high})
+        *end = e.value + inflate * (*end - e.value);
+      const double zt = IntervalZ(wide, *r.diff, r.paper_se.value_or(0.0), q, &r.z_from_student_t);
+      if (std::isfinite(zt)) r.z = StudentTToNormal(zt, e.dof);
+    }
+    if (r.z) r.p_value = ChiSquareSurvival(*r.z * *r.z, 1);
+    if (!r.paper) r.verdict = "no paper value";
+    else if (has_z && !r.z) r.verdict = "not identifiable";
+    else if (!has_z) r.verdict = "no paper SE";
+    else r.verdict = VerdictForZ(*r.z, NormalQuantile(0.5 * (1 + s.confidence)),
+                                 NormalQuantile(0.5 * (1 + options.tension_confidence)));
+  }
+  // An estimate from a fit that did not converge or cannot identify it is
+  // no number to stand behind: the table shows n/a (FullReport has the rest).
+  if (r.verdict == "not converged" || r.verdict == "not identifiable") {
+    r.value.reset();
+    r.se.reset();
+    r.ci_low.reset();
+    r.ci_high.reset();
+    r.ci_low_open = r.ci_high_open = false;
+    r.diff.reset();
+    r.z.reset();
+    r.p_value.reset();
+  }
+  return r;
+}
+
+// The parameters the user held (fit --fix): a row at the value each was held
+// at, with no SE, no z and no place in the joint test.
+ParameterComparison UserFixedRowOf(const LawFit& f, const std::string& name, double v, const PaperConstants& paper) {
+  ParameterComparison r;
+  r.name = name + f.param_suffix;
+  r.law = f.law;
+  r.n = f.summary.n;
+  r.value = v;
+  if (const auto* pc = paper.Find(r.name)) {
+    r.paper = pc->value;
+    r.paper_se = pc->se;
+    r.paper_source = pc->source;
+    r.diff = v - pc->value;
+  }
+  r.verdict = "fixed (--fix)";
+  return r;
+}
+
+}  // namespace
+
 ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& paper,
                         const ComparisonOptions& options, const std::string& provenance) {
   std::string why;
@@ -299,97 +401,11 @@ ComparisonTable Compare(const std::vector<LawFit>& fits, const PaperConstants& p
       bool fixed = false;
       for (const auto& x : f.fixed) fixed = fixed || x == e.name;
       if (fixed) continue;
-      ParameterComparison r;
-      r.name = e.name + f.param_suffix;
-      r.law = f.law;
-      r.n = s.n;
-      r.chi2_dof = rec.chi2_dof;
-      r.value = Finite(e.value);
-      r.misfit = rec.misfit;
-      r.start = Finite(e.start);
-      r.lower = Finite(e.lower);
-      r.upper = Finite(e.upper);
-      r.dof = Finite(e.dof);
-      const bool se_ok = std::isfinite(e.se) && e.se > 0;
-      if (se_ok) r.se = e.se;
-      const bool lo_ok = std::isfinite(e.ci_low) || e.ci_low_open;
-      const bool hi_ok = std::isfinite(e.ci_high) || e.ci_high_open;
-      if (lo_ok && hi_ok && se_ok) {
-        r.ci_low_open = e.ci_low_open;
-        r.ci_high_open = e.ci_high_open;
-        if (std::isfinite(e.ci_low)) r.ci_low = e.ci_low;
-        if (std::isfinite(e.ci_high)) r.ci_high = e.ci_high;
-      }
-      r.ci_method = e.ci_method == IntervalMethod::kProfileLikelihood ? "profile" : "student-t";
-      if (const auto* pc = paper.Find(r.name)) {
-        r.paper = pc->value;
-        r.paper_se = pc->se;
-        r.paper_source = pc->source;
-        if (r.value) r.diff = *r.value - pc->value;
-      }
-      // The first failing condition names the verdict; z only when it means something.
-      // At a bound the value stands (it is the bound) but has no SE: said
-      // before "not identifiable", which its missing SE would otherwise read as.
-      if (!s.converged) {
-        r.verdict = "not converged";
-      } else if (e.at_bound && r.value) {
-        r.verdict = "at bound";
-      } else if (!s.identifiable || !se_ok || !r.value || !(lo_ok && hi_ok)) {
-        r.verdict = "not identifiable";
-      } else {
-        // A misfit law's parameters say so whether or not the paper has a number.
-        const bool has_z = r.paper && (r.paper_se || options.missing_paper_se == MissingPaperSe::kTreatAsZero);
-        // z on the interval's t scale, reported as the normal deviate of the
-        // same tail probability (on 1 dof, t = 10.6 is only z = 1.9).
-        const double q = StudentTTwoSided(s.confidence, e.dof);
-        if (has_z) {
-          // A misfit law fitted with absolute sigma: z on the SEs scaled by
-          // sqrt(chi2/dof), as the default scaled covariance has them.
-          const double inflate = rec.misfit && s.s2 == 1.0 && s.chi2_dof > 1 ? std::sqrt(s.chi2_dof) : 1.0;
-          ParameterEstimate wide = e;
-          for (double* end : {&wide.ci_low, &wide.ci_high, &wide.t_low, &wide.t_high})
-            *end = e.value + inflate * (*end - e.value);
-          const double zt = IntervalZ(wide, *r.diff, r.paper_se.value_or(0.0), q, &r.z_from_student_t);
-          if (std::isfinite(zt)) r.z = StudentTToNormal(zt, e.dof);
-        }
-        if (r.z) r.p_value = ChiSquareSurvival(*r.z * *r.z, 1);
-        if (!r.paper) r.verdict = "no paper value";
-        else if (has_z && !r.z) r.verdict = "not identifiable";
-        else if (!has_z) r.verdict = "no paper SE";
-        else r.verdict = VerdictForZ(*r.z, NormalQuantile(0.5 * (1 + s.confidence)),
-                                     NormalQuantile(0.5 * (1 + options.tension_confidence)));
-      }
-      // An estimate from a fit that did not converge or cannot identify it is
-      // no number to stand behind: the table shows n/a (FullReport has the rest).
-      if (r.verdict == "not converged" || r.verdict == "not identifiable") {
-        r.value.reset();
-        r.se.reset();
-        r.ci_low.reset();
-        r.ci_high.reset();
-        r.ci_low_open = r.ci_high_open = false;
-        r.diff.reset();
-        r.z.reset();
-        r.p_value.reset();
-      }
-      t.parameters.push_back(r);
+      t.parameters.push_back(RowOf(f, e, rec, paper, options));
       slots.push_back({&f, static_cast<int>(&e - s.parameters.data())});
     }
-    // Held by the user: its row says so, at the value it was held at (no
-    // SE, no z, not in the joint test).
     for (const auto& [name, v] : f.user_fixed) {
-      ParameterComparison r;
-      r.name = name + f.param_suffix;
-      r.law = f.law;
-      r.n = s.n;
-      r.value = v;
-      if (const auto* pc = paper.Find(r.name)) {
-        r.paper = pc->value;
-        r.paper_se = pc->se;
-        r.paper_source = pc->source;
-        r.diff = v - pc->value;
-      }
-      r.verdict = "fixed (--fix)";
-      t.parameters.push_back(r);
+      t.parameters.push_back(UserFixedRowOf(f, name, v, paper));
       slots.push_back({&f, -1});
     }
   }
