@@ -187,43 +187,43 @@ double SlopeExact(const Values& x, double Iq, double K) {
          (Iq + x.at("I1"));
 }
 
-AuditCheck CheckSlopeAsymptotic(const AuditInputs& in) {
-  const Values& v = in.v;
-  const double Iq = in.Iq, K = in.K;
-  auto f = [&](const Values& x) { return SlopeAsymptotic(x, Iq, K); };
+// A slope d mu/dC at the quasi-static I, from `slope`, against Fig. 2b's
+// qs_s, its SE propagated from the five constants it reads.
+AuditCheck SlopeCheck(const AuditInputs& in, const char* id, const std::string& title, const char* formula,
+                      double (*slope)(const Values&, double, double)) {
+  auto f = [&](const Values& x) { return slope(x, in.Iq, in.K); };
   AuditCheck c;
-  c.id = "qs_slope_asymptotic";
-  c.title = "slope d mu/dC at I = " + F(Iq) + ": Eq. (eq:gC) g(I << I1) times mu_d vs Fig. 2b";
-  c.formula = "mu_d(I) b sqrt(K)/I1";
-  c.computed = f(v);
-  c.computed_se = Propagate(f, v, in.paper, {"mu0", "mu2", "I0", "b", "I1"});
-  c.quoted = v.at("qs_s");
+  c.id = id;
+  c.title = title;
+  c.formula = formula;
+  c.computed = f(in.v);
+  c.computed_se = Propagate(f, in.v, in.paper, {"mu0", "mu2", "I0", "b", "I1"});
+  c.quoted = in.v.at("qs_s");
   c.quoted_source = in.paper.Get("qs_s").source;
   Finish(c);
-  c.details.push_back("g slope alone, b sqrt(K)/I1 = " + F(v.at("b") * std::sqrt(K) / v.at("I1")));
+  return c;
+}
+
+AuditCheck CheckSlopeAsymptotic(const AuditInputs& in) {
+  const Values& v = in.v;
+  AuditCheck c = SlopeCheck(in, "qs_slope_asymptotic",
+                            "slope d mu/dC at I = " + F(in.Iq) + ": Eq. (eq:gC) g(I << I1) times mu_d vs Fig. 2b",
+                            "mu_d(I) b sqrt(K)/I1", SlopeAsymptotic);
+  c.details.push_back("g slope alone, b sqrt(K)/I1 = " + F(v.at("b") * std::sqrt(in.K) / v.at("I1")));
   return c;
 }
 
 AuditCheck CheckSlopeExact(const AuditInputs& in) {
   const Values& v = in.v;
-  const double Iq = in.Iq, K = in.K;
-  auto f = [&](const Values& x) { return SlopeExact(x, Iq, K); };
-  AuditCheck c;
-  c.id = "qs_slope_exact";
-  c.title = "slope d mu/dC at I = " + F(Iq) + ": exact Eq. (eq:musplit, eq:g) vs Fig. 2b";
-  c.formula = "mu_d(I) b sqrt(K)/(I + I1)";
-  c.computed = f(v);
-  c.computed_se = Propagate(f, v, in.paper, {"mu0", "mu2", "I0", "b", "I1"});
-  c.quoted = v.at("qs_s");
-  c.quoted_source = in.paper.Get("qs_s").source;
-  Finish(c);
-  const double b_needed = v.at("qs_s") / (v.at("qs_a") * std::sqrt(K) / (Iq + v.at("I1")));
+  AuditCheck c = SlopeCheck(in, "qs_slope_exact",
+                            "slope d mu/dC at I = " + F(in.Iq) + ": exact Eq. (eq:musplit, eq:g) vs Fig. 2b",
+                            "mu_d(I) b sqrt(K)/(I + I1)", SlopeExact);
+  const double b_needed = v.at("qs_s") / (v.at("qs_a") * std::sqrt(in.K) / (in.Iq + v.at("I1")));
   c.details.push_back("b that reproduces Fig. 2b's slope/intercept ratio with this I1: " +
                       F(b_needed) + " (paper b = " + F(v.at("b")) + ")");
   return c;
 }
 
-// 7. Relative slope: Fig. 2b's s/a vs the law's g slope (independent of mu_d).
 AuditCheck CheckRelativeSlope(const AuditInputs& in) {
   const Values& v = in.v;
   const double Iq = in.Iq, K = in.K;
