@@ -80,63 +80,65 @@ SnapshotFrame CaptureFrame(const Engine& e, double strain, double time) {
 
 namespace {
 
-// Units and meanings of a frame's attributes and datasets (dem/MEASUREMENTS.md):
-// each dataset gets `unit` and `description` attributes, each attribute a
-// string attribute "<name>.unit" beside it.
-struct FrameField {
+// A frame's attributes and datasets, one row each: name, unit, meaning
+// (dem/MEASUREMENTS.md) and the SnapshotFrame member. WriteFrame and
+// ReadFrame go through these rows; each dataset gets `unit` and
+// `description` attributes, each attribute a string "<name>.unit" beside it.
+struct FrameScalar {
+  const char* name;
+  const char* unit;
+  double SnapshotFrame::*value;
+};
+constexpr FrameScalar kFrameAttributes[] = {
+    {"strain", "1", &SnapshotFrame::strain},  // shear strain since shear start
+    {"time", "t_i", &SnapshotFrame::time},    // since shear start, t_i = d sqrt(rho/P)
+    {"L", "d", &SnapshotFrame::L},
+    {"h", "d", &SnapshotFrame::h},
+    {"offset", "d", &SnapshotFrame::offset},  // the image above is shifted by +offset in x, in [0, L)
+};
+struct FrameArray {
   const char* name;
   const char* unit;
   const char* meaning;
+  std::vector<double> SnapshotFrame::*real = nullptr;    // one of the two
+  std::vector<std::int32_t> SnapshotFrame::*index = nullptr;
 };
-constexpr FrameField kFrameAttributes[] = {
-    {"strain", "1", "shear strain since shear start"},
-    {"time", "t_i", "time since shear start, t_i = d sqrt(rho/P)"},
-    {"L", "d", "cell width"},
-    {"h", "d", "cell height"},
-    {"offset", "d", "Lees-Edwards offset: the image above is shifted by +offset in x, in [0, L)"},
-};
-constexpr FrameField kFrameDatasets[] = {
-    {"id", "1", "grain id (stable across frames; rows are in the engine's order)"},
-    {"x", "d", "position, wrapped into [0, L)"},
-    {"y", "d", "position, wrapped into [0, h)"},
-    {"vx", "d/t_i", "velocity x (of the wrapped position: Lees-Edwards images differ by gammadot h)"},
-    {"vy", "d/t_i", "velocity y"},
-    {"omega", "1/t_i", "angular velocity, counter-clockwise positive"},
-    {"radius", "d", "radius"},
-    {"contact_i", "1", "row of grain i of each contact"},
-    {"contact_j", "1", "row of grain j of each contact"},
-    {"contact_xj", "d", "x of the image of j that touches i (i's wrapped frame)"},
-    {"contact_yj", "d", "y of the image of j that touches i (i's wrapped frame)"},
+const FrameArray kFrameDatasets[] = {
+    {"id", "1", "grain id (stable across frames; rows are in the engine's order)", nullptr, &SnapshotFrame::id},
+    {"x", "d", "position, wrapped into [0, L)", &SnapshotFrame::x},
+    {"y", "d", "position, wrapped into [0, h)", &SnapshotFrame::y},
+    {"vx", "d/t_i", "velocity x (of the wrapped position: Lees-Edwards images differ by gammadot h)",
+     &SnapshotFrame::vx},
+    {"vy", "d/t_i", "velocity y", &SnapshotFrame::vy},
+    {"omega", "1/t_i", "angular velocity, counter-clockwise positive", &SnapshotFrame::omega},
+    {"radius", "d", "radius", &SnapshotFrame::radius},
+    {"contact_i", "1", "row of grain i of each contact", nullptr, &SnapshotFrame::ci},
+    {"contact_j", "1", "row of grain j of each contact", nullptr, &SnapshotFrame::cj},
+    {"contact_xj", "d", "x of the image of j that touches i (i's wrapped frame)", &SnapshotFrame::xj},
+    {"contact_yj", "d", "y of the image of j that touches i (i's wrapped frame)", &SnapshotFrame::yj},
     {"force_normal", "P d",
      "normal contact force on i from j along the unit vector from j to i: > 0 repulsive, < 0 attractive "
-     "(adhesion); j feels the opposite"},
-    {"force_magnitude", "P d", "|f| of the whole contact force (normal and tangential) on i from j"},
+     "(adhesion); j feels the opposite",
+     &SnapshotFrame::force_normal},
+    {"force_magnitude", "P d", "|f| of the whole contact force (normal and tangential) on i from j",
+     &SnapshotFrame::force_magnitude},
 };
 
 }  // namespace
 
 void WriteFrame(H5::Group& g, const SnapshotFrame& f) {
   using namespace h5;
-  for (auto [name, v] : {std::pair{"strain", f.strain}, {"time", f.time}, {"L", f.L}, {"h", f.h},
-                         {"offset", f.offset}}) {
-    g.createAttribute(name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR))
+  for (const FrameScalar& a : kFrameAttributes) {
+    const double v = f.*a.value;
+    g.createAttribute(a.name, H5::PredType::NATIVE_DOUBLE, H5::DataSpace(H5S_SCALAR))
         .write(H5::PredType::NATIVE_DOUBLE, &v);
   }
-  WriteVector(g, "id", f.id);
-  WriteVector(g, "x", f.x);
-  WriteVector(g, "y", f.y);
-  WriteVector(g, "vx", f.vx);
-  WriteVector(g, "vy", f.vy);
-  WriteVector(g, "omega", f.omega);
-  WriteVector(g, "radius", f.radius);
-  WriteVector(g, "contact_i", f.ci);
-  WriteVector(g, "contact_j", f.cj);
-  WriteVector(g, "contact_xj", f.xj);
-  WriteVector(g, "contact_yj", f.yj);
-  WriteVector(g, "force_normal", f.force_normal);
-  WriteVector(g, "force_magnitude", f.force_magnitude);
-  for (const FrameField& a : kFrameAttributes) WriteString(g, std::string(a.name) + ".unit", a.unit);
-  for (const FrameField& d : kFrameDatasets) {
+  for (const FrameArray& d : kFrameDatasets) {
+    if (d.real) WriteVector(g, d.name, f.*d.real);
+    else WriteVector(g, d.name, f.*d.index);
+  }
+  for (const FrameScalar& a : kFrameAttributes) WriteString(g, std::string(a.name) + ".unit", a.unit);
+  for (const FrameArray& d : kFrameDatasets) {
     H5::DataSet ds = g.openDataSet(d.name);
     WriteString(ds, "unit", d.unit);
     WriteString(ds, "description", d.meaning);
@@ -147,29 +149,12 @@ SnapshotFrame ReadFrame(const H5::Group& g, const std::string& where) {
   using namespace h5;
   SnapshotFrame f;
   try {
-    auto attr = [&](const char* name) {
-      double v = 0;
-      g.openAttribute(name).read(H5::PredType::NATIVE_DOUBLE, &v);
-      return v;
-    };
-    f.strain = attr("strain");
-    f.time = attr("time");
-    f.L = attr("L");
-    f.h = attr("h");
-    f.offset = attr("offset");
-    f.id = ReadVector<std::int32_t>(g, "id");
-    f.x = ReadVector<double>(g, "x");
-    f.y = ReadVector<double>(g, "y");
-    f.vx = ReadVector<double>(g, "vx");
-    f.vy = ReadVector<double>(g, "vy");
-    f.omega = ReadVector<double>(g, "omega");
-    f.radius = ReadVector<double>(g, "radius");
-    f.ci = ReadVector<std::int32_t>(g, "contact_i");
-    f.cj = ReadVector<std::int32_t>(g, "contact_j");
-    f.xj = ReadVector<double>(g, "contact_xj");
-    f.yj = ReadVector<double>(g, "contact_yj");
-    f.force_normal = ReadVector<double>(g, "force_normal");
-    f.force_magnitude = ReadVector<double>(g, "force_magnitude");
+    for (const FrameScalar& a : kFrameAttributes)
+      g.openAttribute(a.name).read(H5::PredType::NATIVE_DOUBLE, &(f.*a.value));
+    for (const FrameArray& d : kFrameDatasets) {
+      if (d.real) f.*d.real = ReadVector<double>(g, d.name);
+      else f.*d.index = ReadVector<std::int32_t>(g, d.name);
+    }
   } catch (const H5::Exception& e) {
     throw std::runtime_error(where + ": not a snapshot frame (" + e.getDetailMsg() + ")");
   }
