@@ -583,13 +583,13 @@ std::optional<LawFit> FitOnF0(const LawSpec& spec, const LawData& d, const FitOp
 
 // One law of the table on its rows: a single fit, or one per C (kPerC).
 // `base` with the user's --fix, --start and --bounds for this law's
-// parameters, each said in `notes`.
+// parameters, each said in `notes`; the parameters held go into `held`.
 FitOptions WithUserChoices(const FitOptions& base, Law law, const PipelineOptions& o,
-                           std::vector<std::string>* notes) {
+                           std::vector<std::string>* notes, std::map<std::string, double>* held) {
   FitOptions f = base;
   for (const auto& name : ParameterNames(law)) {
     if (const auto it = o.fix.find(name); it != o.fix.end()) {
-      f.fixed[name] = it->second;
+      f.fixed[name] = (*held)[name] = it->second;
       notes->push_back(name + " fixed at " + format::Sig(it->second) + " (--fix)");
     }
     if (const auto it = o.start.find(name); it != o.start.end()) f.initial[name] = it->second;
@@ -683,13 +683,12 @@ void FitLawRows(const LawSpec& spec, RowPlan& plan, const FitOptions& base, cons
 void FitOneLaw(const LawSpec& spec, RowPlan& plan, const FitOptions& law_base, const PipelineOptions& o,
                PipelineResult* res) {
   std::vector<std::string> user_notes;
-  const FitOptions base = WithUserChoices(law_base, spec.law, o, &user_notes);
+  std::map<std::string, double> held;
+  const FitOptions base = WithUserChoices(law_base, spec.law, o, &user_notes, &held);
   for (const auto& n : user_notes) res->notes.push_back(spec.name + std::string(": ") + n);
   const std::size_t first = res->fits.size();
   FitLawRows(spec, plan, base, o, res);
-  for (std::size_t k = first; k < res->fits.size(); ++k)
-    for (const auto& name : ParameterNames(spec.law))
-      if (const auto it = o.fix.find(name); it != o.fix.end()) res->fits[k].user_fixed[name] = it->second;
+  for (std::size_t k = first; k < res->fits.size(); ++k) res->fits[k].user_fixed = held;
 }
 
 }  // namespace

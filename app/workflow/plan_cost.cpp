@@ -12,28 +12,13 @@ namespace fs = std::filesystem;
 
 namespace granrheo::workflow {
 
-namespace {
-
-std::vector<double> List(const std::string& text) {
-  std::vector<double> v;
-  std::size_t i = 0;
-  while (i <= text.size()) {
-    const std::size_t j = std::min(text.find(',', i), text.size());
-    v.push_back(std::stod(text.substr(i, j - i)));
-    i = j + 1;
-  }
-  return v;
-}
-
-}  // namespace
-
 PlanCost EstimatePlan(const ReproducePlan& plan, const CaseRequest& base, const fs::path& runs) {
   PlanCost cost;
   std::set<std::string> seen;
-  std::vector<std::uint64_t> seeds;
-  for (double s : List(plan.seeds)) seeds.push_back(static_cast<std::uint64_t>(s));
+  const std::vector<std::uint64_t> seeds = plan.SeedValues();
   for (const PlanSeries& s : plan.series) {
-    const SweepGrid grid{List(s.I), List(s.C), List(s.K), seeds, runs, {}};
+    const SweepGrid grid{ReproducePlan::Values(s.I), ReproducePlan::Values(s.C), ReproducePlan::Values(s.K), seeds,
+                         runs, {}};
     PlanCost::Series row{s.name};
     for (SweepCase& c : PlanCases(grid, base, [](CaseRequest&) { return std::string(); })) {
       ++row.cases;

@@ -20,19 +20,15 @@ namespace granrheo::workflow {
 
 namespace {
 
+// The first line of DIR/plan.plan: "# profile: NAME (copied from ...)".
+constexpr const char* kProfileTag = "# profile: ";
+
 std::string Slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read '" + p.string() + "'");
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-std::vector<double> Numbers(const std::string& list) {
-  std::vector<double> v;
-  std::stringstream in(list);
-  for (std::string item; std::getline(in, item, ',');) v.push_back(std::stod(item));
-  return v;
 }
 
 // The settings block of comparison.json: what made the table.
@@ -52,11 +48,11 @@ std::vector<fs::path> PlanRunFiles(const ReproducePlan& plan, const fs::path& ru
   std::vector<fs::path> files;
   std::set<std::string> seen;
   for (const auto& s : plan.series)
-    for (double K : Numbers(s.K))
-      for (double C : Numbers(s.C))
-        for (double I : Numbers(s.I))
-          for (double seed : Numbers(plan.seeds)) {
-            const std::string name = CaseFileName(I, C, K, static_cast<std::uint64_t>(seed));
+    for (double K : ReproducePlan::Values(s.K))
+      for (double C : ReproducePlan::Values(s.C))
+        for (double I : ReproducePlan::Values(s.I))
+          for (const std::uint64_t seed : plan.SeedValues()) {
+            const std::string name = CaseFileName(I, C, K, seed);
             if (seen.insert(name).second) files.push_back(runs / name);
           }
   return files;
@@ -132,7 +128,7 @@ void DescribePlan(const ReproducePlan& plan, ReportInput& report) {
 
 void WritePlanCopy(const fs::path& dir, const std::string& profile, const ReproducePlan& plan) {
   gf::WriteFileAtomically((dir / kPlanCopy).string(),
-                          "# profile: " + profile + " (copied from " + plan.path + " by granrheo reproduce)\n" +
+                          kProfileTag + profile + " (copied from " + plan.path + " by granrheo reproduce)\n" +
                               Slurp(plan.path));
 }
 
@@ -141,7 +137,7 @@ void ReadPlanCopy(const fs::path& dir, ReportInput& report) {
   try {
     const ReproducePlan plan = ReadReproducePlan(dir / kPlanCopy);
     const std::string text = Slurp(dir / kPlanCopy);
-    const std::string tag = "# profile: ";
+    const std::string tag = kProfileTag;
     report.profile = text.starts_with(tag) ? text.substr(tag.size(), text.find(' ', tag.size()) - tag.size())
                                            : "custom";
     DescribePlan(plan, report);

@@ -169,6 +169,19 @@ std::vector<std::string> ReproducePlan::SweepWords(const PlanSeries& s) const {
   return w;
 }
 
+std::vector<double> ReproducePlan::Values(const std::string& list) {
+  std::vector<double> v;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');) v.push_back(std::stod(item));
+  return v;
+}
+
+std::vector<std::uint64_t> ReproducePlan::SeedValues() const {
+  std::vector<std::uint64_t> out;
+  for (const double s : Values(seeds)) out.push_back(static_cast<std::uint64_t>(s));
+  return out;
+}
+
 std::string ReproducePlan::Text() const {
   std::ostringstream o;
   o << "grains = " << grains << "\nstrain = " << format::RoundTripG(strain) << "\nseeds = " << seeds << "\n";

@@ -45,6 +45,10 @@ struct ReproducePlan {
   std::vector<std::string> SimulateWords() const;
   // The plan as key = value lines (for the report).
   std::string Text() const;
+  // A list of the plan's (I, C, K) as numbers, and the seeds: read checks
+  // them, so these do not throw on a plan ReadReproducePlan returned.
+  static std::vector<double> Values(const std::string& list);
+  std::vector<std::uint64_t> SeedValues() const;
 };
 
 // Reads and validates a plan; throws std::invalid_argument naming the file,

@@ -56,13 +56,14 @@ std::map<std::string, std::string> UnfittedReasons(const std::optional<gf::Compa
   if (!t) return out;
   const auto fitted = FittedValues(t);
   for (const gf::FitRecord& fit : t->fits) {
-    // The warning's first clause: "too few points to identify the law (n = 1 <= p = 3 free parameters)".
+    // The warning's first clause, named by its law once: "mu_d: too few
+    // points to identify the law (n = 1 <= p = 3 free parameters)".
     const std::string first = fit.warnings.empty() ? std::string("no value") : fit.warnings.front();
-    const std::string why = fit.law + ": " + first.substr(0, first.find(';'));
+    const std::string prefix = fit.law + ": ";
+    std::string why = first.substr(0, first.find(';'));
+    if (!why.starts_with(prefix)) why = prefix + why;
     for (const auto& name : fit.parameter_names)
-      if (!fitted.count(name)) out.emplace(name, why.starts_with(fit.law + ": " + fit.law + ": ")
-                                                     ? why.substr(fit.law.size() + 2)
-                                                     : why);
+      if (!fitted.count(name)) out.emplace(name, why);
   }
   return out;
 }
