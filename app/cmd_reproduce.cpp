@@ -170,10 +170,7 @@ int ReportStage(const char* name, const fs::path& dir, const gw::ReportInput& re
 // written. 0, or 2 when the plan's simulate options are refused.
 int DryRun(const gw::ReproducePlan& plan, const Options& o, const std::string& profile, const fs::path& dir) {
   gw::CaseRequest base;
-  std::vector<std::string> words = {"simulate"};
-  for (auto& w : plan.SimulateWords()) words.push_back(w);
-  auto argv = gw::ArgvOf(words);
-  if (ga::ParseSimulateOptions(static_cast<int>(words.size()), argv.data(), base) != -1) {
+  if (ga::ParseSimulateWords(plan.SimulateWords(), base) != -1) {
     std::cerr << kName << ": the plan's simulate options are refused (message above)\n";
     return 2;
   }

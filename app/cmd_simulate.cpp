@@ -318,6 +318,12 @@ int granrheo::app::ParseSimulateOptions(int argc, char** argv, SimulateRequest& 
 }
 
 
+int granrheo::app::ParseSimulateWords(std::vector<std::string> words, SimulateRequest& request) {
+  words.insert(words.begin(), "simulate");
+  auto argv = granrheo::workflow::ArgvOf(words);
+  return ParseSimulateOptions(static_cast<int>(words.size()), argv.data(), request);
+}
+
 int granrheo::app::ParseSimulate(int argc, char** argv, SimulateRequest& request) {
   if (const int code = ParseSimulateOptions(argc, argv, request); code != -1) return code;
   if (const std::string bad = granrheo::workflow::CheckCaseRequest(request); !bad.empty()) return BadInput(bad);

@@ -310,10 +310,7 @@ int PlanSweep(const SweepArgs& a, gw::SweepPlan& plan, std::vector<gw::SweepCase
 
   // simulate's options, read once into a typed request that every case copies.
   granrheo::app::SimulateRequest base;
-  std::vector<std::string> words = a.passthrough;
-  words.insert(words.begin(), "simulate");
-  auto av = gw::ArgvOf(words);
-  if (granrheo::app::ParseSimulateOptions(static_cast<int>(words.size()), av.data(), base) != -1) {
+  if (granrheo::app::ParseSimulateWords(a.passthrough, base) != -1) {
     std::cerr << kName << ": the simulate options are refused (message above); nothing was run\n";
     return 2;
   }

@@ -26,6 +26,9 @@ int ParseSimulate(int argc, char** argv, SimulateRequest& request);
 // ParseSimulate's first half: the flags and the INI file read into `request`
 // (from DefaultSimulateRequest()), without the checks below. Same returns.
 int ParseSimulateOptions(int argc, char** argv, SimulateRequest& request);
+// ... of `words`, simulate's options without the subcommand name (a sweep's
+// passthrough, a plan's sweep_flags). Same returns.
+int ParseSimulateWords(std::vector<std::string> words, SimulateRequest& request);
 
 // The arguments (after "simulate") that ParseSimulate reads back into the
 // same request: every parameter that differs from DefaultSimulateRequest()
