@@ -9,8 +9,8 @@
 //
 // Units: all values are dimensionless with d = rho = P = 1 (d the nominal
 // mean diameter, dem/MEASUREMENTS.md); the unit column says what a value is
-// measured in: "1" (a pure number), "P", "d", "d^-2", "P d", "t0"
-// (= d sqrt(rho/P)), "d/t_i^2" (t_i = I / gammadot, the inertial time).
+// measured in: "1" (a pure number), "P", "d", "d^-2", "P d", "t_i"
+// (t_i = d sqrt(rho/P) = I / gammadot, the inertial time), "d/t_i^2".
 //
 // Header-only, no includes: dem/ and the run-file readers expand it.
 
@@ -18,7 +18,7 @@
 // run files' /timeseries group.
 #define GRANRHEO_SAMPLE_FIELDS(X)                                                                  \
   X(strain, "1", "accumulated shear strain gammadot t since shear start")                         \
-  X(time, "t0", "time since shear start")                                                          \
+  X(time, "t_i", "time since shear start")                                                         \
   X(sxx, "P", "stress sigma_xx, contact + kinetic, compression positive")                         \
   X(syy, "P", "stress sigma_yy, contact + kinetic, compression positive")                         \
   X(sxy, "P", "shear stress sigma_xy, contact + kinetic (positive for v_x = gammadot y)")         \

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "common/format.hpp"
 
@@ -130,10 +131,10 @@ const ParameterRow kRows[] = {
     {"scene", "d_min", nullptr, S, "d", "smallest diameter", GR_RECORDED(DeriveParameters(p.scene).d_min)},
     {"scene", "d_max", nullptr, S, "d", "largest diameter", GR_RECORDED(DeriveParameters(p.scene).d_max)},
 
-    {"run", "sample_strain", "sample-strain", R, "strain", "strain between samples", GR_REAL(run.sample_strain)},
-    {"run", "window_strain", "strain", R, "strain", "averaging window after steady state, in shear strain (PAPER: 15)",
+    {"run", "sample_strain", "sample-strain", R, "1", "strain between samples", GR_REAL(run.sample_strain)},
+    {"run", "window_strain", "strain", R, "1", "averaging window after steady state, in shear strain (PAPER: 15)",
      GR_REAL(run.window_strain)},
-    {"run", "max_transient_strain", "max-transient-strain", R, "strain",
+    {"run", "max_transient_strain", "max-transient-strain", R, "1",
      "give up waiting for steady state after this strain (result flagged)", GR_REAL(run.max_transient_strain)},
     {"run", "target_mu_rel_se", "target-se", R, "",
      "stop early once SE(mu)/mu <= this (0 = off: full window), two-stage: after a pilot of --min-window strain "
@@ -143,20 +144,20 @@ const ParameterRow kRows[] = {
      GR_REAL(run.target_mu_rel_se)},
     {"run", "target_phi_se", "target-se-phi", R, "", "stop early once SE(phi) <= this, absolute (0 = off)",
      GR_REAL(run.target_phi_se)},
-    {"run", "min_window_strain", "min-window", R, "strain", "with --target-se: the pilot window, strain",
+    {"run", "min_window_strain", "min-window", R, "1", "with --target-se: the pilot window, strain",
      GR_REAL(run.min_window_strain)},
-    {"run", "check_strain", "check-strain", R, "strain", "re-detect steady state every this strain",
+    {"run", "check_strain", "check-strain", R, "1", "re-detect steady state every this strain",
      GR_REAL(run.check_strain)},
     {"run", "profile_bins", "profile-bins", R, "", "velocity-profile slabs for the banding check",
      GR_INT(run.profile_bins)},
-    {"run", "frame_every_strain", "snapshots", O, "strain",
+    {"run", "frame_every_strain", "snapshots", O, "1",
      "keep a frame (grains and contact forces) at strain 0, every this much strain and at the end, in --out's "
      "/frames group (h5py: one group per frame); 'granrheo export' writes them for Ovito and ParaView (0 = none)",
      GR_REAL(run.frame_every_strain)},
     {"run", "steady.batch_size", nullptr, R, "", "samples per MSER batch", GR_RECORDED(LL(p.run.steady.batch_size))},
     {"run", "steady.max_truncation_fraction", nullptr, R, "", "MSER: largest share of the series cut as transient",
      GR_RECORDED(p.run.steady.max_truncation_fraction)},
-    {"run", "steady.min_transient_strain", "min-transient-strain", R, "strain", "never average before this strain",
+    {"run", "steady.min_transient_strain", "min-transient-strain", R, "1", "never average before this strain",
      GR_REAL(run.steady.min_transient_strain)},
     {"run", "steady.transient_safety_factor", "transient-safety", R, "",
      "steady start = this x the strain MSER detects", GR_REAL(run.steady.transient_safety_factor)},
@@ -191,11 +192,11 @@ const ParameterRow kRows[] = {
      GR_RECORDED(p.simulation.prepare_final_fraction)},
     {"run", "simulation.prepare_compression_rate", nullptr, R, "1/t_i", "preparation: compression rate",
      GR_RECORDED(p.simulation.prepare_compression_rate)},
-    {"run", "simulation.prepare_min_strain", nullptr, R, "strain", "preparation: least shear",
+    {"run", "simulation.prepare_min_strain", nullptr, R, "1", "preparation: least shear",
      GR_RECORDED(p.simulation.prepare_min_strain)},
-    {"run", "simulation.prepare_max_strain", nullptr, R, "strain", "preparation: most shear",
+    {"run", "simulation.prepare_max_strain", nullptr, R, "1", "preparation: most shear",
      GR_RECORDED(p.simulation.prepare_max_strain)},
-    {"run", "simulation.prepare_window", nullptr, R, "strain", "preparation: syy averaging window",
+    {"run", "simulation.prepare_window", nullptr, R, "1", "preparation: syy averaging window",
      GR_RECORDED(p.simulation.prepare_window)},
     {"run", "simulation.prepare_tolerance", nullptr, R, "", "preparation: relative syy tolerance",
      GR_RECORDED(p.simulation.prepare_tolerance)},
@@ -271,7 +272,11 @@ std::string RecordedParameter::Text() const {
 std::vector<RecordedParameter> RecordedParametersOf(const RunParameters& p) {
   std::vector<RecordedParameter> v;
   v.reserve(std::size(kRows));
-  for (const auto& r : kRows) v.push_back({r.group, r.name, r.get(p)});
+  for (const auto& r : kRows) {
+    RecordedParameter::Value value = r.get(p);
+    const bool choice = std::holds_alternative<std::string>(value);
+    v.push_back({r.group, r.name, std::move(value), choice ? "" : (*r.unit ? r.unit : "1")});
+  }
   return v;
 }
 

@@ -32,6 +32,7 @@ struct RecordedParameter {
   std::string group;  // "scene" or "run"
   std::string name;   // attribute name, e.g. "grains", "steady.min_transient_strain"
   Value value;
+  std::string unit;  // as the run file's "<name>.unit" attribute beside it
   std::string Text() const;  // shortest round-trip digits; strings quoted
 };
 
@@ -44,7 +45,10 @@ struct ParameterRow {
   // (derived from others, or an internal setting no flag reaches).
   const char* flag;
   ParameterSection section;
-  const char* unit;  // in d = rho = P = 1 units ("" for a pure number)
+  // In d = rho = P = 1 units: "1" for a pure number (strains too), "t_i",
+  // "d", "P", "P d", "1/t_i"; "" for a pure number as well (written "1")
+  // and for a choice (a string, written "").
+  const char* unit;
   const char* help;
   RecordedParameter::Value (*get)(const RunParameters&);
   // Reads `text` into the field: "" or why it cannot (nullptr for recorded-only rows).

@@ -40,11 +40,12 @@ static_assert(sizeof(Sample) == std::size(kSampleFields) * sizeof(double) + size
 struct EstimateField {
   const char* name;
   Estimate Measurements::*member;
+  const char* field;  // the Sample field averaged (its unit is the estimate's)
 };
 
 constexpr EstimateField kEstimates[] = {
-    {"mu", &Measurements::mu},
-#define GRANRHEO_ESTIMATE_ENTRY(name, field) {#name, &Measurements::name},
+    {"mu", &Measurements::mu, "mu"},
+#define GRANRHEO_ESTIMATE_ENTRY(name, field) {#name, &Measurements::name, #field},
     GRANRHEO_ESTIMATES(GRANRHEO_ESTIMATE_ENTRY)
 #undef GRANRHEO_ESTIMATE_ENTRY
 };
@@ -96,30 +97,40 @@ H5::DataSet DatasetInt(H5::Group& g, const std::string& name, const std::vector<
   return ds;
 }
 
+// An attribute's unit, as the attribute "<name>.unit" beside it (HDF5
+// attributes carry no attributes): "1" a pure number, "" text.
+void AttrUnit(H5::Group& g, const std::string& name, std::string_view unit) {
+  AttrStr(g, name + ".unit", std::string(unit));
+}
+
 void WriteParameter(H5::Group& g, const RecordedParameter& p) {
   if (const auto* d = std::get_if<double>(&p.value)) Attr(g, p.name, *d);
   else if (const auto* i = std::get_if<long long>(&p.value)) AttrInt(g, p.name, *i);
   else if (const auto* u = std::get_if<std::uint64_t>(&p.value)) AttrU64(g, p.name, *u);
   else AttrStr(g, p.name, std::get<std::string>(p.value));
+  AttrUnit(g, p.name, p.unit);
 }
 
 // The run's outcome (not a parameter of the request).
 void WriteRunOutcome(H5::Group g, const RunResult& r) {
-  AttrInt(g, "steady_index", static_cast<long long>(r.steady_index));
-  Attr(g, "steady_strain", r.steady_strain);
-  AttrInt(g, "steady_state_reached", r.steady_state_reached);
-  AttrInt(g, "stopped_on_target", r.stopped_on_target);
-  Attr(g, "target_window_strain", r.target_window_strain);
-  AttrInt(g, "target_mu_met", r.target_mu_met);
-  AttrInt(g, "target_phi_met", r.target_phi_met);
-  Attr(g, "wall_seconds", r.wall_seconds);
-  Attr(g, "prepare_seconds", r.prepare_seconds);
-  AttrInt(g, "steps", r.steps);
-  AttrInt(g, "neighbour_rebuilds", r.neighbour_rebuilds);
+  auto real = [&](const char* name, double v, const char* unit) { Attr(g, name, v), AttrUnit(g, name, unit); };
+  auto whole = [&](const char* name, long long v) { AttrInt(g, name, v), AttrUnit(g, name, "1"); };
+  auto text = [&](const char* name, const std::string& v) { AttrStr(g, name, v), AttrUnit(g, name, ""); };
+  whole("steady_index", static_cast<long long>(r.steady_index));
+  real("steady_strain", r.steady_strain, "1");
+  whole("steady_state_reached", r.steady_state_reached);
+  whole("stopped_on_target", r.stopped_on_target);
+  real("target_window_strain", r.target_window_strain, "1");
+  whole("target_mu_met", r.target_mu_met);
+  whole("target_phi_met", r.target_phi_met);
+  real("wall_seconds", r.wall_seconds, "s");
+  real("prepare_seconds", r.prepare_seconds, "s");
+  whole("steps", r.steps);
+  whole("neighbour_rebuilds", r.neighbour_rebuilds);
   std::string warnings;
   for (const auto& w : r.warnings) warnings += (warnings.empty() ? "" : "\n") + w;
-  AttrStr(g, "warnings", warnings);
-  AttrStr(g, "warm_start", r.warm_start);  // "" for a run prepared from scratch
+  text("warnings", warnings);
+  text("warm_start", r.warm_start);  // "" for a run prepared from scratch
 }
 
 void WriteTimeSeries(H5::Group g, const std::vector<Sample>& samples) {
@@ -138,20 +149,33 @@ void WriteTimeSeries(H5::Group g, const std::vector<Sample>& samples) {
     hsize_t dims[2] = {static_cast<hsize_t>(samples.size()), static_cast<hsize_t>(bins)};
     H5::DataSet ds = g.createDataSet("velocity_profile", H5::PredType::NATIVE_DOUBLE, H5::DataSpace(2, dims));
     ds.write(flat.data(), H5::PredType::NATIVE_DOUBLE);
+    Describe(ds, "gammadot h", "mean x-velocity per horizontal slab (samples x slabs, bottom to top)");
   }
 }
 
+// The unit of sample field `name` ("1" if none: no estimate lacks one).
+std::string_view SampleUnit(std::string_view name) {
+  for (const auto& f : kSampleFields)
+    if (name == f.name) return f.unit;
+  return "1";
+}
+
 void WriteSteady(H5::Group g, const Measurements& m) {
-  AttrInt(g, "samples", static_cast<long long>(m.samples));
-  Attr(g, "window_strain", m.window_strain);
-  Attr(g, "start_strain", m.start_strain);
-  Attr(g, "identity_relative", m.identity_relative);
-  AttrInt(g, "banded", m.banded);
-  AttrInt(g, "profile_measured", m.profile_measured);
-  Attr(g, "profile_max_deviation", m.profile_max_deviation);
-  Attr(g, "profile_max_z", m.profile_max_z);
+  auto real = [&](const char* name, double v, const char* unit) { Attr(g, name, v), AttrUnit(g, name, unit); };
+  auto whole = [&](const char* name, long long v) { AttrInt(g, name, v), AttrUnit(g, name, "1"); };
+  whole("samples", static_cast<long long>(m.samples));
+  real("window_strain", m.window_strain, "1");
+  real("start_strain", m.start_strain, "1");
+  real("identity_relative", m.identity_relative, "1");
+  whole("banded", m.banded);
+  whole("profile_measured", m.profile_measured);
+  real("profile_max_deviation", m.profile_max_deviation, "gammadot h");
+  real("profile_max_z", m.profile_max_z, "1");
   for (const auto& f : kEstimates) {
     H5::Group q = g.createGroup(f.name);
+    // mean, se, se_error and correlation_time's units; the counts are numbers.
+    AttrStr(q, "unit", std::string(SampleUnit(f.field)));
+    AttrStr(q, "correlation_time.unit", "1");  // in samples
     const Estimate& e = m.*(f.member);
     Attr(q, "mean", e.mean);
     Attr(q, "se", e.se);
@@ -165,9 +189,9 @@ void WriteSteady(H5::Group g, const Measurements& m) {
     Attr(q, "correlation_time", e.correlation_time);
   }
   if (m.profile_measured) {
-    Dataset(g, "profile", m.profile);
-    Dataset(g, "profile_se", m.profile_se);
-    Dataset(g, "profile_deviation", m.profile_deviation);
+    Describe(Dataset(g, "profile", m.profile), "gammadot h", "time-averaged x-velocity per slab, bottom to top");
+    Describe(Dataset(g, "profile_se", m.profile_se), "gammadot h", "SE of profile");
+    Describe(Dataset(g, "profile_deviation", m.profile_deviation), "gammadot h", "profile minus the linear one");
   }
 }
 

@@ -478,7 +478,7 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
   EXPECT_EQ(attr("/measurements/nc", "unit"), "d^-2");
   EXPECT_EQ(attr("/measurements/seed", "unit"), "1");
   EXPECT_EQ(attr("/timeseries/F", "unit"), "P d");
-  EXPECT_EQ(attr("/timeseries/time", "unit"), "t0");
+  EXPECT_EQ(attr("/timeseries/time", "unit"), "t_i");  // the unit every other table calls t_i
   EXPECT_NE(attr("/timeseries/alpha_l_cc", "description").find("centre-to-centre"), std::string::npos);
   for (const auto& c : granrheo::kMeasurementColumns)
     EXPECT_FALSE(attr("/measurements/" + std::string(c.name), "description").empty()) << c.name;
@@ -510,6 +510,74 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("phi"), std::string::npos) << e.what();
   }
+}
+
+namespace {
+
+std::string StringAttribute(const H5::H5Object& o, const std::string& name) {
+  H5::Attribute a = o.openAttribute(name);
+  std::string v;
+  a.read(a.getStrType(), v);
+  return v;
+}
+
+bool EndsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// Every object under `g` (path `where`) lacking a unit: a dataset without a
+// "unit" attribute, a group attribute without "<name>.unit" beside it (or,
+// for a steady-estimate group, the group's own "unit").
+void CollectMissingUnits(const H5::Group& g, const std::string& where, std::vector<std::string>& missing) {
+  const bool group_unit = g.attrExists("unit");
+  for (int i = 0; i < g.getNumAttrs(); ++i) {
+    const std::string name = g.openAttribute(static_cast<unsigned>(i)).getName();
+    if (EndsWith(name, ".unit") || name == "unit" || group_unit) continue;
+    if (!g.attrExists(name + ".unit")) missing.push_back(where + " attribute " + name);
+  }
+  for (hsize_t i = 0; i < g.getNumObjs(); ++i) {
+    const std::string name = g.getObjnameByIdx(i);
+    if (g.getObjTypeByIdx(i) == H5G_GROUP) {
+      CollectMissingUnits(g.openGroup(name), where + "/" + name, missing);
+    } else if (!g.openDataSet(name).attrExists("unit")) {
+      missing.push_back(where + "/" + name);
+    }
+  }
+}
+
+}  // namespace
+
+// Issue 21, trap 10: every dataset and every attribute of a run file's
+// /scene, /run, /timeseries, /steady and /measurements says its unit (the
+// root's attributes are provenance text, /state the engine's own dump).
+TEST(RunFile, EveryDatasetAndAttributeHasAUnit) {
+  TempDir dir;
+  const fs::path h5 = dir.path() / "run.h5";
+  auto r = SomeResult();
+  for (auto& s : r.samples) s.velocity_profile = {-0.4, 0.0, 0.4};
+  r.measurements = gd::ComputeMeasurements(r.scene, r.samples, 50, r.samples.size());
+  ASSERT_TRUE(r.measurements.profile_measured);
+  io::WriteRunFile(h5, r);
+  H5::H5File f(h5.string(), H5F_ACC_RDONLY);
+  std::vector<std::string> missing;
+  for (const char* group : {"scene", "run", "timeseries", "steady", "measurements"})
+    CollectMissingUnits(f.openGroup(std::string("/") + group), std::string("/") + group, missing);
+  EXPECT_TRUE(missing.empty()) << missing.size() << " without a unit, first: " << missing.front();
+
+  const H5::Group scene = f.openGroup("/scene"), run = f.openGroup("/run"), steady = f.openGroup("/steady");
+  EXPECT_EQ(StringAttribute(scene, "dt.unit"), "t_i");
+  EXPECT_EQ(StringAttribute(scene, "k_n.unit"), "P");
+  EXPECT_EQ(StringAttribute(scene, "f0.unit"), "P d");
+  EXPECT_EQ(StringAttribute(scene, "I.unit"), "1");
+  EXPECT_EQ(StringAttribute(scene, "grains.unit"), "1");
+  EXPECT_EQ(StringAttribute(scene, "size_sampling.unit"), "");  // a choice
+  EXPECT_EQ(StringAttribute(run, "window_strain.unit"), "1");
+  EXPECT_EQ(StringAttribute(run, "simulation.skin.unit"), "d");
+  EXPECT_EQ(StringAttribute(run, "wall_seconds.unit"), "s");
+  EXPECT_EQ(StringAttribute(steady.openGroup("syy"), "unit"), "P");
+  EXPECT_EQ(StringAttribute(steady.openGroup("F"), "unit"), "P d");
+  EXPECT_EQ(StringAttribute(steady.openGroup("mu"), "unit"), "1");
+  EXPECT_EQ(StringAttribute(steady.openDataSet("profile"), "unit"), "gammadot h");
 }
 
 TEST(RunFile, FailureLeavesNoFile) {
