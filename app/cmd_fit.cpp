@@ -397,7 +397,7 @@ int CompareAndWrite(const FitArgs& a, int argc, char** argv, const gf::PipelineO
                     const gf::PipelineResult& result, const gf::Dataset& ds, const std::string& audit_report) {
   if (a.verbose) {
     for (const auto& f : result.fits) {
-      std::cout << f.summary.FullReport();
+      std::cout << f.summary.FullReport(&f.data);
       for (const auto& n : f.notes) std::cout << "  note: " << n << "\n";
       std::cout << "\n";
     }

@@ -124,11 +124,9 @@ FitRecord RecordOf(const LawFit& f, const ComparisonOptions& options) {
   rec.correlation = s.correlation;
   rec.adequacy = f.adequacy;
   rec.chi2_conditional = Finite(f.chi2_conditional);
-  if (s.n > 0 && s.chi2 > 0 && std::isfinite(s.chi2)) {
-    // lmfit: aic = n ln(chi2/n) + 2 p, bic = n ln(chi2/n) + ln(n) p.
-    const double base = s.n * std::log(s.chi2 / s.n);
-    rec.aic = base + 2.0 * s.p;
-    rec.bic = base + std::log(double(s.n)) * s.p;
+  if (const auto ic = InformationCriteriaOf(s)) {
+    rec.aic = ic->aic;
+    rec.bic = ic->bic;
   }
   if (s.weighted && s.n > s.p && std::isfinite(s.chi2)) {
     // The adequacy's p allows for estimated SEs (their dof); else chi2(n - p).

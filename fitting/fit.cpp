@@ -728,13 +728,40 @@ std::string FitSummary::BriefReport() const {
   return out.str();
 }
 
-std::string FitSummary::FullReport() const {
+std::optional<InformationCriteria> InformationCriteriaOf(const FitSummary& s) {
+  if (!(s.n > 0 && s.chi2 > 0 && std::isfinite(s.chi2))) return std::nullopt;
+  const double base = s.n * std::log(s.chi2 / s.n);
+  return InformationCriteria{base + 2.0 * s.p, base + std::log(double(s.n)) * s.p};
+}
+
+namespace {
+
+// One residual per line, labelled by where its point came from.
+void LabelledResiduals(std::ostream& out, const std::vector<double>& residuals, const LawData& d) {
+  std::size_t width = 6;
+  for (const auto& s : d.source) width = std::max(width, s.size());
+  out << "\n    " << std::left << std::setw(static_cast<int>(width)) << "source" << std::right << std::setw(11)
+      << "I" << std::setw(9) << "C" << std::setw(9) << "K" << std::setw(12) << "residual\n";
+  for (std::size_t i = 0; i < residuals.size(); ++i) {
+    const std::string src = i < d.source.size() ? d.source[i] : "#" + std::to_string(i + 1);
+    out << "    " << std::left << std::setw(static_cast<int>(width)) << src << std::right << std::setw(11)
+        << format::Sig(d.I[i], 4) << std::setw(9) << format::Sig(d.C[i], 4) << std::setw(9)
+        << format::Sig(d.K[i], 3) << std::setw(11) << format::Sig(residuals[i], 4) << "\n";
+  }
+}
+
+}  // namespace
+
+std::string FitSummary::FullReport(const LawData* points) const {
   std::ostringstream out;
   out << "Fit of " << (model.empty() ? LawName(law) : model) << "\n";
   if (!provenance.empty()) out << "  data: " << provenance << "\n";
   out << "  n = " << n << " points, p = " << p << " free parameters, dof = " << (n - p) << "\n";
   out << "  chi2 = " << format::Sig(chi2) << ", chi2/dof = " << format::Sig(chi2_dof)
       << ", covariance scale s^2 = " << format::Sig(s2) << " (" << covariance_method << ")\n";
+  if (const auto ic = InformationCriteriaOf(*this))
+    out << "  AIC = " << format::Sig(ic->aic, 5) << ", BIC = " << format::Sig(ic->bic, 5)
+        << " (lmfit's: n ln(chi2/n) + 2 p, + ln(n) p)\n";
   out << "  converged: " << (converged ? "yes" : "NO") << " after " << iterations
       << " iterations (" << solver_message << ")\n";
   out << "  identifiable: " << (identifiable ? "yes" : "NO") << "\n";
@@ -760,11 +787,17 @@ std::string FitSummary::FullReport() const {
     }
   }
   out << "\n  residuals " << (weighted ? "(y - model)/sigma" : "y - model") << ":";
-  for (size_t i = 0; i < residuals.size(); ++i) {
-    if (i % 8 == 0) out << "\n   ";
-    out << " " << std::setw(10) << format::Sig(residuals[i], 4);
+  const bool labelled = points && points->I.size() == residuals.size() && points->C.size() == residuals.size() &&
+                        points->K.size() == residuals.size();
+  if (labelled) {
+    LabelledResiduals(out, residuals, *points);
+  } else {
+    for (size_t i = 0; i < residuals.size(); ++i) {
+      if (i % 8 == 0) out << "\n   ";
+      out << " " << std::setw(10) << format::Sig(residuals[i], 4);
+    }
+    out << "\n";
   }
-  out << "\n";
   if (!warnings.empty()) {
     out << "\n  warnings:\n";
     for (const auto& w : warnings) out << "  - " << w << "\n";

@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -144,8 +145,19 @@ struct FitSummary {
 
   const ParameterEstimate* Find(const std::string& name) const;
   std::string BriefReport() const;  // one line
-  std::string FullReport() const;   // estimates, correlation, chi2/dof, residuals
+  // Estimates, correlation, chi2/dof, AIC/BIC and residuals; given the fit's
+  // points (as many as residuals), each residual is labelled by its source
+  // (file:line), I, C and K, one per line.
+  std::string FullReport(const LawData* points = nullptr) const;
 };
+
+// lmfit's criteria from a fit's chi2 over n points and p free parameters:
+// aic = n ln(chi2/n) + 2 p, bic = n ln(chi2/n) + ln(n) p. Unset when chi2
+// is not finite and > 0 (a perfect or failed fit).
+struct InformationCriteria {
+  double aic = 0, bic = 0;
+};
+std::optional<InformationCriteria> InformationCriteriaOf(const FitSummary& s);
 
 // Throws std::invalid_argument naming the problem for inconsistent inputs
 // (length mismatch, non-positive sigma, NaN).

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -384,4 +385,55 @@ TEST_F(FitCli, FixStartBoundsAndConfidenceReachTheFits) {
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_NE(r.err.find(said), std::string::npos) << args << ": " << r.err;
   }
+}
+
+// lmfit's habits (issue 21): -v prints AIC and BIC by lmfit's formula from
+// the printed chi2, n and p, and one residual per point labelled file:line,
+// I, C, K. Each label is checked against the CSV's own line, and each
+// residual recomputed from that line and the printed mu_d constants, so a
+// shuffled or shifted label fails.
+TEST_F(FitCli, VerboseGivesAicBicAndResidualsLabelledByPoint) {
+  const std::string csv = SyntheticCsv(5);
+  const Result r = Run("--data " + csv + " --laws mu_d -v");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string& o = r.out;
+  int n = 0, p = 0;
+  double chi2 = NAN, aic = NAN, bic = NAN;
+  ASSERT_EQ(std::sscanf(o.c_str() + o.find("  n = "), "  n = %d points, p = %d", &n, &p), 2) << o;
+  ASSERT_EQ(std::sscanf(o.c_str() + o.find("  chi2 = "), "  chi2 = %lf", &chi2), 1) << o;
+  ASSERT_NE(o.find("  AIC = "), std::string::npos) << o;
+  ASSERT_EQ(std::sscanf(o.c_str() + o.find("  AIC = "), "  AIC = %lf, BIC = %lf", &aic, &bic), 2) << o;
+  const double base = n * std::log(chi2 / n);
+  EXPECT_NEAR(aic, base + 2 * p, 1e-3 * std::abs(aic) + 1e-3);
+  EXPECT_NEAR(bic, base + std::log(double(n)) * p, 1e-3 * std::abs(bic) + 1e-3);
+
+  std::map<std::string, double> theta;
+  for (const char* name : {"mu0", "mu2", "I0"}) {
+    const auto at = o.find("\n  " + std::string(name) + " ");
+    ASSERT_NE(at, std::string::npos) << name;
+    theta[name] = std::strtod(o.c_str() + at + 3 + std::string(name).size(), nullptr);
+  }
+  const Dataset ds = ReadDataset(csv);
+  std::map<int, std::size_t> row_of_line;
+  for (std::size_t row = 0; row < ds.rows(); ++row) row_of_line[ds.row_line[row]] = row;
+  std::istringstream lines(o.substr(o.find("residuals (y - model)/sigma:")));
+  std::string line;
+  int labelled = 0;
+  while (std::getline(lines, line)) {
+    const auto colon = line.find(csv + ":");
+    if (colon == std::string::npos) continue;
+    std::istringstream fields(line.substr(colon + csv.size() + 1));
+    int at = 0;
+    double I = NAN, C = NAN, K = NAN, res = NAN;
+    ASSERT_TRUE(fields >> at >> I >> C >> K >> res) << line;
+    ASSERT_EQ(row_of_line.count(at), 1u) << line;
+    const std::size_t row = row_of_line[at];
+    EXPECT_NEAR(I, ds.Column("I")[row], 1e-3 * I) << line;
+    EXPECT_EQ(C, 0) << "mu_d is fitted on C = 0: " << line;
+    EXPECT_NEAR(K, ds.Column("K")[row], 1e-2 * K) << line;
+    const double model = theta["mu0"] + (theta["mu2"] - theta["mu0"]) / (1 + theta["I0"] / ds.Column("I")[row]);
+    EXPECT_NEAR(res, (ds.Column("mu")[row] - model) / ds.Column("mu_se")[row], 2e-3 * std::abs(res) + 2e-3) << line;
+    ++labelled;
+  }
+  EXPECT_EQ(labelled, n) << o;
 }
