@@ -225,6 +225,9 @@ void AddIoOptions(po::options_description& io, granrheo::app::SimulateRequest& r
        "uninterrupted run at the same --threads)")
       ("checkpoint", po::value(&request.checkpoint_path),
        "checkpoint file (default: beside --out, run.h5 -> run.ckpt.h5; else beside --csv); removed when the run succeeds")
+      ("log", po::value(&request.log_path),
+       "the run's log, appended: command, version, progress, thermo, summary (default: beside --out, run.h5 -> "
+       "run.log; else beside --csv); '-': on stdout, as a sweep's cases write it into DIR/logs/")
       ("checkpoint-every", po::value(&request.checkpoint_every_seconds)->default_value(request.checkpoint_every_seconds, format::Sig(request.checkpoint_every_seconds)),
        "write the checkpoint every this many seconds of wall time (0 = only on SIGINT/SIGTERM)")
       ("checkpoint-strain", po::value(&request.checkpoint_every_strain)->default_value(request.checkpoint_every_strain, format::Sig(request.checkpoint_every_strain)),
@@ -282,9 +285,9 @@ int granrheo::app::ParseSimulateOptions(int argc, char** argv, SimulateRequest& 
     // flag: `--csv --dry-run` ran the whole simulation and wrote the CSV
     // '--dry-run' (found by tests/fuzz/fuzz_simulate_cli.cpp). A file name
     // starting with '-' is written ./-name.
-    for (const char* name : {"out", "csv", "config", "checkpoint", "coulomb-base", "se-method"})
+    for (const char* name : {"out", "csv", "config", "checkpoint", "log", "coulomb-base", "se-method"})
       if (vm.count(name) && !vm[name].defaulted())
-        if (const auto& v = vm[name].as<std::string>(); !v.empty() && v[0] == '-')
+        if (const auto& v = vm[name].as<std::string>(); !v.empty() && v[0] == '-' && !(v == "-" && name == std::string("log")))
           return BadInput(std::string("--") + name + " '" + v + "': a value is expected, not an option" +
                           (std::string(name) == "coulomb-base" || std::string(name) == "se-method"
                                ? ""

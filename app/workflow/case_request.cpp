@@ -63,6 +63,7 @@ std::vector<std::string> CaseWords(const CaseRequest& r) {
     if (!path->empty()) w.insert(w.end(), {flag, *path});
   if (!r.checkpoint_path.empty() && r.checkpoint_path != DefaultCheckpointPath(r))
     w.insert(w.end(), {"--checkpoint", r.checkpoint_path});
+  if (!r.log_path.empty() && r.log_path != DefaultLogPath(r)) w.insert(w.end(), {"--log", r.log_path});
   for (const auto& [flag, v, dv] :
        {std::tuple{"--checkpoint-every", r.checkpoint_every_seconds, d.checkpoint_every_seconds},
         std::tuple{"--checkpoint-strain", r.checkpoint_every_strain, d.checkpoint_every_strain},

@@ -23,6 +23,8 @@ struct CaseRequest {
   bool quiet = false, dry_run = false;
   // Checkpoints (default path beside the outputs, see DefaultCheckpointPath),
   // the log beside the outputs, and progress lines when stdout is no terminal.
+  // log_path kLogOnStdout: the log's lines on stdout (a sweep's case, whose
+  // stdout and stderr the runner keeps in DIR/logs/<case>.log: one log).
   std::string checkpoint_path, log_path;
   bool resume = false;
   double checkpoint_every_seconds = 300, checkpoint_every_strain = 0;
@@ -36,6 +38,8 @@ struct CaseRequest {
   // app::SimulateWords gives for a request built in code (a sweep's case).
   std::string command_line;
 };
+
+inline constexpr const char* kLogOnStdout = "-";
 
 // Where a case keeps its checkpoint and its log when not told otherwise:
 // beside out_path (run.h5 -> run.ckpt.h5, run.log), else beside csv_path

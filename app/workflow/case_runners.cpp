@@ -26,7 +26,8 @@ namespace {
 
 
 // Each case in a child process `granrheo simulate ...` (this very binary),
-// its stdout and stderr in DIR/logs/<case>.log.
+// its stdout and stderr appended to DIR/logs/<case>.log (a resumed case
+// keeps its earlier attempts above), which is the case's one log (--log -).
 class ProcessRunner : public CaseRunner {
  public:
   ProcessRunner(const std::vector<SweepCase>& cases, std::size_t jobs, fs::path log_dir)
@@ -53,7 +54,7 @@ class ProcessRunner : public CaseRunner {
     const pid_t pid = ::fork();
     if (pid < 0) throw std::runtime_error("fork failed for case " + cases_[k].name);
     if (pid == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       if (fd >= 0) {
         ::dup2(fd, STDOUT_FILENO);
         ::dup2(fd, STDERR_FILENO);
@@ -164,7 +165,7 @@ void RunMpiWorker(const std::vector<SweepCase>& cases, const fs::path& log_dir,
     std::cout << std::flush;
     std::cerr << std::flush;
     const int saved_out = ::dup(STDOUT_FILENO), saved_err = ::dup(STDERR_FILENO);
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (fd >= 0) {
       ::dup2(fd, STDOUT_FILENO);
       ::dup2(fd, STDERR_FILENO);

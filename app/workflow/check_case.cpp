@@ -108,14 +108,14 @@ std::string CheckWarmStart(const CaseRequest& request) {
 // The checkpoint and the log, beside the outputs unless given.
 std::string CheckCheckpointAndLog(CaseRequest& request) {
   if (request.checkpoint_path.empty()) request.checkpoint_path = DefaultCheckpointPath(request);
-  request.log_path = DefaultLogPath(request);
+  if (request.log_path.empty()) request.log_path = DefaultLogPath(request);
   if (!request.checkpoint_path.empty()) {
     if (const std::string bad = CheckOutputPath("--checkpoint", request.checkpoint_path); !bad.empty()) return bad;
   } else if (request.resume) {
     return "--resume: nothing to resume from (give --out, --csv or --checkpoint)";
   }
-  if (!request.log_path.empty()) {
-    if (const std::string bad = CheckOutputPath("log file", request.log_path); !bad.empty()) return bad;
+  if (!request.log_path.empty() && request.log_path != kLogOnStdout) {
+    if (const std::string bad = CheckOutputPath("--log", request.log_path); !bad.empty()) return bad;
   }
   return "";
 }

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <memory>
 #include <optional>
 
@@ -31,31 +32,39 @@ class CaseLog {
  public:
   bool Open(const std::string& path) {
     if (path.empty()) return true;
-    out_.open(path, std::ios::app);
-    return out_.is_open();
+    if (path == kLogOnStdout) {
+      on_stdout_ = true;
+      return true;
+    }
+    file_.open(path, std::ios::app);
+    return file_.is_open();
   }
   void Line(const std::string& text) {
-    if (!out_) return;
-    out_ << text;
-    if (text.empty() || text.back() != '\n') out_ << '\n';
-    out_.flush();
+    std::ostream& out = on_stdout_ ? std::cout : file_;
+    if (!out || (!on_stdout_ && !file_.is_open())) return;
+    out << text;
+    if (text.empty() || text.back() != '\n') out << '\n';
+    out.flush();
   }
+  // The log is stdout, where the user's lines already go (and stderr beside it).
+  bool SharesUserOutput() const { return on_stdout_; }
 
  private:
-  std::ofstream out_;
+  std::ofstream file_;
+  bool on_stdout_ = false;
 };
 
-// A line for the user and the log.
+// A line for the user and the log (once, when the log is stdout).
 struct Say {
   const CaseIo& io;
   CaseLog& log;
   void Out(const std::string& line) const {
     io.out(line);
-    log.Line(line);
+    if (!log.SharesUserOutput()) log.Line(line);
   }
   void Err(const std::string& line) const {
     io.err(line);
-    log.Line(line);
+    if (!log.SharesUserOutput()) log.Line(line);
   }
 };
 
@@ -342,7 +351,10 @@ CaseOutcome RunCase(CaseRequest request, const CaseIo& io) {
     io.err("cannot open the log '" + request.log_path + "'");
     return {2, ""};
   }
-  const Say say{io, log};
+  // A log on stdout carries the thermo and progress lines itself (quiet or not).
+  CaseIo shown = io;
+  if (log.SharesUserOutput()) shown.thermo = shown.progress_line = nullptr;
+  const Say say{shown, log};
   log.Line("=== " + dem::io::UtcNow() + " " + request.command_line);
   log.Line(std::string("granrheo ") + kVersion + " (" + kGitDescribe + ")");
   if (request.out_path.empty() && request.csv_path.empty())

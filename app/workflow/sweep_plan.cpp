@@ -110,6 +110,7 @@ RunPlan PlanRuns(const std::vector<SweepCase>& cases, const std::vector<std::siz
 CaseRequest RequestToRun(const SweepCase& c, const std::vector<SweepCase>& cases) {
   CaseRequest r = c.request;
   r.quiet = true;
+  r.log_path = kLogOnStdout;  // the runner keeps stdout and stderr in DIR/logs/<case>.log
   std::error_code ec;
   if (!r.checkpoint_path.empty() && fs::exists(r.checkpoint_path, ec)) r.resume = true;
   if (c.donor && fs::exists(cases[*c.donor].file, ec)) r.warm_start_path = cases[*c.donor].file.string();

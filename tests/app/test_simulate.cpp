@@ -301,6 +301,31 @@ TEST_F(Simulate, HelpNamesThePaperValues) {
   EXPECT_NE(r.out.find("PAPER: 15"), std::string::npos);
 }
 
+// --log chooses the log (LAMMPS's -log); '-' puts its lines on stdout, once
+// each, with the summary not doubled; a directory for it is refused naming --log.
+TEST_F(Simulate, LogGoesWhereToldAndDashIsStdout) {
+  const std::string run = "--grains 100 --strain 0.5 --I 0.3 --threads 1 --min-transient-strain 0.2 --out run.h5";
+  Result r = Run(run + " --log here.log");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Left(), (std::vector<std::string>{"here.log", "run.h5"}));
+  EXPECT_NE(Slurp(dir_ / "work" / "here.log").find("=== "), std::string::npos);
+  fs::remove(dir_ / "work" / "run.h5");
+  r = Run(run + " --log -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Left(), (std::vector<std::string>{"here.log", "run.h5"}));
+  EXPECT_EQ(r.out.find("=== "), 0u) << r.out;
+  const auto first = r.out.find("steady shear: ");
+  ASSERT_NE(first, std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("steady shear: ", first + 1), std::string::npos) << "the summary twice:\n" << r.out;
+  const auto header = r.out.find("thermo         step");
+  ASSERT_NE(header, std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("thermo         step", header + 1), std::string::npos) << "the thermo table twice:\n" << r.out;
+  fs::create_directories(dir_ / "work" / "adir");
+  r = Run(run + " --log adir");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--log"), std::string::npos) << r.err;
+}
+
 // A short real run from a config file plus flags: files appear, the scene in
 // the HDF5 file is the merged one, and the CSV row matches /measurements.
 TEST_F(Simulate, ShortRunWritesBothFiles) {

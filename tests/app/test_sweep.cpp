@@ -142,7 +142,20 @@ TEST_F(Sweep, AnInterruptedCaseIsResumedFromItsCheckpoint) {
   ASSERT_TRUE(fs::exists(dir_ / "s" / "I0.1_C0_K0.001_s3.ckpt.h5")) << Err();
   ASSERT_EQ(Run(grid + " --dir s" + opts), 0) << Err();
   EXPECT_FALSE(fs::exists(dir_ / "s" / "I0.1_C0_K0.001_s3.ckpt.h5"));
-  EXPECT_NE(Slurp(dir_ / "s" / "I0.1_C0_K0.001_s3.log").find("resuming from"), std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "s" / "logs" / "I0.1_C0_K0.001_s3.log").find("resuming from"), std::string::npos);
+  // One log per case (issue 21): the runner's DIR/logs/<case>.log, which
+  // holds the case's own log lines once each; none beside the run file.
+  EXPECT_FALSE(fs::exists(dir_ / "r" / "I0.1_C0_K0.001_s3.log"));
+  const std::string log = Slurp(dir_ / "r" / "logs" / "I0.1_C0_K0.001_s3.log");
+  const auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = log.find(what); at != std::string::npos; at = log.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("=== "), 1u) << log;          // the header: command line and time
+  EXPECT_EQ(count("steady shear: "), 1u) << log;  // the summary, once
+  EXPECT_EQ(count("\nwrote "), 1u) << log;
+  EXPECT_GE(count("\nthermo "), 2u) << log;      // the thermo table reaches it
   const auto r = Lines(Csv("r")), s = Lines(Csv("s"));
   ASSERT_EQ(r.size(), 2u);
   EXPECT_EQ(r, s);
