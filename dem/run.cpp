@@ -57,15 +57,32 @@ std::string Pm(const char* name, const Estimate& e) {
   return buf;
 }
 
-// A frame at every multiple of frame_every_strain the series has reached
-// (strain counted from the start of shear, as the samples').
-void KeepFrameIfDue(const Simulation& sim, const RunOptions& o, RunLoopState& st) {
-  if (!(o.frame_every_strain > 0)) return;
+// Whether a frame is due at the series' latest sample: a multiple of
+// frame_every_strain reached (strain counted from the start of shear, as the
+// samples'). Moves next_frame past it.
+bool FrameDue(const RunOptions& o, RunLoopState& st) {
+  if (!(o.frame_every_strain > 0)) return false;
   const double strain = st.samples.back().strain - st.base_strain;
-  if (strain < st.next_frame - 0.5 * o.sample_strain) return;
-  st.frames.push_back(io::CaptureFrame(sim.engine(), sim.strain(), sim.time()));
+  if (strain < st.next_frame - 0.5 * o.sample_strain) return false;
   while (st.next_frame <= strain + 0.5 * o.sample_strain) st.next_frame += o.frame_every_strain;
+  return true;
 }
+
+void KeepFrameIfDue(const Simulation& sim, const RunOptions& o, RunLoopState& st) {
+  if (FrameDue(o, st)) st.frames.push_back(io::CaptureFrame(sim.engine(), sim.strain(), sim.time()));
+}
+
+// The loop state at a run's first sample (st.samples holds it alone).
+void StartLoop(const RunOptions& o, RunLoopState& st) {
+  st.base_strain = st.samples.front().strain;  // 0 after Prepare()
+  st.next_check = st.base_strain + o.check_strain;
+  st.planned = st.base_strain + std::max(o.steady.min_transient_strain, 0.0) + o.window_strain;
+  st.steady_strain = o.steady.min_transient_strain;
+  st.next_frame = 0;
+}
+
+// Fewest samples before the steady start is first detected.
+std::size_t MinForMser(const RunOptions& o) { return 4 * static_cast<std::size_t>(std::max(1, o.steady.batch_size)); }
 
 }  // namespace
 
@@ -218,11 +235,7 @@ std::shared_ptr<Simulation> StartRun(const Scene& scene, const RunControl& contr
       static_cast<std::size_t>((o.window_strain + 2 * o.steady.min_transient_strain) / o.sample_strain) + 2;
   st.samples.reserve(expected);
   st.samples.push_back(sim->Observe());
-  st.base_strain = st.samples.front().strain;  // 0 after Prepare()
-  st.next_check = st.base_strain + o.check_strain;
-  st.planned = st.base_strain + std::max(o.steady.min_transient_strain, 0.0) + o.window_strain;
-  st.steady_strain = o.steady.min_transient_strain;
-  st.next_frame = 0;
+  StartLoop(o, st);
   KeepFrameIfDue(*sim, o, st);
   return sim;
 }
@@ -301,6 +314,7 @@ void ReportProgress(const RunOptions& run_options, double strain, const Simulati
 // The last frame, the series and frames into the result, the analysis.
 void FinishRun(std::shared_ptr<Simulation> sim, RunLoopState& st, const RunClock& clock, RunResult& r) {
   const RunOptions& o = r.options;
+  r.loop_frames = st.frames.size();  // the end frame below is not the loop's
   if (!r.interrupted && o.frame_every_strain > 0 && (st.frames.empty() || st.frames.back().strain != sim->strain()))
     st.frames.push_back(io::CaptureFrame(sim->engine(), sim->strain(), sim->time()));
   r.target_window_strain = st.target_window;
@@ -308,6 +322,10 @@ void FinishRun(std::shared_ptr<Simulation> sim, RunLoopState& st, const RunClock
   r.frames = std::move(st.frames);
   if (!r.interrupted) AnalyzeRun(r);
   r.wall_seconds = clock.earlier_seconds + Seconds(clock.t0);
+  st.samples.clear();
+  st.frames.clear();
+  r.final_loop = std::move(st);
+  r.final_loop.elapsed_seconds = r.wall_seconds;
   r.steps = sim->steps();
   r.neighbour_rebuilds = sim->neighbour_rebuilds();
   r.simulation = std::move(sim);
@@ -339,7 +357,7 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
   clock.session_start_strain = st.samples.back().strain - st.base_strain;
   clock.last_checkpoint_time = r.resumed ? clock.t_shear : clock.t0;
   clock.last_checkpoint_strain = clock.session_start_strain;
-  const std::size_t min_for_mser = 4 * static_cast<std::size_t>(std::max(1, o.steady.batch_size));
+  const std::size_t min_for_mser = MinForMser(o);
   for (;;) {
     if (CheckpointOrStop(control, *sim, st, clock, r)) break;
     sim->Advance(o.sample_strain);
@@ -351,6 +369,30 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
   }
   FinishRun(std::move(sim), st, clock, r);
   return r;
+}
+
+LoopReplay ReplayRunLoop(const RunOptions& o, const std::vector<Sample>& samples) {
+  if (samples.empty()) throw std::invalid_argument("ReplayRunLoop: no samples");
+  if (std::string why; !o.IsValid(&why)) throw std::invalid_argument(why);
+  LoopReplay out;
+  RunLoopState& st = out.state;
+  st.samples.reserve(samples.size());
+  st.samples.push_back(samples.front());
+  StartLoop(o, st);
+  out.frames_due += FrameDue(o, st);
+  const std::size_t min_for_mser = MinForMser(o);
+  RunResult scratch;  // WindowComplete's stopped_on_target
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    st.samples.push_back(samples[k]);
+    out.frames_due += FrameDue(o, st);
+    if (WindowComplete(o, st.samples.back().strain - st.base_strain, min_for_mser, st, scratch)) {
+      out.stop_index = k;
+      out.stopped_on_target = scratch.stopped_on_target;
+      return out;
+    }
+  }
+  out.stop_index = samples.size();
+  return out;
 }
 
 std::string RunResult::Summary() const {

@@ -79,6 +79,22 @@ struct RunOptions {
   bool IsValid(std::string* why) const;
 };
 
+// Everything the run loop carries from one sample to the next besides the
+// Simulation's own state. A run continued from a Simulation::Load() and this
+// ends bit-identically to one that was never stopped (same thread count).
+struct RunLoopState {
+  std::vector<Sample> samples;  // the series so far, from the start of shear
+  double base_strain = 0;       // strain of samples.front()
+  double next_check = 0;        // next steady-state re-detection
+  double planned = 0;           // current estimate of the final strain
+  double steady_strain = 0;     // current estimate of the steady start
+  double prepare_seconds = 0;   // wall time, for the record only
+  double elapsed_seconds = 0;   // wall time of the run so far (all sessions)
+  std::vector<io::SnapshotFrame> frames;  // kept so far (RunOptions::frame_every_strain)
+  double next_frame = 0;        // strain of the next frame
+  double target_window = 0;     // committed window of the SE targets (0: none yet)
+};
+
 struct RunResult {
   Scene scene;
   SimulationOptions simulation_options;  // as used (profile_bins filled in)
@@ -108,6 +124,12 @@ struct RunResult {
   // The final state, for RunFile output (Simulation::Save). Null when the
   // result was not produced by RunSteadyShear.
   std::shared_ptr<const Simulation> simulation;
+  // The loop's state after the last sample, for the run file's /loop, from
+  // which `simulate --extend` goes on. Its samples and frames are left out:
+  // they are `samples` and the first `loop_frames` of `frames` (the end frame
+  // the run adds is not the loop's). elapsed_seconds = wall_seconds.
+  RunLoopState final_loop;
+  std::size_t loop_frames = 0;
 
   // RunControl::stop was raised: the run ended early at `interrupted_strain`
   // after a checkpoint; samples hold the series so far, nothing is analysed.
@@ -120,22 +142,6 @@ struct RunResult {
   double resumed_strain = 0;     // ... at this strain
 
   std::string Summary() const;  // a few readable lines
-};
-
-// Everything the run loop carries from one sample to the next besides the
-// Simulation's own state. A run continued from a Simulation::Load() and this
-// ends bit-identically to one that was never stopped (same thread count).
-struct RunLoopState {
-  std::vector<Sample> samples;  // the series so far, from the start of shear
-  double base_strain = 0;       // strain of samples.front()
-  double next_check = 0;        // next steady-state re-detection
-  double planned = 0;           // current estimate of the final strain
-  double steady_strain = 0;     // current estimate of the steady start
-  double prepare_seconds = 0;   // wall time, for the record only
-  double elapsed_seconds = 0;   // wall time of the run so far (all sessions)
-  std::vector<io::SnapshotFrame> frames;  // kept so far (RunOptions::frame_every_strain)
-  double next_frame = 0;        // strain of the next frame
-  double target_window = 0;     // committed window of the SE targets (0: none yet)
 };
 
 // SE targets: fewest effective samples the committed window must hold.
@@ -192,6 +198,22 @@ RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation
                          const RunOptions& run_options);
 RunResult RunSteadyShear(const Scene& scene, const SimulationOptions& simulation_options,
                          const RunOptions& run_options, const RunControl& control);
+
+// The run loop's decisions replayed over a series, without a simulation:
+// each sample from the first in turn, as RunSteadyShear takes it with
+// options `o` (frames due, steady-state checks, the stopping rule). Over a
+// run's own series it ends in that run's loop state; over it with a longer
+// window it gives the state that longer run had at the same sample, from
+// which it goes on (simulate --extend, app/workflow/extend_run.hpp).
+struct LoopReplay {
+  RunLoopState state;          // after the last sample taken (frames: none kept)
+  std::size_t frames_due = 0;  // frames the loop kept over those samples
+  // The sample at which the loop stops; samples.size() when it goes on.
+  std::size_t stop_index = 0;
+  bool stopped_on_target = false;  // ... at the window the SE targets asked for
+};
+// Throws std::invalid_argument when `samples` is empty or `o` is not valid.
+LoopReplay ReplayRunLoop(const RunOptions& o, const std::vector<Sample>& samples);
 
 // The analysis part of RunSteadyShear, for a series already in hand: detects
 // the steady start and computes the measurements. `result.samples`,

@@ -26,16 +26,9 @@ void WriteCheckpoint(const std::filesystem::path& path, const Scene& scene, cons
     H5::Group rg = file.createGroup("/run");
     WriteParameterGroups(sg, rg, scene, SimulationOptionsAsUsed(scene, simulation, run), run);
     H5::Group lg = file.createGroup("/loop");
-    h5::WriteScalar(lg, "base_strain", loop.base_strain);
-    h5::WriteScalar(lg, "next_check", loop.next_check);
-    h5::WriteScalar(lg, "planned", loop.planned);
-    h5::WriteScalar(lg, "steady_strain", loop.steady_strain);
-    h5::WriteScalar(lg, "target_window", loop.target_window);
-    h5::WriteScalar(lg, "prepare_seconds", loop.prepare_seconds);
-    h5::WriteScalar(lg, "elapsed_seconds", loop.elapsed_seconds);
+    WriteLoopScalars(lg, loop);
     H5::Group ts = lg.createGroup("timeseries");
     WriteTimeSeriesGroup(ts, loop.samples);
-    h5::WriteScalar(lg, "next_frame", loop.next_frame);
     H5::Group fg = lg.createGroup("frames");
     WriteFrames(fg, loop.frames);
     H5::Group st = file.createGroup("/state");
@@ -80,21 +73,11 @@ Checkpoint ReadCheckpoint(const std::filesystem::path& path, const Scene& scene,
     H5::H5File file(path.string(), H5F_ACC_RDONLY);
     c.command_line = h5::ReadString(file.openGroup("/"), "command_line");
     const H5::Group lg = file.openGroup("/loop");
-    c.loop.base_strain = h5::ReadScalar<double>(lg, "base_strain");
-    c.loop.next_check = h5::ReadScalar<double>(lg, "next_check");
-    c.loop.planned = h5::ReadScalar<double>(lg, "planned");
-    c.loop.steady_strain = h5::ReadScalar<double>(lg, "steady_strain");
-    // Checkpoints from before the two-stage SE targets: no window committed yet.
-    if (lg.nameExists("target_window")) c.loop.target_window = h5::ReadScalar<double>(lg, "target_window");
-    c.loop.prepare_seconds = h5::ReadScalar<double>(lg, "prepare_seconds");
-    c.loop.elapsed_seconds = h5::ReadScalar<double>(lg, "elapsed_seconds");
+    ReadLoopScalars(lg, c.loop);
     c.loop.samples = ReadTimeSeriesGroup(lg.openGroup("timeseries"));
     if (c.loop.samples.empty()) throw std::runtime_error("the time series is empty");
-    // Checkpoints written before frames existed have neither.
-    if (lg.nameExists("frames")) {
-      c.loop.next_frame = h5::ReadScalar<double>(lg, "next_frame");
-      c.loop.frames = ReadFrames(lg.openGroup("frames"), "/loop/frames");
-    }
+    // Checkpoints written before frames existed have none.
+    if (lg.nameExists("frames")) c.loop.frames = ReadFrames(lg.openGroup("frames"), "/loop/frames");
     c.simulation = std::make_shared<Simulation>(scene, SimulationOptionsAsUsed(scene, simulation, run));
     c.simulation->Load(file.openGroup("/state"));
   } catch (const H5::Exception& e) {

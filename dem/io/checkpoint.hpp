@@ -5,9 +5,11 @@
 //   /             attributes: format ("granrheo-checkpoint"), format_version,
 //                 granrheo_version, git_describe, created_utc, command_line
 //   /scene, /run  the request's parameters, as in the run file (run_file.hpp)
-//   /loop         attributes: base_strain, next_check, planned, steady_strain,
-//                 prepare_seconds, elapsed_seconds; /loop/timeseries: the
-//                 series so far (every Sample field, lossless)
+//   /loop         scalars (io::WriteLoopScalars): base_strain, next_check,
+//                 planned, steady_strain, target_window, prepare_seconds,
+//                 elapsed_seconds, next_frame; /loop/timeseries: the series so
+//                 far (every Sample field, lossless); /loop/frames: the frames
+//                 kept so far
 //   /state        Simulation::Save()
 //
 // Written to a temp file beside `path`, flushed to disk and renamed, so a

@@ -296,6 +296,99 @@ void WriteParameterGroups(H5::Group& scene_group, H5::Group& run_group, const Sc
 
 void WriteTimeSeriesGroup(H5::Group& group, const std::vector<Sample>& samples) { WriteTimeSeries(group, samples); }
 
+void WriteLoopScalars(H5::Group& g, const RunLoopState& loop) {
+  h5::WriteScalar(g, "base_strain", loop.base_strain);
+  h5::WriteScalar(g, "next_check", loop.next_check);
+  h5::WriteScalar(g, "planned", loop.planned);
+  h5::WriteScalar(g, "steady_strain", loop.steady_strain);
+  h5::WriteScalar(g, "target_window", loop.target_window);
+  h5::WriteScalar(g, "prepare_seconds", loop.prepare_seconds);
+  h5::WriteScalar(g, "elapsed_seconds", loop.elapsed_seconds);
+  h5::WriteScalar(g, "next_frame", loop.next_frame);
+}
+
+void ReadLoopScalars(const H5::Group& g, RunLoopState& loop) {
+  loop.base_strain = h5::ReadScalar<double>(g, "base_strain");
+  loop.next_check = h5::ReadScalar<double>(g, "next_check");
+  loop.planned = h5::ReadScalar<double>(g, "planned");
+  loop.steady_strain = h5::ReadScalar<double>(g, "steady_strain");
+  // Checkpoints from before the two-stage SE targets: no window committed yet.
+  if (g.nameExists("target_window")) loop.target_window = h5::ReadScalar<double>(g, "target_window");
+  loop.prepare_seconds = h5::ReadScalar<double>(g, "prepare_seconds");
+  loop.elapsed_seconds = h5::ReadScalar<double>(g, "elapsed_seconds");
+  // Checkpoints from before frames existed.
+  if (g.nameExists("next_frame")) loop.next_frame = h5::ReadScalar<double>(g, "next_frame");
+}
+
+void RequireFinishedState(const std::filesystem::path& path) {
+  const bool has = WithFile(path, "/state and /loop",
+                            [](H5::H5File& file) { return file.nameExists("/state") && file.nameExists("/loop"); });
+  if (has) return;
+  std::string made_by;
+  try {
+    made_by = ReadStringAttribute(path, "/", "command_line");
+  } catch (const std::exception&) {
+  }
+  std::string why = "run file '";
+  why += path.string();
+  why += "' holds no final state to go on from (/state and /loop): it was written by a granrheo from before "
+         "'simulate --extend'";
+  if (!made_by.empty()) why += "; remake it with this version: " + made_by;
+  throw NoFinishedState(why);
+}
+
+namespace {
+
+// A run file's root or /run string attribute, or `fallback` when absent.
+std::string StringOr(const H5::Group& g, const std::string& name, const std::string& fallback) {
+  if (!g.attrExists(name)) return fallback;
+  H5::Attribute a = g.openAttribute(name);
+  h5::CheckOneValue(a, name);
+  std::string v;
+  a.read(a.getStrType(), v);
+  return v;
+}
+
+// /loop, the frames it kept, the records of the commands that made the file.
+void ReadFinishedRecords(H5::H5File& file, FinishedRun& f) {
+  const H5::Group lg = file.openGroup("/loop");
+  ReadLoopScalars(lg, f.loop);
+  f.frames_kept = static_cast<std::size_t>(h5::ReadScalar<std::int64_t>(lg, "frames_kept"));
+  if (f.frames_kept > 0) {
+    std::vector<SnapshotFrame> frames = ReadFrames(file.openGroup("/frames"), "/frames");
+    if (frames.size() < f.frames_kept) throw std::runtime_error("/loop/frames_kept is more than /frames holds");
+    frames.resize(f.frames_kept);
+    f.loop.frames = std::move(frames);
+  }
+  const H5::Group root = file.openGroup("/"), run = file.openGroup("/run");
+  f.command_line = StringOr(root, "command_line", "");
+  f.command_history = StringOr(root, "command_history", f.command_line);
+  f.warm_start = StringOr(run, "warm_start", "");
+  if (run.attrExists("extended_by")) {
+    const H5::Attribute a = run.openAttribute("extended_by");
+    h5::CheckOneValue(a, "extended_by");
+    a.read(H5::PredType::NATIVE_DOUBLE, &f.extended_by);
+  }
+}
+
+}  // namespace
+
+FinishedRun ReadFinishedRun(const std::filesystem::path& path) {
+  RequireFinishedState(path);
+  FinishedRun f;
+  f.params = ReadRunParameters(path);
+  f.samples = ReadSamples(path);
+  if (f.samples.empty()) throw std::runtime_error("run file '" + path.string() + "': /timeseries is empty");
+  WithFile(path, "/loop", [&](H5::H5File& file) {
+    ReadFinishedRecords(file, f);
+    const RunParameters& p = f.params;
+    f.simulation = std::make_shared<Simulation>(p.scene, SimulationOptionsAsUsed(p.scene, p.simulation, p.run));
+    f.simulation->Load(file.openGroup("/state"));
+    return 0;
+  });
+  return f;
+}
+
 std::vector<Sample> ReadTimeSeriesGroup(const H5::Group& group) {
   std::vector<Sample> samples;
   for (const auto& f : kSampleFields) {
@@ -344,10 +437,13 @@ void WriteRunFile(const std::filesystem::path& path, const RunResult& r, const R
       AttrStr(root, "git_describe", granrheo::kGitDescribe);
       AttrStr(root, "created_utc", UtcNow());
       AttrStr(root, "command_line", options.command_line);
+      AttrStr(root, "command_history",
+              options.command_history.empty() ? options.command_line : options.command_history);
       H5::Group scene = file.createGroup("/scene");
       H5::Group run = file.createGroup("/run");
       WriteParameterGroups(scene, run, r.scene, r.simulation_options, r.options);
       WriteRunOutcome(run, r);
+      Attr(run, "extended_by", options.extended_by);
       WriteTimeSeries(file.createGroup("/timeseries"), r.samples);
       WriteSteady(file.createGroup("/steady"), r.measurements);
       WriteMeasurements(file.createGroup("/measurements"), r.measurements);
@@ -358,6 +454,10 @@ void WriteRunFile(const std::filesystem::path& path, const RunResult& r, const R
       if (options.save_state) {
         H5::Group state = file.createGroup("/state");
         options.save_state(state);
+        // The loop beside the state: both are what an extension goes on from.
+        H5::Group loop = file.createGroup("/loop");
+        WriteLoopScalars(loop, r.final_loop);
+        h5::WriteScalar<std::int64_t>(loop, "frames_kept", static_cast<std::int64_t>(r.loop_frames));
       }
       file.close();
     }
