@@ -313,11 +313,12 @@ void ReadLoopScalars(const H5::Group& g, RunLoopState& loop) {
   loop.planned = h5::ReadScalar<double>(g, "planned");
   loop.steady_strain = h5::ReadScalar<double>(g, "steady_strain");
   // Checkpoints from before the two-stage SE targets: no window committed yet.
-  if (g.nameExists("target_window")) loop.target_window = h5::ReadScalar<double>(g, "target_window");
+  // (An attribute: nameExists() looks for links only, so it never found it.)
+  if (g.attrExists("target_window")) loop.target_window = h5::ReadScalar<double>(g, "target_window");
   loop.prepare_seconds = h5::ReadScalar<double>(g, "prepare_seconds");
   loop.elapsed_seconds = h5::ReadScalar<double>(g, "elapsed_seconds");
   // Checkpoints from before frames existed.
-  if (g.nameExists("next_frame")) loop.next_frame = h5::ReadScalar<double>(g, "next_frame");
+  if (g.attrExists("next_frame")) loop.next_frame = h5::ReadScalar<double>(g, "next_frame");
 }
 
 void RequireFinishedState(const std::filesystem::path& path) {

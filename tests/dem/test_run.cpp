@@ -6,11 +6,13 @@
 #include <H5Cpp.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 
 #include <gtest/gtest.h>
 
+#include "dem/io/checkpoint.hpp"
 #include "dem/io/measurements_csv.hpp"
 #include "dem/io/run_file.hpp"
 #include "dem/run.hpp"
@@ -226,4 +228,76 @@ TEST(Run, SameSeedAndThreadsReproduce) {
   other.seed += 1;
   const auto c = gd::RunSteadyShear(other, OneThread(), opt);
   EXPECT_NE(a.samples.back().sxy, c.samples.back().sxy);  // the seed matters
+}
+
+// The loop replayed over a run's own series ends where the run did, in the
+// state the run file's /loop keeps (simulate --extend checks this before it
+// goes on); with a longer window it goes on past the end.
+TEST(Run, ReplayOfTheOwnSeriesEndsInTheRunsLoopState) {
+  auto opt = Short();
+  opt.check_strain = 0.37;  // checks off the planned end's grid
+  opt.frame_every_strain = 0.5;
+  const auto r = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+  const gd::LoopReplay own = gd::ReplayRunLoop(r.options, r.samples);
+  EXPECT_EQ(own.stop_index + 1, r.samples.size());
+  EXPECT_EQ(own.state.next_check, r.final_loop.next_check);
+  EXPECT_EQ(own.state.planned, r.final_loop.planned);
+  EXPECT_EQ(own.state.steady_strain, r.final_loop.steady_strain);
+  EXPECT_EQ(own.state.next_frame, r.final_loop.next_frame);
+  EXPECT_EQ(own.frames_due, r.loop_frames);
+  EXPECT_GT(r.loop_frames, 1u);
+  auto longer = r.options;
+  longer.window_strain += 1;
+  EXPECT_EQ(gd::ReplayRunLoop(longer, r.samples).stop_index, r.samples.size());
+
+  const fs::path h5 = fs::temp_directory_path() / ("granrheo_test_replay_" + std::to_string(::getpid()) + ".h5");
+  gd::io::RunFileOptions fo;
+  fo.save_state = [&](H5::Group& g) { r.simulation->Save(g); };
+  gd::io::WriteRunFile(h5, r, fo);
+  const gd::io::FinishedRun f = gd::io::ReadFinishedRun(h5);
+  EXPECT_EQ(f.samples.size(), r.samples.size());
+  EXPECT_EQ(f.frames_kept, r.loop_frames);
+  EXPECT_EQ(f.loop.frames.size(), r.loop_frames);
+  EXPECT_EQ(f.loop.next_check, r.final_loop.next_check);
+  EXPECT_EQ(f.params.run.window_strain, opt.window_strain);
+  EXPECT_EQ(f.simulation->steps(), r.steps);
+  fs::remove(h5);
+}
+
+// A run with SE targets interrupted after its pilot check resumes with the
+// window it committed to: the checkpoint keeps /loop target_window (it was
+// written but never read back, so the resumed run committed anew).
+TEST(Run, ResumeAfterThePilotKeepsTheCommittedTargetWindow) {
+  auto opt = Short();
+  opt.window_strain = 5;  // the committed window ends the run first
+  opt.target_mu_rel_se = 0.5;
+  opt.min_window_strain = 0.5;
+  const auto whole = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
+  ASSERT_TRUE(whole.stopped_on_target);
+  ASSERT_GT(whole.target_window_strain, 0);
+  const fs::path ckpt = fs::temp_directory_path() / ("granrheo_target_ckpt_" + std::to_string(::getpid()) + ".h5");
+  volatile std::sig_atomic_t stop = 0;
+  auto stopping = opt;
+  stopping.progress = [&](const gd::RunProgress& p) {
+    if (p.strain >= whole.steady_strain + opt.min_window_strain + 0.2) stop = 1;  // past the pilot
+  };
+  gd::RunControl control;
+  control.stop = &stop;
+  bool committed = false;
+  control.checkpoint = [&](const gd::Simulation& sim, const gd::RunLoopState& st) {
+    committed = st.target_window > 0;
+    gd::io::WriteCheckpoint(ckpt, SmallScene(), OneThread(), opt, sim, st, "test");
+  };
+  ASSERT_TRUE(gd::RunSteadyShear(SmallScene(), OneThread(), stopping, control).interrupted);
+  ASSERT_TRUE(committed) << "interrupted before the pilot";
+  gd::io::Checkpoint c = gd::io::ReadCheckpoint(ckpt, SmallScene(), OneThread(), opt);
+  fs::remove(ckpt);
+  EXPECT_EQ(c.loop.target_window, whole.target_window_strain);
+  gd::RunControl resume;
+  resume.resume_simulation = c.simulation;
+  resume.resume_state = c.loop;
+  const auto rest = gd::RunSteadyShear(SmallScene(), OneThread(), opt, resume);
+  ASSERT_EQ(rest.samples.size(), whole.samples.size());
+  EXPECT_EQ(rest.samples.back().strain, whole.samples.back().strain);
+  EXPECT_EQ(rest.measurements.mu.mean, whole.measurements.mu.mean);
 }
