@@ -28,6 +28,7 @@
 #include "app/commands.hpp"
 #include "app/simulate_request.hpp"
 #include "app/workflow/check_case.hpp"
+#include "app/workflow/extend_run.hpp"
 #include "app/workflow/run_case.hpp"
 #include "common/format.hpp"
 #include "dem/io/measurements_csv.hpp"
@@ -202,6 +203,21 @@ std::string SetParameters(const po::variables_map& vm, int argc, char** argv, co
   return "";
 }
 
+// --extend: the run file's parameters (any flag given must agree), with
+// --strain lengthened. "" or what is wrong.
+std::string ApplyExtension(const po::variables_map& vm, granrheo::app::SimulateRequest& request) {
+  if (!request.warm_start_path.empty())
+    return "--extend and --warm-start: an extension goes on from the run file's own final state";
+  const auto given = [&vm](const gd::ParameterRow& row) { return vm.count(row.flag) && !vm[row.flag].defaulted(); };
+  gd::RunParameters params;
+  if (std::string bad = granrheo::workflow::ExtensionParameters(request.out_path, request.extend_strain,
+                                                                 request.params, given, params);
+      !bad.empty())
+    return bad;
+  request.params = params;
+  return "";
+}
+
 void AddIoOptions(po::options_description& io, granrheo::app::SimulateRequest& request, std::string& config_path) {
   io.add_options()
       ("out", po::value(&request.out_path), "HDF5 run file to write (parameters, version, series, means, final state)")
@@ -220,6 +236,12 @@ void AddIoOptions(po::options_description& io, granrheo::app::SimulateRequest& r
        "INI file of the same options as 'name = value' (no leading --); flags given on the command line win")
       ("quiet", po::bool_switch(&request.quiet), "no progress on stderr (progress only shows on a terminal anyway)")
       ("dry-run", po::bool_switch(&request.dry_run), "check every option and output path, then exit 0 without running")
+      ("extend", po::value(&request.extend_strain),
+       "STRAIN: go on with the finished run file --out names as one run of --strain that much longer, and "
+       "rewrite it (atomically: the old file stays whole on failure or Ctrl-C; checkpoints and --resume work "
+       "as for any run). Its parameters are read from the file (a flag that differs is refused); its "
+       "/timeseries and /measurements are those of the run with --strain A+STRAIN, bit for bit at the same "
+       "--threads; /run extended_by and the root's command_history record it")
       ("resume", po::bool_switch(&request.resume),
        "continue the interrupted run from its checkpoint (same options; the result is bit-identical to an "
        "uninterrupted run at the same --threads)")
@@ -313,6 +335,8 @@ int granrheo::app::ParseSimulateOptions(int argc, char** argv, SimulateRequest& 
   }
   if (const std::string bad = SetParameters(vm, argc, argv, config_path, request.params); !bad.empty())
     return BadInput(bad);
+  if (vm.count("extend"))
+    if (const std::string bad = ApplyExtension(vm, request); !bad.empty()) return BadInput(bad);
   request.thermo_on_terminal = vm.count("thermo") && !vm["thermo"].defaulted();
   return -1;
 }

@@ -20,6 +20,11 @@ struct CaseRequest {
   // Start from that finished run's final state (another I, same grains, C,
   // K and grain sizes) instead of preparing a packing.
   std::string warm_start_path;
+  // > 0: `simulate --extend`: go on with the finished run file out_path as
+  // one run of --strain that much longer (app/workflow/extend_run.hpp);
+  // params are then the file's, window_strain already lengthened. Never a
+  // sweep's: CaseWords leaves it out.
+  double extend_strain = 0;
   bool quiet = false, dry_run = false;
   // Checkpoints (default path beside the outputs, see DefaultCheckpointPath),
   // the log beside the outputs, and progress lines when stdout is no terminal.

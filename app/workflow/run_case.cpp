@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 
+#include "app/workflow/extend_run.hpp"
 #include "common/format.hpp"
 #include "dem/io/checkpoint.hpp"
 #include "dem/io/measurements_csv.hpp"
@@ -176,6 +177,25 @@ std::optional<CaseOutcome> WarmStartFromDonor(const CaseRequest& r, gd::RunContr
   return std::nullopt;
 }
 
+// simulate --extend: the shear goes on from the finished run file (its
+// /state, its loop replayed at the longer --strain), unless a checkpoint of
+// this extension is resumed instead; `file` gets the records it adds.
+std::optional<CaseOutcome> ExtendFinishedRun(const CaseRequest& r, gd::RunControl& control, const Say& say,
+                                             gd::io::RunFileOptions& file) {
+  ExtensionRecord record;
+  if (const std::string bad = ContinueFinishedRun(r, control, record); !bad.empty()) {
+    say.log.Line("refused: " + bad);
+    return BadInput(bad);
+  }
+  file.command_history = record.command_history;
+  file.extended_by = record.extended_by;
+  if (r.resume) return std::nullopt;  // ResumeFromCheckpoint says where from
+  const auto& st = control.resume_state;
+  say.Out("extending " + r.out_path + " from strain " + format::Sig(st.samples.back().strain - st.base_strain) +
+          ": the run of --strain " + gd::ValueText(r.params.run.window_strain) + " goes on");
+  return std::nullopt;
+}
+
 // Checkpoints every so many seconds or strain, and on a signal.
 void ArmCheckpoints(const CaseRequest& r, gd::RunControl& control, const Say& say) {
   if (r.checkpoint_path.empty()) return;
@@ -287,11 +307,10 @@ bool WriteOrRescue(const std::string& path, const char* ext, const char* what, c
 
 // The run file, the CSV row and the snapshot; the checkpoint goes only once
 // all of them are safe.
-CaseOutcome WriteOutputs(const gd::RunResult& result, const CaseRequest& r, const Say& say) {
+CaseOutcome WriteOutputs(const gd::RunResult& result, const CaseRequest& r, const Say& say,
+                         gd::io::RunFileOptions fo) {
   bool rescued = false;
   if (!r.out_path.empty()) {
-    gd::io::RunFileOptions fo;
-    fo.command_line = r.command_line;
     fo.save_state = [&](H5::Group& g) { result.simulation->Save(g); };
     const bool kept = WriteOrRescue(r.out_path, ".h5", "result", say,
                                     [&](const std::string& p) { gd::io::WriteRunFile(p, result, fo); });
@@ -349,6 +368,11 @@ CaseOutcome RunCase(CaseRequest request, const CaseIo& io) {
     io.err("warning: no --out or --csv: the result is printed but nothing will be saved");
 
   dem::RunControl control;
+  dem::io::RunFileOptions file;
+  file.command_line = request.command_line;
+  if (request.extend_strain > 0) {
+    if (auto stop = ExtendFinishedRun(request, control, say, file)) return *stop;
+  }
   if (request.resume) {
     if (auto stop = ResumeFromCheckpoint(request, control, say)) return *stop;
   } else if (!request.warm_start_path.empty()) {
@@ -362,7 +386,7 @@ CaseOutcome RunCase(CaseRequest request, const CaseIo& io) {
   if (auto stop = Shear(request, control, say, result)) return *stop;
   if (result.interrupted) return ReportInterruption(result, request, say);
   say.Out(result.Summary());
-  return WriteOutputs(result, request, say);
+  return WriteOutputs(result, request, say, std::move(file));
 }
 
 }  // namespace granrheo::workflow
