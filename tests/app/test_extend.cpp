@@ -26,9 +26,13 @@ namespace io = granrheo::dem::io;
 namespace {
 
 // A short case with a check interval off the planned end's grid and frames,
-// so that the replayed checks and the frames the loop kept both matter.
+// so that the replayed checks and the frames the loop kept both matter. At
+// --strain 1.5 + 1.3 its steady start moves at the last checks: going on
+// with the shorter run's own /loop (its next check and planned end) instead
+// of the replayed one stops the longer run elsewhere (50,496 steps instead
+// of 50,594 on 1 thread, 47,751 instead of 46,869 on 2).
 std::string Case(const std::string& threads) {
-  return "--grains 200 --I 0.1 --seed 3 --min-transient-strain 0.5 --check-strain 0.37 --snapshots 0.5 "
+  return "--grains 200 --I 0.1 --seed 4 --min-transient-strain 0.3 --check-strain 0.37 --snapshots 0.5 "
          "--threads " +
          threads;
 }
@@ -76,19 +80,19 @@ class Extend : public granrheo::testing::BinaryTest {
 
 void Extend::ExpectOneLongerRun(const std::string& threads) {
   const std::string c = Case(threads);
-  ASSERT_EQ(Simulate(c + " --strain 3.5 --out long.h5"), 0) << Err();
-  ASSERT_EQ(Simulate(c + " --strain 2 --out run.h5"), 0) << Err();
+  ASSERT_EQ(Simulate(c + " --strain 2.8 --out long.h5"), 0) << Err();
+  ASSERT_EQ(Simulate(c + " --strain 1.5 --out run.h5"), 0) << Err();
   const double end = io::ReadTimeSeries(At("run.h5"), "strain").back();
-  ASSERT_EQ(RunCommand("simulate --extend 1.5 --out run.h5 --thermo 0.5"), 0) << Err();
+  ASSERT_EQ(RunCommand("simulate --extend 1.3 --out run.h5 --thermo 0.5"), 0) << Err();
   EXPECT_NE(Out().find("extending run.h5 from strain"), std::string::npos) << Out();
   ExpectSameRun(At("long.h5"), At("run.h5"));
-  EXPECT_EQ(io::ReadAttribute(At("run.h5"), "/run", "window_strain"), 3.5);
-  EXPECT_EQ(io::ReadAttribute(At("run.h5"), "/run", "extended_by"), 1.5);
+  EXPECT_EQ(io::ReadAttribute(At("run.h5"), "/run", "window_strain"), 2.8);
+  EXPECT_EQ(io::ReadAttribute(At("run.h5"), "/run", "extended_by"), 1.3);
   EXPECT_EQ(io::ReadAttribute(At("long.h5"), "/run", "extended_by"), 0.0);
   EXPECT_EQ(io::ReadAttribute(At("run.h5"), "/run", "steps"), io::ReadAttribute(At("long.h5"), "/run", "steps"));
   const std::string history = io::ReadStringAttribute(At("run.h5"), "/", "command_history");
-  EXPECT_NE(history.find("--strain 2 --out run.h5"), std::string::npos) << history;
-  EXPECT_NE(history.find("\ngranrheo simulate --extend 1.5 --out run.h5"), std::string::npos) << history;
+  EXPECT_NE(history.find("--strain 1.5 --out run.h5"), std::string::npos) << history;
+  EXPECT_NE(history.find("\ngranrheo simulate --extend 1.3 --out run.h5"), std::string::npos) << history;
   // Thermo rows go on counting from where the run ended.
   bool row = false;
   for (const std::string& line : Lines(Out()))
