@@ -90,8 +90,7 @@ std::string StopsAlready(const CaseRequest& r, const gd::io::FinishedRun& f, con
     return why + r.out_path + " stopped at the window its SE targets asked for (--target-se, --target-se-phi), " +
            "which a longer --strain does not move: remake it with smaller targets or none";
   return why + "the run of --strain " + format::Sig(r.params.run.window_strain) + " stops at strain " +
-         format::Sig(at) + ", not past this run's end at " + format::Sig(end) +
-         " (its steady start is re-detected at other checks): extend by more";
+         format::Sig(at) + ", within this run (it ends at " + format::Sig(end) + "): extend by more";
 }
 
 }  // namespace
