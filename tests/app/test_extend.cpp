@@ -157,6 +157,16 @@ TEST_F(ExtendRefusal, BadStrainsAndMissingFilesAreNamed) {
   ExpectRefused("--extend 1 --out nothing.h5", "no run file 'nothing.h5'");
 }
 
+TEST_F(ExtendRefusal, ALongerRunThatWouldHaveStoppedAlreadyIsRefused) {
+  ExpectRefused("--extend 0.001 --out run.h5", "stops at strain");
+  EXPECT_NE(Err().find("within this run"), std::string::npos) << Err();
+  // SE targets stop the run at the same window whatever --strain is.
+  ASSERT_EQ(RunCommand("simulate " + Case("1") + " --strain 3 --target-se 0.5 --min-window 0.5 --out t.h5 --quiet"), 0)
+      << Err();
+  EXPECT_EQ(RunCommand("simulate --extend 1 --out t.h5"), 2);
+  EXPECT_NE(Err().find("stopped at the window its SE targets asked for"), std::string::npos) << Err();
+}
+
 TEST_F(ExtendRefusal, AFileWithoutItsLoopStateSaysHowToRemakeIt) {
   {
     H5::H5File file((dir_ / "run.h5").string(), H5F_ACC_RDWR);
