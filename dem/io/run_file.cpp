@@ -469,6 +469,7 @@ void WriteRunFile(const std::filesystem::path& path, const RunResult& r, const R
       WriteParameterGroups(scene, run, r.scene, r.simulation_options, r.options);
       WriteRunOutcome(run, r);
       Attr(run, "extended_by", options.extended_by);
+      AttrUnit(run, "extended_by", "1");  // strain
       WriteTimeSeries(file.createGroup("/timeseries"), r.samples);
       WriteSteady(file.createGroup("/steady"), r.measurements);
       WriteMeasurements(file.createGroup("/measurements"), r.measurements);
