@@ -183,21 +183,10 @@ int DryRun(const gw::ReproducePlan& plan, const Options& o, const std::string& p
     return BadInput(plan.path + ": " + e.what());
   }
   const int cores = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN)));
-  const double ns = rate.ns_per_particle_step * 1e-9;
-  using granrheo::format::Duration;
-  using granrheo::format::Sig;
   std::cout << kName << ": dry run of " << plan.path << " (profile " << profile << "); nothing is run\n";
   for (const auto& s : cost.series)
     std::cout << "  series '" << s.name << "': " << s.cases << " cases (" << s.new_cases << " not in an earlier series)\n";
-  std::cout << "  " << cost.cases.size() << " cases, " << Sig(cost.particle_steps, 3) << " particle-steps; "
-            << cost.cases.size() - cost.todo.size() << " already answered by a run file in " << (dir / "runs").string()
-            << ", " << cost.todo.size() << " to run (" << Sig(cost.particle_steps_to_run, 3) << " particle-steps)\n"
-            << "  step rate here: " << Sig(rate.ns_per_particle_step, 3) << " ns per particle-step on one thread ("
-            << rate.grains << " grains, " << rate.steps << " steps; " << gw::ProcessorModel() << ")\n"
-            << "  expected: " << Duration(cost.particle_steps_to_run * ns) << " of CPU; wall time on " << cores
-            << " cores at least " << Duration(std::max(cost.particle_steps_to_run * ns / cores, cost.longest_to_run * ns))
-            << " (the longest case alone " << Duration(cost.longest_to_run * ns)
-            << "), more on a loaded machine; the cost model counts window + least transient strain over gammadot dt\n";
+  std::cout << gw::DescribeCost(cost, rate, cores, dir / "runs");
   const std::string out = " --out " + dir.string();
   std::cout << "  here:         granrheo reproduce "
             << (profile == "custom" ? "--plan " + plan.path : "--profile " + profile) << out << " --jobs " << cores

@@ -41,6 +41,7 @@
 #include "app/simulate_request.hpp"
 #include "app/workflow/case_runners.hpp"
 #include "app/workflow/check_case.hpp"
+#include "app/workflow/plan_cost.hpp"
 #include "app/workflow/sweep_files.hpp"
 #include "app/workflow/sweep_plan.hpp"
 #include "common/format.hpp"
@@ -176,7 +177,7 @@ namespace {
 // sweep's own options; the words it does not know go to every case (simulate's options).
 struct SweepArgs {
   std::string I_list, C_list = "0", K_list = "1e-3", seed_list = "1", dir, shard_text = "1/1";
-  bool rerun = false, rerun_changed = false, snapshots = false, warm_start = false;
+  bool rerun = false, rerun_changed = false, snapshots = false, warm_start = false, dry_run = false;
   int jobs = 0;
   bool jobs_given = false;
   std::vector<std::string> passthrough;
@@ -212,6 +213,9 @@ int ParseSweepArgs(int argc, char** argv, const gw::MpiSession& mpi, SweepArgs& 
       ("snapshots", po::bool_switch(&snapshots),
        "also write each case's final configuration to DIR/snapshots/<case>.{vtp,xyz,contacts.csv} "
        "(simulate --snapshot: ParaView, Ovito, and the contact table of the reproduce report's Fig. 4d)")
+      ("dry-run", po::bool_switch(&a.dry_run),
+       "say what the sweep would run and cost (cases, those already done, particle-steps, the expected time "
+       "from this machine's measured step rate) and the commands for shards, SLURM and MPI; runs and writes nothing")
       ("rerun", po::bool_switch(&rerun), "run every case again, even when its run file answers the request")
       ("rerun-changed", po::bool_switch(&rerun_changed),
        "run again (and replace) the cases whose run file records other parameters than requested "
@@ -272,7 +276,7 @@ int CheckPassthrough(SweepArgs& a, const gw::MpiSession& mpi) {
                       "DIR/snapshots/); frames every strain interval are not available through sweep");
   }
   for (const auto& w : passthrough)
-    for (const std::string_view own : {"--out", "--csv", "--seed", "--dry-run", "--snapshot", "--warm-start", "--checkpoint"})
+    for (const std::string_view own : {"--out", "--csv", "--seed", "--snapshot", "--warm-start", "--checkpoint"})
       if (HasFlag({w}, own)) return BadInput(w + ": set by the sweep itself (use --dir, --seeds, --snapshots)");
   if (a.jobs < 0) return BadInput("--jobs: must be >= 0 (0 = the number of cores)");
   if (mpi.size() > 1 && a.jobs_given)
@@ -302,11 +306,13 @@ int PlanSweep(const SweepArgs& a, gw::SweepPlan& plan, std::vector<gw::SweepCase
   plan.simulate_options = a.passthrough;
 
   std::error_code ec;
-  fs::create_directories(a.dir, ec);
-  if (ec || !fs::is_directory(a.dir)) return BadInput("--dir: cannot create directory '" + a.dir + "'");
   const fs::path snapshot_dir = fs::path(a.dir) / "snapshots";
-  if (a.snapshots && (fs::create_directories(snapshot_dir, ec), ec || !fs::is_directory(snapshot_dir)))
-    return BadInput("--snapshots: cannot create directory '" + snapshot_dir.string() + "'");
+  if (!a.dry_run) {  // a dry run writes nothing
+    fs::create_directories(a.dir, ec);
+    if (ec || !fs::is_directory(a.dir)) return BadInput("--dir: cannot create directory '" + a.dir + "'");
+    if (a.snapshots && (fs::create_directories(snapshot_dir, ec), ec || !fs::is_directory(snapshot_dir)))
+      return BadInput("--snapshots: cannot create directory '" + snapshot_dir.string() + "'");
+  }
 
   // simulate's options, read once into a typed request that every case copies.
   granrheo::app::SimulateRequest base;
@@ -316,7 +322,9 @@ int PlanSweep(const SweepArgs& a, gw::SweepPlan& plan, std::vector<gw::SweepCase
   }
   const gw::SweepGrid grid{plan.I, plan.C, plan.K, plan.seeds, a.dir, a.snapshots ? snapshot_dir : fs::path()};
   try {
-    cases = gw::PlanCases(grid, base, [](gw::CaseRequest& r) { return gw::CheckCaseRequest(r); });
+    cases = gw::PlanCases(grid, base, [&](gw::CaseRequest& r) {
+      return a.dry_run ? gw::CheckCaseParameters(r) : gw::CheckCaseRequest(r);
+    });
   } catch (const std::invalid_argument& e) {
     std::cerr << kName << ": " << e.what() << "; nothing was run\n";
     return 2;
@@ -328,6 +336,60 @@ int PlanSweep(const SweepArgs& a, gw::SweepPlan& plan, std::vector<gw::SweepCase
   std::sort(in_grid_order.begin(), in_grid_order.end());
   for (const std::size_t k : in_grid_order) plan.cases.push_back(cases[k].name);
   return -1;
+}
+
+// A word as a shell reads it back.
+std::string ShellWord(const std::string& w) {
+  if (!w.empty() && w.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_./=:,+-@%") ==
+                        std::string::npos)
+    return w;
+  std::string q = "'";
+  for (const char c : w) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// --dry-run: this shard's cases, those done, their cost at this machine's
+// step rate, and how to run them in shards, as a SLURM array or under MPI.
+int DryRun(const SweepArgs& a, int argc, char** argv, const std::vector<gw::SweepCase>& cases,
+           const std::vector<std::size_t>& mine) {
+  const gw::RunPlan runs = gw::PlanRuns(cases, mine, a.rerun, a.rerun_changed);
+  std::vector<gw::SweepCase> subset;
+  std::vector<std::size_t> todo;
+  for (const std::size_t k : mine) {
+    if (std::find(runs.todo.begin(), runs.todo.end(), k) != runs.todo.end()) todo.push_back(subset.size());
+    subset.push_back(cases[k]);
+  }
+  const gw::PlanCost cost = gw::CostOf(std::move(subset), std::move(todo));
+  gw::StepRate rate;
+  try {
+    rate = gw::MeasureStepRate(cases[mine.front()].request);
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": measuring the step rate: " << e.what() << "\n";
+    return 1;
+  }
+  // The words typed but --dry-run; `rest` without --dir and --shard too.
+  std::string words = " sweep", rest = " sweep";  // argv[0] is the subcommand
+  for (int i = 1; i < argc; ++i) {
+    const std::string w = argv[i];
+    if (w == "--dry-run") continue;
+    words += " " + ShellWord(w);
+    const bool own = w == "--dir" || w == "--shard";
+    if (own || w.starts_with("--dir=") || w.starts_with("--shard=")) {
+      if (own && i + 1 < argc) words += " " + ShellWord(argv[++i]);
+      continue;
+    }
+    rest += " " + ShellWord(w);
+  }
+  std::cout << kName << ": dry run; nothing is run or written\n" << gw::DescribeCost(cost, rate, a.jobs, a.dir);
+  for (const auto& line : runs.changed) std::cout << "  refused as it stands (--rerun-changed runs it): " << line << "\n";
+  const std::string dir = ShellWord(a.dir);
+  std::cout << "  here:      granrheo" << words << "\n"
+            << "  N shards:  granrheo" << rest << " --shard $i/N --dir " << dir << "/shard$i  (i = 1..N), then\n"
+            << "             granrheo merge --dir " << dir << " " << dir << "/shard*\n"
+            << "  SLURM:     sbatch --array=1-N --wrap 'granrheo" << rest << " --shard $SLURM_ARRAY_TASK_ID/N --dir "
+            << dir << "/shard$SLURM_ARRAY_TASK_ID' (then the merge above; scripts/slurm-sweep.sh)\n"
+            << "  MPI:       mpirun -n R granrheo" << words << "  (R cases at a time)\n";
+  return 0;
 }
 
 // Rank 0 decides which cases run (the reuse policy) and records the plan;
@@ -426,6 +488,7 @@ int granrheo::app::RunSweep(int argc, char** argv) {
   std::vector<gw::SweepCase> cases;
   std::vector<std::size_t> mine;
   if (const int code = PlanSweep(args, plan, cases, mine); code != -1) return code;
+  if (args.dry_run) return mpi.rank() == 0 && !mine.empty() ? DryRun(args, argc, argv, cases, mine) : 0;
   gw::RunPlan runs;
   if (const int code = DecideRuns(args, mpi, plan, cases, mine, runs); code != -1) return code;
   if (mpi.size() > 1 && mpi.rank() != 0) {

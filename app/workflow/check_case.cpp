@@ -146,6 +146,8 @@ std::string CheckOutputPath(const std::string& flag, const std::string& path) {
   return {};
 }
 
+std::string CheckCaseParameters(const CaseRequest& request) { return CheckParameters(request); }
+
 std::string CheckCaseRequest(CaseRequest& request) {
   for (const auto& check : {CheckParameters, CheckOutputs, CheckWarmStart})
     if (std::string bad = check(request); !bad.empty()) return bad;

@@ -20,4 +20,8 @@ std::string CheckOutputPath(const std::string& flag, const std::string& path);
 // must be > 0"). Fills the default checkpoint and log paths.
 std::string CheckCaseRequest(CaseRequest& request);
 
+// The same checks but for the files: a dry run's, which writes nothing
+// (its output directory may not exist yet).
+std::string CheckCaseParameters(const CaseRequest& request);
+
 }  // namespace granrheo::workflow

@@ -1,5 +1,6 @@
 #include "app/workflow/sweep_plan.hpp"
 
+#include <cmath>
 #include <algorithm>
 #include <map>
 #include <numeric>
@@ -21,8 +22,14 @@ std::string SweepCase::Label() const {
 
 double ExpectedCost(const CaseRequest& r) {
   const gd::Scene& scene = r.params.scene;
+  const gd::SimulationOptions& o = r.params.simulation;
   const gd::PhysicalParameters p = gd::DeriveParameters(scene);
-  return scene.grains * (r.params.run.window_strain + r.params.run.steady.min_transient_strain) / (p.shear_rate * p.dt);
+  // The preparation (dem/simulation.cpp): the compression at its nominal
+  // rate, then its least shear; a warm start skips both.
+  const double compress = std::log(o.prepare_final_fraction / o.prepare_loose_fraction) / o.prepare_compression_rate;
+  const double prepare = r.warm_start_path.empty() ? compress / p.dt + o.prepare_min_strain / (p.shear_rate * p.dt) : 0;
+  return scene.grains * ((r.params.run.window_strain + r.params.run.steady.min_transient_strain) /
+                             (p.shear_rate * p.dt) + prepare);
 }
 
 std::vector<SweepCase> PlanCases(const SweepGrid& grid, const CaseRequest& base,

@@ -38,7 +38,10 @@ struct SweepGrid {
 };
 
 // Expected cost in grain-steps: the strain to run (window plus the least
-// transient) over gammadot dt. Low I and stiff grains (small K) cost most.
+// transient) over gammadot dt, plus the preparation (its nominal compression
+// time over dt and its least shear) unless the request warm-starts (a
+// sweep's warm-start chain is decided later: its cases are overestimated).
+// Low I and stiff grains (small K) cost most.
 double ExpectedCost(const CaseRequest& request);
 
 // Every case of the grid, K, C, I and seed nested: `base` with the case's
