@@ -173,10 +173,15 @@ const std::vector<FigureSpec>& ReportFigures() {
        .style = FigureStyle::kRegimeMap, .colour = "g",
        .extra = "set arrow from 1, graph 0 to 1, graph 1 nohead lc 'white' lw 2 front\n"
                 "set arrow from graph 0, first 1 to graph 1, first 1 nohead lc 'white' lw 2 front\n",
-       .extra_plot = "x with lines dt 2 lw 2 lc 'white' title 'C = W'"},
+       .extra_plot = "x with lines dt 2 lw 2 lc 'black' title 'C = W'",
+       .caption = "White lines: C = 1 and W = 1; dashed black: C = W, the paper's boundary between the "
+                  "cohesive-strength (C < W) and cohesive-energy (C > W) regimes. The map draws the law at our "
+                  "constants only: Figs. 2a and 2c draw it at the paper's too."},
       {.id = "4d", .title = "Fig. 4d: contact forces at the lowest and highest I, smallest and largest C; colour "
                             "log10 |f|/(P d), width 1, 2, 3 for |f| < 1, < 3, >= 3",
-       .x = "", .y = "", .xlabel = "x / d", .ylabel = "y / d", .curves = V::kOne, .style = FigureStyle::kForceChains},
+       .x = "", .y = "", .xlabel = "x / d", .ylabel = "y / d", .curves = V::kOne, .style = FigureStyle::kForceChains,
+       .caption = "One panel per run: its final contact network (sweep --snapshots), each contact a segment "
+                  "coloured by log10 |f|/(P d) and wider for larger |f|. No law is drawn."},
       {.id = "3a", .title = "Fig. 3a: contact density n_c (contact ends per area) against I per C", .x = "I", .y = "nc",
        .xlabel = "I", .ylabel = "n_c"},
       {.id = "3b", .title = "Fig. 3b: solid fraction phi(I) per C, law (phi0 - bphi I)(1 - cphi C)", .x = "I",
@@ -203,7 +208,8 @@ const std::vector<FigureSpec>& ReportFigures() {
        .x = "A", .y = "F", .xlabel = "A", .ylabel = "F"},
       {.id = "6a", .title = "Fig. 6a: measured mu against mu^s + mu^i = beta (F0(C) + kappa A), per C",
        .x = "mu_si", .y = "mu", .xlabel = "mu^s + mu^i", .ylabel = "mu",
-       .extra_plot = "x with lines lc 'black' title 'mu = mu^s + mu^i'"},
+       .extra_plot = "x with lines lc 'black' title 'mu = mu^s + mu^i'",
+       .caption = "Black line: mu = mu^s + mu^i, where the paper's decomposition puts every point."},
       {.id = "6b", .title = "Fig. 6b: static component mu^s = beta F0(C) against I per C (SE from beta's)", .x = "I",
        .y = "mu_s", .xlabel = "I", .ylabel = "mu^s"},
       {.id = "6c", .title = "Fig. 6c: inertial component mu^i = kappa beta A against I per C (SE from beta's and A's)",
@@ -462,7 +468,9 @@ std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves,
     << "set title \"" << TwoLineTitle(f.title) << (all_k ? "" : " (K = " + Sig(*in.K) + ")") << "\" noenhanced\n"
     << "set xlabel '" << f.xlabel << "' noenhanced\nset ylabel '" << f.ylabel << "' noenhanced\n"
     << (f.logx ? "set logscale x\n" : "") << (f.logy ? "set logscale y\n" : "")
-    << (f.style == FigureStyle::kRegimeMap ? "set key below noenhanced\n" : "set key outside right noenhanced\n")
+    // The map's key in its empty corner (low C, high W): below the plot it ran off the canvas.
+    << (f.style == FigureStyle::kRegimeMap ? "set key top left opaque box noenhanced\n"
+                                           : "set key outside right noenhanced\n")
     << "set grid\n"
     << "set datafile commentschars '#'\n";
   if (f.style == FigureStyle::kErrorBars)
@@ -485,7 +493,7 @@ std::string GnuplotScript(const FigureSpec& f, const std::vector<Curve>& curves,
       g << "clip(v) = v < 0 ? 0 : v > 1 ? 1 : v\nfrac(v) = clip((v - 1) / (" << Sig(cmax) << " - 1))\n"
         << "rgb(f) = int(255*clip(abs(2*f - 0.5)))*65536 + int(255*clip(sin(pi*f)))*256 + int(255*clip(cos(pi/2*f)))\n";
       items.push_back("'" + id + ".law.dat' using 1:2:(rgb(frac($3))) with points pt 5 ps 1.5 lc rgb variable title '" +
-                      law_title + " at the fitted constants (background)'");
+                      law_title + " at our constants (background)'");
     }
     items.push_back("'" + id + ".dat' using 1:2:6 with points pt 7 ps 2 lc palette title 'DEM'");
     items.push_back("'" + id + ".dat' using 1:2 with points pt 6 ps 2 lc 'black' notitle");
@@ -639,6 +647,86 @@ std::string ForceChainScript(const FigureSpec& f, const std::vector<Snapshot>& r
   return g.str();
 }
 
+// ---------------------------------------------------------- the caption
+
+// What a caption says about the lines: which were drawn (the notes say why
+// one was not).
+struct CaptionLines {
+  bool fit = false, paper = false;
+  std::string no_paper;  // the constants the paper does not give
+};
+
+// "Fig. 2a" of "Fig. 2a: friction ...", "Fig. 5a, rigid-grain A (...)" of
+// a title without a colon.
+std::string CaptionLabel(const std::string& title) {
+  return title.substr(0, std::min(title.find(": "), title.find(" against")));
+}
+
+// Which runs the markers are, at which K.
+std::string CaptionRuns(const FigureSpec& f, double K) {
+  const std::string k = Sig(K);
+  const char* per = f.curves == FigureCurves::kPerC ? ", one colour per C"
+                    : f.curves == FigureCurves::kPerIC ? ", one colour per (I, C)" : "";
+  switch (f.rows) {
+    case FigureRows::kLowestIAtFigureK: return "the run at the lowest I of each C, K = " + k + per;
+    case FigureRows::kStiffnessSeries: return std::string("the stiffness series (each (I, C) run at two K or more), every K") + per;
+    case FigureRows::kAtFigureK: break;
+  }
+  return "the runs at K = " + k + per;
+}
+
+std::string Caption(const FigureSpec& f, const FigureInput& in, const CaptionLines& lines) {
+  std::string o = "**" + CaptionLabel(f.title) + ".** ";
+  const std::string law = f.law ? f.law->title : "";
+  if (f.style == FigureStyle::kForceChains) {
+    o += "The runs at K = " + Sig(*in.K) + ". ";
+  } else if (f.style == FigureStyle::kRegimeMap) {
+    o += std::string("Markers: ") + CaptionRuns(f, *in.K) + ", at (" + f.xlabel + ", " + f.ylabel + "), coloured by the measured " +
+         f.colour + " (colour bar)";
+    o += lines.fit ? "; background: the law " + law + " at our fitted constants, in the same colours. " : ". ";
+  } else {
+    const std::string se = std::string(f.y) + "_se";
+    const bool has_se = MissingFor(*in.data, se, in.fitted, in.unfitted).empty();
+    o += std::string("Markers: ") + f.ylabel + " against " + f.xlabel + ", " + CaptionRuns(f, *in.K) +
+         (has_se ? "; mean ± SE of each run. " : "; each run's mean (no SE column). ");
+    if (lines.fit) o += "Solid: " + law + " at our fitted constants (the table above). ";
+    if (lines.paper) o += "Dashed: the same law at the paper's constants (data/paper/constants.csv). ";
+    else if (f.law && !lines.no_paper.empty()) o += "No dashed line: the paper gives no " + lines.no_paper + ". ";
+    if (!f.law) o += "No law is drawn. ";
+  }
+  o += f.caption;
+  while (o.ends_with(" ")) o.pop_back();
+  return o;
+}
+
+// The law over the points: its lines at our and the paper's constants (a
+// regime map: its background at ours) into `law_file`, each line not drawn
+// named in r.notes. Returns which were drawn.
+CaptionLines LawStage(const FigureSpec& f, const FigureInput& in, const std::vector<Curve>& curves,
+                      const fs::path& law_file, FigureResult& r, std::vector<LawLine>& lines) {
+  auto named = [](const std::vector<std::string>& v) {
+    std::string m;
+    for (const auto& c : v) m += (m.empty() ? "" : ", ") + c;
+    return m;
+  };
+  std::vector<std::string> no_fit, no_paper;
+  const auto fitted = LawTheta(*f.law, in.fitted, &no_fit);
+  const auto paper = LawTheta(*f.law, in.paper, &no_paper);
+  if (!fitted) r.notes.push_back("fitted law not drawn: no fitted value for " + UnfittedNames(no_fit, in.unfitted));
+  CaptionLines drawn;
+  drawn.no_paper = named(no_paper);
+  if (f.style == FigureStyle::kRegimeMap) {
+    if (fitted) WriteLawMap(f, curves, in, *fitted, law_file);
+    drawn.fit = fitted.has_value();
+    return drawn;
+  }
+  if (!paper) r.notes.push_back("the paper's law not drawn: the paper gives no " + drawn.no_paper);
+  lines = LawLines(f, curves, in, fitted, paper);
+  if (!lines.empty()) WriteLawLines(f, curves, lines, law_file);
+  for (const auto& l : lines) (l.paper ? drawn.paper : drawn.fit) = true;
+  return drawn;
+}
+
 // Renders figID.gp; fills r.rendered / r.png or the reason in r.notes.
 void RenderInto(FigureResult& r, const FigureInput& in, const fs::path& fig_dir, const std::string& id) {
   if (in.gnuplot.empty()) {
@@ -654,7 +742,7 @@ void RenderInto(FigureResult& r, const FigureInput& in, const fs::path& fig_dir,
 }
 
 FigureResult MakeForceChainFigure(const FigureSpec& f, const FigureInput& in, const fs::path& fig_dir) {
-  FigureResult r{f.id, f.title, false, "", {}};
+  FigureResult r{f.id, f.title, false, "", {}, ""};
   std::string why;
   const auto runs = ForceChainRuns(in, &why);
   if (runs.empty()) {
@@ -669,6 +757,7 @@ FigureResult MakeForceChainFigure(const FigureSpec& f, const FigureInput& in, co
   }
   WriteText(fig_dir / (id + ".gp"), ForceChainScript(f, drawn, in));
   RenderInto(r, in, fig_dir, id);
+  r.caption = Caption(f, in, {});
   return r;
 }
 
@@ -696,7 +785,7 @@ std::string FindGnuplot(std::string* looked) {
 }
 
 FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const fs::path& fig_dir) {
-  FigureResult r{f.id, f.title, false, "", {}};
+  FigureResult r{f.id, f.title, false, "", {}, ""};
   const std::string id = std::string("fig") + f.id;
   std::string why;
   int dropped = 0;
@@ -714,26 +803,9 @@ FigureResult MakeFigure(const FigureSpec& f, const FigureInput& in, const fs::pa
                       (f.logx || f.logy ? std::string(" or not positive on a log axis (e.g. C = 0)") : ""));
   WriteFigureData(f, curves, fig_dir / (id + ".dat"));
   std::vector<LawLine> lines;
-  bool map_background = false;
-  if (f.law) {
-    auto named = [](const std::vector<std::string>& v) {
-      std::string m;
-      for (const auto& c : v) m += (m.empty() ? "" : ", ") + c;
-      return m;
-    };
-    std::vector<std::string> no_fit, no_paper;
-    const auto fitted = LawTheta(*f.law, in.fitted, &no_fit);
-    const auto paper = LawTheta(*f.law, in.paper, &no_paper);
-    if (!fitted) r.notes.push_back("fitted law not drawn: no fitted value for " + UnfittedNames(no_fit, in.unfitted));
-    if (f.style == FigureStyle::kRegimeMap) {
-      if (fitted) WriteLawMap(f, curves, in, *fitted, fig_dir / (id + ".law.dat"));
-      map_background = fitted.has_value();
-    } else {
-      if (!paper) r.notes.push_back("the paper's law not drawn: the paper gives no " + named(no_paper));
-      lines = LawLines(f, curves, in, fitted, paper);
-      if (!lines.empty()) WriteLawLines(f, curves, lines, fig_dir / (id + ".law.dat"));
-    }
-  }
+  const CaptionLines drawn = f.law ? LawStage(f, in, curves, fig_dir / (id + ".law.dat"), r, lines) : CaptionLines{};
+  const bool map_background = f.style == FigureStyle::kRegimeMap && drawn.fit;
+  r.caption = Caption(f, in, drawn);
   WriteText(fig_dir / (id + ".gp"), GnuplotScript(f, curves, in, lines, map_background));
   RenderInto(r, in, fig_dir, id);
   return r;

@@ -63,6 +63,7 @@ struct FigureSpec {
   const char* colour = "";  // kRegimeMap: column of the markers' colour
   const char* extra = "";   // gnuplot lines added before `plot` (reference lines)
   const char* extra_plot = "";  // an extra plot element, e.g. "x title 'y = x'"
+  const char* caption = "";     // what the caption adds (reference lines, panels), a sentence or two
 };
 const std::vector<FigureSpec>& ReportFigures();
 
@@ -101,6 +102,9 @@ struct FigureResult {
   bool rendered = false;
   std::string png;                 // path, when rendered
   std::vector<std::string> notes;  // missing data, model not drawn, render error
+  // "**Fig. 2a.** Markers: ...": what is plotted, which runs and K, what the
+  // markers and the lines actually drawn are (solid: our fit, dashed: the paper's).
+  std::string caption;
 };
 
 struct FigureInput {

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <map>
@@ -16,6 +18,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "app/workflow/report_tables.hpp"
+#include "app/workflow/reproduce_plan.hpp"
+#include "common/data_dir.hpp"
 #include "fitting/paper.hpp"
 #include "granrheo/version.hpp"
 
@@ -29,7 +34,39 @@ namespace {
 using format::Seconds;
 using format::Sig;
 
-std::string Slurp(const fs::path& p) { return ReadFileOrEmpty(p); }
+// A path as the report names it: "data/..." inside the data directory (as
+// DataPathText), else relative to the report's directory. A path that is not
+// there (nor its directory) is no path of this machine: unchanged.
+std::string ReportPathText(const std::string& path, const fs::path& dir) {
+  std::error_code ec;
+  const fs::path given(path);
+  if (path.empty() || !fs::exists(given.has_parent_path() ? given.parent_path() : given, ec)) return path;
+  const fs::path p = fs::weakly_canonical(given, ec);
+  if (ec) return path;
+  const fs::path in_data = p.lexically_relative(fs::weakly_canonical(DataDirectory(), ec));
+  if (!ec && !in_data.empty() && *in_data.begin() != "..") return (fs::path("data") / in_data).string();
+  const fs::path rel = p.lexically_relative(fs::weakly_canonical(dir, ec));
+  return ec || rel.empty() ? path : rel.string();
+}
+
+// Every absolute path of this machine in `text` (a word starting with '/',
+// up to a space, quote, bracket, colon or comma) as ReportPathText names it,
+// so that no report carries the machine's directories.
+std::string RelativePaths(const std::string& text, const fs::path& dir) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size();) {
+    const bool starts = text[i] == '/' && (i == 0 || std::strchr(" (`'\"=[\n", text[i - 1])) && i + 1 < text.size() &&
+                        std::isalnum(static_cast<unsigned char>(text[i + 1]));
+    if (!starts) {
+      out += text[i++];
+      continue;
+    }
+    const std::size_t end = std::min(text.find_first_of(" \t\n`'\")],;|:", i), text.size());
+    out += ReportPathText(text.substr(i, end - i), dir);
+    i = end;
+  }
+  return out;
+}
 
 // The K of the figures: the caller's, else the K with most rows (as the pipeline).
 std::optional<double> FigureK(const gf::Dataset& ds, std::optional<double> asked) {
@@ -146,7 +183,7 @@ std::vector<std::string> FitWarnings(const ReportInput& in) {
 // convention that closes mu = beta F.
 std::string ConventionsMarkdown(const ReportInput& in, std::optional<double> K) {
   std::ostringstream o;
-  o << "\n## Conventions: n_c and alpha_l (ours and the paper's)\n\n";
+  o << "## Conventions: n_c and alpha_l (ours and the paper's)\n\n";
   if (!in.data || !K) return o.str() + "No measurements.\n";
   const gf::Dataset& ds = *in.data;
   const std::map<std::string, double> none;
@@ -196,15 +233,103 @@ std::string ConventionsMarkdown(const ReportInput& in, std::optional<double> K) 
   return o.str();
 }
 
-std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult>& figs, std::optional<double> K) {
+// ------------------------------------------------------------ the sections
+
+// "<details><summary>title</summary>" around body: collapsed on GitHub and
+// in report.html alike (a blank line after the summary keeps the body Markdown).
+std::string Collapsed(const std::string& title, const std::string& body) {
+  return "<details><summary>" + title + "</summary>\n\n" + body + "\n</details>\n\n";
+}
+
+// A section written with its own "## Title" line, collapsed under that title.
+std::string CollapsedSection(const std::string& md) {
+  if (!md.starts_with("## ")) return Collapsed("Details", md);
+  const auto eol = md.find('\n');
+  return Collapsed(md.substr(3, eol - 3), eol == std::string::npos ? "" : md.substr(eol + 1));
+}
+
+// The facts the summary adds to the verdicts: the runs' size against the
+// paper's design (data/plans/full.plan), short windows, what was not identified.
+SummaryFacts FactsOf(const ReportInput& in) {
+  SummaryFacts s;
+  s.runs = in.data ? in.data->rows() : 0;
+  s.grains = in.grains;
+  s.strain = in.strain;
+  s.seeds = in.seeds;
+  try {
+    const ReproducePlan full = ReadReproducePlan(ProfilePlanPath("full"));
+    s.paper_grains = full.grains;
+    s.paper_strain = full.strain;
+    s.paper_design = DataPathText(full.path);
+  } catch (const std::exception&) {
+    // Not installed with the data: the summary then says nothing of the size.
+  }
+  if (in.data && in.data->HasColumn("short_window"))
+    for (double v : in.data->Column("short_window")) s.short_window += v != 0;
+  s.not_identified = NotIdentified(in);
+  return s;
+}
+
+// The checks' verdict lines ("9 runs checked, largest |z| 1.2: **holds**.").
+std::string ChecksText(const ReportInput& in) {
+  std::string o;
+  std::istringstream id(in.identity_check);
+  for (std::string line; std::getline(id, line);)
+    if (line.find("runs checked, largest |z|") != std::string::npos) o += " The check of mu = beta F: " + line;
+  if (const auto v = in.reference_check.find("Verdict: **"); v != std::string::npos) {
+    const auto end = in.reference_check.find(").", v);
+    o += " The check against the reference: " + in.reference_check.substr(v, end == std::string::npos ? 20 : end + 2 - v);
+  }
+  return o;
+}
+
+std::string HeadMarkdown(const ReportInput& in) {
+  std::string o = "# Reproduction of Macaulay & Rognon, profile `" + in.profile + "`\n\n" +
+                  "*Viscosity of cohesive granular flows*: the paper's DEM experiment rerun with granrheo, its laws "
+                  "fitted and compared with the published constants.\n\n";
+  std::string summary = SummaryMarkdown(in.table ? &*in.table : nullptr, in.fit_error, FactsOf(in));
+  while (summary.ends_with("\n")) summary.pop_back();
+  o += summary + ChecksText(in) + "\n\n";
+  if (in.table) o += ConstantsMarkdown(*in.table);
+  else o += "## Fitted constants vs Macaulay & Rognon\n\nThe fit did not run: " + in.fit_error + "\n\n";
+  return o;
+}
+
+std::string FiguresMarkdown(const std::vector<FigureResult>& figs, std::optional<double> K) {
   std::ostringstream o;
-  o << "# Reproduction of Macaulay & Rognon, profile `" << in.profile << "`\n\n"
-    << "*Viscosity of cohesive granular flows*: the paper's DEM experiment rerun with granrheo, its laws "
-       "fitted and compared with the published constants.\n\n"
-    << "## Run\n\n"
-    << "| item | value |\n|---|---|\n"
+  const std::string k = K ? Sig(*K) : std::string("n/a");
+  o << "## Figures\n\nMarkers: our runs at K = " << k
+    << " (Fig. 2c: every K), mean ± SE; solid: each law at our fitted constants; dashed: the same law at the "
+       "paper's. How they are made: *Figure data* below.\n\n";
+  for (const auto& f : figs) {
+    o << "### " << f.title << "\n\n";
+    if (f.rendered) o << "![" << f.title << "](figures/fig" << f.id << ".png)\n\n";
+    if (!f.caption.empty()) o << f.caption << "\n\n";
+    for (const auto& n : f.notes) o << "- " << n << "\n";
+    if (!f.notes.empty()) o << "\n";
+  }
+  o << "### Figures of the paper this version does not draw\n\n";
+  for (const auto& [id, why] : NotDrawnFigures()) o << "- Fig. " << id << ": " << why << "\n";
+  return o.str() + "\n";
+}
+
+std::string NotIdentifiedMarkdown(const ReportInput& in) {
+  std::ostringstream o;
+  const auto missing = NotIdentified(in);
+  if (missing.empty()) o << "Every constant of the table was identified.\n";
+  for (const auto& m : missing) o << "- " << m << "\n";
+  if (const auto warnings = FitWarnings(in); !warnings.empty()) {
+    o << "\nWarnings of the fits (intervals, solver, misfit):\n\n";
+    for (const auto& w : warnings) o << "- " << w << "\n";
+  }
+  return o.str();
+}
+
+std::string RunMarkdown(const ReportInput& in, std::optional<double> K, const fs::path& dir) {
+  std::ostringstream o;
+  o << "| item | value |\n|---|---|\n"
     << "| profile | " << in.profile << " |\n"
-    << "| plan | " << in.plan_path << " |\n"
+    << "| plan | " << ReportPathText(in.plan_path, dir) << " |\n"
     << "| grains | " << (in.grains > 0 ? std::to_string(in.grains) : "not planned: see the data's grains column")
     << " |\n"
     << "| strain window | " << (in.strain > 0 ? Sig(in.strain) : "not planned: see the data's strain column")
@@ -226,180 +351,52 @@ std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult
   if (!in.run_notes.empty()) {
     o << "Runs:\n\n";
     for (const auto& n : in.run_notes) o << "- " << n << "\n";
-    o << "\n";
   }
-  if (in.table) o << in.table->Markdown() << "\n";
-  else o << "## Fitted constants vs Macaulay & Rognon\n\nThe fit did not run: " << in.fit_error << "\n\n";
-  if (!in.reference_check.empty()) o << in.reference_check << "\n";
-  if (!in.identity_check.empty()) o << in.identity_check << "\n";
-  o << "## Not identified\n\n";
-  const auto missing = NotIdentified(in);
-  if (missing.empty()) o << "Every constant of the table was identified.\n";
-  for (const auto& m : missing) o << "- " << m << "\n";
-  if (const auto warnings = FitWarnings(in); !warnings.empty()) {
-    o << "\nWarnings of the fits (intervals, solver, misfit):\n\n";
-    for (const auto& w : warnings) o << "- " << w << "\n";
-  }
-  o << ConventionsMarkdown(in, K);
-  o << "\n## Figures\n\nData and gnuplot scripts are in `figures/` (`cd figures && gnuplot figNN.gp`). The figures "
-       "show the runs at K = " << (K ? Sig(*K) : std::string("n/a"))
+  return o.str();
+}
+
+std::string FigureDataMarkdown(std::optional<double> K) {
+  std::ostringstream o;
+  o << "Data and gnuplot scripts are in `figures/` (`cd figures && gnuplot figNN.gp`). The figures show the runs "
+       "at K = " << (K ? Sig(*K) : std::string("n/a"))
     << " (the K with most runs, as the paper's Figs. 2-6), except Fig. 2c, which draws the stiffness series at "
        "every K; runs at other K enter the fits (b, I1, phi). Each law is drawn twice from the functor the fit used "
        "(fitting/laws.hpp; the points in figures/figNN.law.dat): solid at the fitted constants above, dashed at the "
        "paper's (data/paper/constants.csv), so that our curve and the paper's can be compared by eye. "
        "Quantities the runs do not measure are computed per run from measured columns and fitted constants:\n\n";
   for (const auto& d : DerivedColumns()) o << "- `" << d.name << "`: " << d.meaning << "\n";
-  o << "\n";
-  for (const auto& f : figs) {
-    o << "### " << f.title << "\n\n";
-    if (f.rendered) o << "![" << f.title << "](figures/fig" << f.id << ".png)\n\n";
-    for (const auto& n : f.notes) o << "- " << n << "\n";
-    if (!f.notes.empty()) o << "\n";
-  }
-  o << "### Figures of the paper this version does not draw\n\n";
-  for (const auto& [id, why] : NotDrawnFigures()) o << "- Fig. " << id << ": " << why << "\n";
   return o.str();
 }
 
-std::string Escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '&') o += "&amp;";
-    else if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
-  }
+// Everything below the figures, each part collapsed.
+std::string DetailsMarkdown(const ReportInput& in, std::optional<double> K, const fs::path& dir) {
+  std::string o = "## Details\n\n";
+  if (in.table)
+    o += Collapsed("Fit diagnostics: law adequacy, each fit, residuals, how the verdicts are made",
+                   DiagnosticsMarkdown(*in.table));
+  o += Collapsed("Not identified", NotIdentifiedMarkdown(in));
+  o += CollapsedSection(ConventionsMarkdown(in, K));
+  if (!in.identity_check.empty()) o += CollapsedSection(in.identity_check);
+  if (!in.reference_check.empty()) o += CollapsedSection(in.reference_check);
+  o += Collapsed("Run and provenance: plan, runs, version, machine, command, times", RunMarkdown(in, K, dir));
+  o += Collapsed("Figure data: scripts and derived columns", FigureDataMarkdown(K));
   return o;
 }
 
-// Escapes and turns `code` spans into <code>.
-std::string Inline(const std::string& s) {
-  std::string o;
-  bool code = false;
-  for (char c : s) {
-    if (c == '`') {
-      o += code ? "</code>" : "<code>";
-      code = !code;
-    } else {
-      o += Escape(std::string(1, c));
-    }
-  }
-  if (code) o += "</code>";
-  return o;
-}
-
-std::vector<std::string> Cells(const std::string& row) {
-  std::vector<std::string> cells;
-  std::string cur;
-  for (std::size_t i = 1; i < row.size(); ++i) {
-    if (row[i] == '|') {
-      cells.push_back(cur);
-      cur.clear();
-    } else {
-      cur += row[i];
-    }
-  }
-  for (auto& c : cells) {
-    const auto b = c.find_first_not_of(' ');
-    c = b == std::string::npos ? "" : c.substr(b, c.find_last_not_of(' ') - b + 1);
-  }
-  return cells;
+// The report's paths relative to it; the command line's relative to where it
+// ran, as its other arguments are (the run's directory is not named).
+std::string ReportMarkdown(const ReportInput& in, const std::vector<FigureResult>& figs, std::optional<double> K,
+                           const fs::path& dir) {
+  std::string md = HeadMarkdown(in) + FiguresMarkdown(figs, K) + DetailsMarkdown(in, K, dir);
+  std::error_code ec;
+  const std::string command = RelativePaths(in.command_line, fs::current_path(ec));
+  if (!in.command_line.empty() && command != in.command_line)
+    for (auto at = md.find(in.command_line); at != std::string::npos; at = md.find(in.command_line, at + command.size()))
+      md.replace(at, in.command_line.size(), command);
+  return RelativePaths(md, dir);
 }
 
 }  // namespace
-
-std::string Base64(const std::string& bytes) {
-  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const unsigned v = (unsigned char)bytes[i] << 16 | (unsigned char)bytes[i + 1] << 8 | (unsigned char)bytes[i + 2];
-    out += {k[v >> 18], k[v >> 12 & 63], k[v >> 6 & 63], k[v & 63]};
-  }
-  if (i + 1 == bytes.size()) {
-    const unsigned v = (unsigned char)bytes[i] << 16;
-    out += {k[v >> 18], k[v >> 12 & 63], '=', '='};
-  } else if (i + 2 == bytes.size()) {
-    const unsigned v = (unsigned char)bytes[i] << 16 | (unsigned char)bytes[i + 1] << 8;
-    out += {k[v >> 18], k[v >> 12 & 63], k[v >> 6 & 63], '='};
-  }
-  return out;
-}
-
-std::string MarkdownToHtml(const std::string& md, const fs::path& base) {
-  std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>granrheo reproduce report</title>\n"
-       "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
-       "table{border-collapse:collapse;margin:1em 0;font-size:90%}td,th{border:1px solid #bbb;padding:2px 6px}"
-       "th{background:#eee}pre{background:#f6f6f6;padding:.5em;overflow:auto}img{max-width:100%}</style>\n"
-       "</head><body>\n";
-  std::istringstream in(md);
-  std::string line, para;
-  bool pre = false, list = false, table = false, header = false;
-  auto flush = [&] {
-    if (!para.empty()) h << "<p>" << Inline(para) << "</p>\n";
-    para.clear();
-    if (list) h << "</ul>\n";
-    if (table) h << "</table>\n";
-    list = table = false;
-  };
-  while (std::getline(in, line)) {
-    if (line.starts_with("```")) {
-      if (!pre) flush();
-      h << (pre ? "</pre>\n" : "<pre>");
-      pre = !pre;
-      continue;
-    }
-    if (pre) {
-      h << Escape(line) << "\n";
-      continue;
-    }
-    if (line.empty()) {
-      flush();
-      continue;
-    }
-    if (line.starts_with("#")) {
-      flush();
-      const std::size_t level = line.find_first_not_of('#');
-      h << "<h" << level << ">" << Inline(line.substr(level + 1)) << "</h" << level << ">\n";
-    } else if (line.starts_with("|")) {
-      if (!table) {
-        flush();
-        h << "<table>\n";
-        table = header = true;
-      }
-      if (line.starts_with("|---")) continue;
-      const char* tag = header ? "th" : "td";
-      h << "<tr>";
-      for (const auto& c : Cells(line)) h << "<" << tag << ">" << Inline(c) << "</" << tag << ">";
-      h << "</tr>\n";
-      header = false;
-    } else if (line.starts_with("- ")) {
-      if (!list) {
-        flush();
-        h << "<ul>\n";
-        list = true;
-      }
-      h << "<li>" << Inline(line.substr(2)) << "</li>\n";
-    } else if (line.starts_with("![")) {
-      flush();
-      const auto close = line.find("](");
-      const std::string title = line.substr(2, close - 2);
-      const std::string src = line.substr(close + 2, line.rfind(')') - close - 2);
-      h << "<figure><img alt=\"" << Escape(title) << "\" src=\"data:image/png;base64,"
-        << Base64(Slurp(base / src)) << "\"><figcaption>" << Inline(title) << "</figcaption></figure>\n";
-    } else {
-      if (list || table) flush();
-      para += (para.empty() ? "" : " ") + line;
-    }
-  }
-  if (pre) h << "</pre>\n";
-  flush();
-  h << "</body></html>\n";
-  return h.str();
-}
 
 std::vector<FigureResult> WriteReport(const fs::path& dir, const ReportInput& in) {
   const fs::path fig_dir = dir / "figures";
@@ -419,7 +416,7 @@ std::vector<FigureResult> WriteReport(const fs::path& dir, const ReportInput& in
   const auto K = fin.K;
   std::vector<FigureResult> figs;
   for (const auto& f : ReportFigures()) figs.push_back(MakeFigure(f, fin, fig_dir));
-  const std::string md = ReportMarkdown(in, figs, K);
+  const std::string md = ReportMarkdown(in, figs, K, dir);
   gf::WriteFileAtomically((dir / "report.md").string(), md);
   gf::WriteFileAtomically((dir / "report.html").string(), MarkdownToHtml(md, dir));
   return figs;

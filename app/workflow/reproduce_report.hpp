@@ -37,13 +37,17 @@ struct ReportInput {
 
 // Writes figures/*.dat and *.gp, renders them with gnuplot (GRANRHEO_GNUPLOT
 // or `gnuplot` in PATH; a missing gnuplot is named in the report, not fatal),
-// then report.md and report.html. Returns the figures' fate. Throws
-// std::runtime_error when a file cannot be written.
+// then report.md and report.html: the summary from the verdicts, the
+// constants, the captioned figures, then the details collapsed; paths
+// relative to DIR or to data/, none of this machine's. Returns the figures'
+// fate. Throws std::runtime_error when a file cannot be written.
 std::vector<FigureResult> WriteReport(const std::filesystem::path& dir, const ReportInput& in);
 
-// Minimal Markdown (headings, pipe tables, lists, paragraphs, images) to HTML,
-// for the report's own Markdown. Images "![t](figures/x.png)" are embedded
-// from `base` as data: URIs.
+// The report's own Markdown to one self-contained page (report_html.cpp):
+// headings, pipe tables, lists, paragraphs, code blocks, *em*, **strong**,
+// `code`, [links](url), <details>/<summary> lines passed through. An image
+// "![t](figures/x.png)" is embedded from `base` as a data: URI in a
+// <figure>, captioned by the paragraph after it when that starts "**Fig".
 std::string MarkdownToHtml(const std::string& markdown, const std::filesystem::path& base);
 
 std::string Base64(const std::string& bytes);

@@ -120,8 +120,19 @@ TEST_F(Reproduce, EndToEndWritesReportWithEmbeddedFiguresAndTable) {
                           "| phi | phi0 |", "| phi | bphi |", "| phi | cphi |", "| F0 | alphac |"})
     EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
   for (const char* item : {"| grains | 100 |", "| strain window | 1 |", "code version", "machine", "wall time",
-                           "## Not identified", "## Check: mu = beta F in every run", "9 runs checked"})
+                           "<summary>Not identified</summary>", "<summary>Check: mu = beta F in every run</summary>",
+                           "9 runs checked"})
     EXPECT_NE(md.find(item), std::string::npos) << item;
+  // A reader's order: summary, constants, figures, then the collapsed details.
+  std::size_t last = 0;
+  for (const char* section : {"## Summary", "## Fitted constants vs Macaulay & Rognon", "## Figures", "## Details",
+                              "<details><summary>"}) {
+    const std::size_t at = md.find(section);
+    EXPECT_NE(at, std::string::npos) << section;
+    EXPECT_GE(at, last) << section << " out of order";
+    last = at == std::string::npos ? last : at;
+  }
+  EXPECT_NE(md.find("The check of mu = beta F: 9 runs checked"), std::string::npos) << "in the summary\n" << md;
   EXPECT_EQ(md.find("**violated**"), std::string::npos) << md;
   EXPECT_NE(Out().find("mu = beta F holds in 9 runs"), std::string::npos) << Out();
   const std::string html = Slurp(rep / "report.html");
@@ -330,7 +341,7 @@ TEST_F(Reproduce, ReportFromMeasurementsGivesTheSameTableWithoutSimulating) {
   EXPECT_TRUE(fs::exists(dir_ / "again" / "figures" / "fig4d.png")) << "snapshots read from rep/runs/snapshots";
   EXPECT_FALSE(fs::exists(dir_ / "again" / "runs")) << "report must not simulate";
   // The run files beside the data are checked for mu = beta F, as reproduce does.
-  EXPECT_NE(md.find("## Check: mu = beta F in every run"), std::string::npos) << md;
+  EXPECT_NE(md.find("<summary>Check: mu = beta F in every run</summary>"), std::string::npos) << md;
   EXPECT_NE(Out().find("mu = beta F holds in"), std::string::npos) << Out();
   // A user's own file, no plan: said so.
   ASSERT_EQ(RunCommand("report rep --data rep/runs/measurements.csv --out mine"), 0) << Err();
