@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(cmake g++ make git pkg-config libeigen3-dev libceres-dev libgsl-dev libhdf5-dev
           libboost-program-options-dev libgtest-dev googletest gnuplot-nox
-          libopenmpi-dev openmpi-bin mpi-default-bin)  # MPI: mpirun -n R granrheo sweep
+          libopenmpi-dev openmpi-bin mpi-default-bin  # MPI: mpirun -n R granrheo sweep
+          chromium)  # tests only: app.ReportBrowser renders report.html headless
 # Optional: LAMMPS for the side-by-side benchmark (GRANRHEO_WITH_LAMMPS=1).
 if [[ "${GRANRHEO_WITH_LAMMPS:-0}" == 1 ]]; then packages+=(lammps); fi
 missing=()

@@ -5,6 +5,9 @@ granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/common common granrheo_options
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/dem dem granrheo_dem)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/fitting fitting granrheo_fitting)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/validation validation granrheo_workflow granrheo_dem granrheo_fitting)
+# app/: the CLI through the real binary; test_report_browser renders report.html in
+# headless Chromium (Debian's chromium, which scripts/ensure-deps.sh installs) and
+# fails, not skips, without it.
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app app granrheo_app_lib)
 granrheo_add_test_dir(${CMAKE_CURRENT_SOURCE_DIR}/app/workflow workflow granrheo_workflow)
 # The install test runs `cmake --install` of this build tree to a temporary prefix.
