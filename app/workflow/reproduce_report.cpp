@@ -36,11 +36,12 @@ using format::Sig;
 
 // A path as the report names it: "data/..." inside the data directory (as
 // DataPathText), else relative to the report's directory. A path that is not
-// there (nor its directory) is no path of this machine: unchanged.
+// there, nor its directory (other than /), is no path of this machine: unchanged.
 std::string ReportPathText(const std::string& path, const fs::path& dir) {
   std::error_code ec;
-  const fs::path given(path);
-  if (path.empty() || !fs::exists(given.has_parent_path() ? given.parent_path() : given, ec)) return path;
+  const fs::path given(path), parent = given.parent_path();
+  const bool here = fs::exists(given, ec) || (!parent.empty() && parent != given.root_path() && fs::exists(parent, ec));
+  if (path.empty() || !here) return path;
   const fs::path p = fs::weakly_canonical(given, ec);
   if (ec) return path;
   const fs::path in_data = p.lexically_relative(fs::weakly_canonical(DataDirectory(), ec));
