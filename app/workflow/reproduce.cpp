@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "app/workflow/sweep_files.hpp"
+#include "common/data_dir.hpp"
 #include "dem/io/run_file.hpp"
 #include "fitting/compare.hpp"
 #include "fitting/paper.hpp"
@@ -128,7 +129,8 @@ void DescribePlan(const ReproducePlan& plan, ReportInput& report) {
 
 void WritePlanCopy(const fs::path& dir, const std::string& profile, const ReproducePlan& plan) {
   gf::WriteFileAtomically((dir / kPlanCopy).string(),
-                          kProfileTag + profile + " (copied from " + plan.path + " by granrheo reproduce)\n" +
+                          kProfileTag + profile + " (copied from " + DataPathText(plan.path) +
+                              " by granrheo reproduce)\n" +
                               Slurp(plan.path));
 }
 
