@@ -25,8 +25,10 @@ struct PipelineCoverage {
   std::map<std::string, double> sum_se2;     // reported SE^2
 };
 
-inline PipelineCoverage RunPipelineCoverage(MuMode mode, bool profile, int trials,
-                                            std::uint64_t seed0) {
+// `fix`: parameters held at their truth, as fit --fix NAME=TRUTH (only the
+// parameter names; the values are each dataset's truth).
+inline PipelineCoverage RunPipelineCoverage(MuMode mode, bool profile, int trials, std::uint64_t seed0,
+                                            const std::vector<std::string>& fix = {}) {
   const auto paper = ReadPaperConstants(DefaultPaperConstantsPath());
   const auto sampling = ReadPaperSampling(SamplingPathFor(DefaultPaperConstantsPath()));
   PipelineOptions po;
@@ -37,6 +39,7 @@ inline PipelineCoverage RunPipelineCoverage(MuMode mode, bool profile, int trial
   for (int t = 0; t < trials; ++t) {
     auto so = SyntheticOptions::FromPaper(paper, sampling);
     so.seed = seed0 + t;
+    for (const auto& name : fix) po.fix[name] = so.truth.at(name);
     const PipelineResult r = RunPipeline(MakeSyntheticDataset(so), po);
     ++c.trials;
     for (const auto& f : r.fits)
