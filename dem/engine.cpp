@@ -108,17 +108,24 @@ void Engine::SetupWorkspaces() {
   for (int c = 0; c < T; ++c) chunks_[c].own1 = c + 1 < T ? chunks_[c + 1].own0 : n;
 }
 
-bool Engine::TouchingAnyImage(int a, int b) const {
-  const double reach = p_.radius[a] + p_.radius[b];
+template <class Law>
+bool Engine::TouchingAnyImage(const Law& law, int a, int b) const {
   for (int sy = -1; sy <= 1; ++sy) {
     const double dx = box_.Dx(p_.x[a], p_.x[b], sy), dy = box_.Dy(p_.y[a], p_.y[b], sy);
-    if (dx * dx + dy * dy < reach * reach) return true;
+    if (law.Interacts(dx * dx + dy * dy, p_.radius[a], p_.radius[b])) return true;
   }
   return false;
 }
 
+void Engine::UpdateListRange() {
+  DispatchLaw([this](const auto& law) { list_range_ = law.MaxRange(max_radius_); });
+}
+
 void Engine::Rebuild() {
   const int n = p_.size();
+  UpdateListRange();
+  // The list reaches the law's range plus the skin (skin + 0 = skin exactly).
+  const double list_skin = config_.skin + list_range_;
   // 1. Remember the histories of touching pairs (non-touching ones are zero).
   struct Kept { std::int32_t a, b; double s; };
   std::vector<Kept> kept;
@@ -130,7 +137,7 @@ void Engine::Rebuild() {
 
   // 3. Spatial sort by cell, every sort_every rebuilds; histories follow.
   if (config_.sort_every > 0 && rebuilds_ % config_.sort_every == 0) {
-    const CellGrid g = MakeCellGrid(box_, 2 * max_radius_ + config_.skin);
+    const CellGrid g = MakeCellGrid(box_, 2 * max_radius_ + list_skin);
     std::vector<int> cell(n);
     CellIndices(g, n, p_.x.data(), p_.y.data(), cell.data());
     std::vector<int> order(n);  // new -> old
@@ -161,7 +168,7 @@ void Engine::Rebuild() {
 
   // 4. New list.
   BuildNeighbourPairs(box_, n, p_.x.data(), p_.y.data(), p_.radius.data(), max_radius_,
-                      config_.skin, config_.threads, pairs_);
+                      list_skin, config_.threads, pairs_);
 
   // Fixed x image of each pair until the next rebuild (positions are wrapped now).
   pairs_.xshift.resize(pairs_.size());
@@ -174,18 +181,20 @@ void Engine::Rebuild() {
   }
 
   // 5. Carry the histories over (both sequences are sorted by (i, j)).
-  std::size_t q = 0;
-  for (const Kept& k : kept) {
-    while (q < pairs_.size() &&
-           (pairs_.i[q] < k.a || (pairs_.i[q] == k.a && pairs_.j[q] < k.b)))
-      ++q;
-    if (q < pairs_.size() && pairs_.i[q] == k.a && pairs_.j[q] == k.b)
-      pairs_.history[q] = k.s;
-    else if (TouchingAnyImage(k.a, k.b))
-      ++lost_histories_;  // a contact left out of the list: a bug
-    // else the pair separated since its last force: its history ends anyway
-    // (a skin smaller than one step's motion leaves such pairs out)
-  }
+  DispatchLaw([&](const auto& law) {
+    std::size_t q = 0;
+    for (const Kept& k : kept) {
+      while (q < pairs_.size() &&
+             (pairs_.i[q] < k.a || (pairs_.i[q] == k.a && pairs_.j[q] < k.b)))
+        ++q;
+      if (q < pairs_.size() && pairs_.i[q] == k.a && pairs_.j[q] == k.b)
+        pairs_.history[q] = k.s;
+      else if (TouchingAnyImage(law, k.a, k.b))
+        ++lost_histories_;  // a contact left out of the list: a bug
+      // else the pair separated since its last force: its history ends anyway
+      // (a skin smaller than one step's motion leaves such pairs out)
+    }
+  });
 
   x0_ = p_.x;
   y0_ = p_.y;
@@ -201,25 +210,28 @@ void Engine::DispatchLaw(F&& f) const {
   const HookeNormal normal{config_.k_n};
   const auto damping = RestitutionDamping::Make(config_.restitution, config_.k_n);
   const bool friction = config_.friction > 0 && config_.k_t > 0;
-  // The one runtime -> template dispatch, outside the force loop: adhesion on
-  // iff f0 > 0; without adhesion both Coulomb bases are the same force.
-  if (config_.f0 > 0 || config_.force_adhesion_kernel) {
-    const ConstantAdhesion ad{config_.f0};
-    using Law = ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, ConstantAdhesion>;
-    using LawTotal = ContactLaw<HookeNormal, RestitutionDamping, CoulombFrictionTotal, ConstantAdhesion>;
-    if (!friction)
-      f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, ConstantAdhesion>{normal, damping, {}, ad});
-    else if (config_.coulomb_base == CoulombBase::kTotal)
-      f(LawTotal{normal, damping, CoulombFrictionTotal::Make(config_.k_t, config_.friction), ad});
-    else
-      f(Law{normal, damping, CoulombFriction::Make(config_.k_t, config_.friction), ad});
-  } else {
-    if (friction)
-      f(ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, NoAdhesion>{
-          normal, damping, CoulombFriction::Make(config_.k_t, config_.friction), {}});
-    else
-      f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, NoAdhesion>{normal, damping, {}, {}});
-  }
+  const bool total = config_.coulomb_base == CoulombBase::kTotal;
+  // The one runtime -> template dispatch, outside the force loop: the
+  // adhesion row from the table (contact/adhesion_table.hpp), NoAdhesion when
+  // it vanishes (f0 = 0), then the friction variant; without adhesion both
+  // Coulomb bases are the same force, so only one is instantiated.
+  VisitAdhesion(config_.adhesion_law, AdhesionParameters{config_.f0, config_.adhesion_range},
+                config_.force_adhesion_kernel, [&]<class Ad>(const Ad& ad) {
+                  using Law = ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, Ad>;
+                  using LawTotal = ContactLaw<HookeNormal, RestitutionDamping, CoulombFrictionTotal, Ad>;
+                  // The engine stores one scalar history per pair (friction's).
+                  static_assert(Law::history_width <= 1, "adhesion history is not stored yet (issue 20)");
+                  if (!friction) {
+                    f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, Ad>{normal, damping, {}, ad});
+                  } else if constexpr (Ad::enabled) {
+                    if (total)
+                      f(LawTotal{normal, damping, CoulombFrictionTotal::Make(config_.k_t, config_.friction), ad});
+                    else
+                      f(Law{normal, damping, CoulombFriction::Make(config_.k_t, config_.friction), ad});
+                  } else {
+                    f(Law{normal, damping, CoulombFriction::Make(config_.k_t, config_.friction), ad});
+                  }
+                });
 }
 
 void Engine::ForcesDispatch() {
@@ -262,7 +274,8 @@ struct PairForces {
 // Pass 1: indices of the touching pairs of [p0, p1), branch-free, and
 // nothing else (few live values: no spills); histories of separated pairs
 // reset. Returns how many touch.
-[[gnu::always_inline]] inline int TouchingPairs(const PairOperands& o, std::size_t p0, std::size_t p1,
+template <class Law>
+[[gnu::always_inline]] inline int TouchingPairs(const PairOperands& o, const Law& law, std::size_t p0, std::size_t p1,
                                                 std::int32_t* __restrict cand) {
   const double* __restrict x = o.x;
   const double* __restrict y = o.y;
@@ -279,8 +292,7 @@ struct PairForces {
     const double sy = psyd[q];
     const double dx = x[i] - x[j] - pxs[q] - sy * drift;
     const double dy = y[i] - y[j] - sy * hbox;
-    const double rr = r[i] + r[j];
-    const bool touch = dx * dx + dy * dy < rr * rr;
+    const bool touch = law.Interacts(dx * dx + dy * dy, r[i], r[j]);
     hist[q] *= static_cast<double>(touch);
     cand[nc] = static_cast<std::int32_t>(q);
     nc += touch;
@@ -332,7 +344,7 @@ template <class Law>
     const double vn = dvx * nx + dvy * ny;
     const double vt = -dvx * ny + dvy * nx - ai * w[i] - aj * w[j];
     const double meff = 1.0 / (im[i] + im[j]);
-    const auto f = law.Evaluate(delta, vn, vt, meff, hist[q], dt);
+    const auto f = law.Evaluate({delta, r[i], r[j], nx, ny, vn, vt, meff}, hist[q], dt);
     hist[q] = f.s;
     const double fx = f.fn * nx - f.ft * ny;
     const double fy = f.fn * ny + f.ft * nx;
@@ -421,7 +433,7 @@ void Engine::ComputeForces(const Law& law_ref) {
     std::fill(bx + ch.own0, bx + ch.own1, 0.0);
     std::fill(by + ch.own0, by + ch.own1, 0.0);
     std::fill(bt + ch.own0, bt + ch.own1, 0.0);
-    const int nc = TouchingPairs(o, ch.p0, ch.p1, ch.cand.data());
+    const int nc = TouchingPairs(o, law, ch.p0, ch.p1, ch.cand.data());
     TouchingForces(o, law, ch.cand.data(), nc,
                    {ch.ci.data(), ch.cj.data(), ch.fx.data(), ch.fy.data(), ch.ti.data(), ch.tj.data()}, ch.syy,
                    ch.max_delta);
@@ -548,10 +560,11 @@ void Engine::AdvanceCell(const StepPlan& plan, const Displacements& u) {
 // separation by at most min(2 u_max, range of u) (translation invariant);
 // the affine part changes a listed pair's separation by at most
 // (|a| + |sfac - 1|) times its listed length. A pair listed at distance
-// < r_i + r_j + skin cannot come into contact unnoticed while the sum < skin.
+// < r_i + r_j + range + skin cannot come into the law's range r_i + r_j + range
+// unnoticed while the sum < skin (range 0 for a law acting only in contact).
 void Engine::RebuildIfNeeded(const StepPlan& plan, const Displacements& u) {
   const double relative = std::min(2 * std::sqrt(u.max2), std::hypot(u.xhi - u.xlo, u.yhi - u.ylo));
-  const double drift = (std::abs(plan.a) + std::abs(plan.sfac - 1)) * (2 * max_radius_ + config_.skin);
+  const double drift = (std::abs(plan.a) + std::abs(plan.sfac - 1)) * (2 * max_radius_ + (config_.skin + list_range_));
   if (relative + drift >= config_.skin) Rebuild();
 }
 
@@ -622,7 +635,7 @@ void Engine::ContactsImpl(const Law& law, ContactSnapshot& out) const {
     const double dx = box.Dx(p_.x[i], p_.x[j], sy);
     const double dy = box.Dy(p_.y[i], p_.y[j], sy);
     const double rr = p_.radius[i] + p_.radius[j];
-    if (!(dx * dx + dy * dy < rr * rr)) continue;
+    if (!law.Interacts(dx * dx + dy * dy, p_.radius[i], p_.radius[j])) continue;
     const double dist = std::sqrt(dx * dx + dy * dy);
     const double nx = dx / dist, ny = dy / dist;
     const double delta = rr - dist;
@@ -633,7 +646,7 @@ void Engine::ContactsImpl(const Law& law, ContactSnapshot& out) const {
     const double vt = -dvx * ny + dvy * nx - ai * p_.omega[i] - aj * p_.omega[j];
     const double meff = 1.0 / (p_.inv_mass[i] + p_.inv_mass[j]);
     // History as stored after the last step: zero elongation increment here.
-    const auto f = law.Evaluate(delta, vn, vt, meff, pairs_.history[q], 0.0);
+    const auto f = law.Evaluate({delta, p_.radius[i], p_.radius[j], nx, ny, vn, vt, meff}, pairs_.history[q], 0.0);
     out.i.push_back(i);
     out.j.push_back(j);
     out.dx.push_back(dx);
@@ -692,6 +705,7 @@ void Engine::Restore(const EngineConfig& config, EngineState st) {
   p.afy.clear();
   p_ = std::move(p);
   InitMasses();
+  UpdateListRange();
   pairs_ = std::move(st.pairs);
   pairs_.syd.assign(pairs_.sy.begin(), pairs_.sy.end());
   x0_ = std::move(st.x0);

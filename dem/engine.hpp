@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "dem/barostat.hpp"
+#include "dem/contact/adhesion_table.hpp"
 #include "dem/lees_edwards.hpp"
 #include "dem/neighbours.hpp"
 #include "dem/scene.hpp"
@@ -30,6 +31,10 @@ struct EngineConfig {
   double friction = 0.5;       // mu_p
   double restitution = 0.5;    // e_n, exact per pair
   double f0 = 0;               // adhesion force; 0 selects the no-adhesion kernel
+  // Which row of contact/adhesion_table.hpp; a law that vanishes at its
+  // parameters (f0 = 0) runs the no-adhesion kernel.
+  contact::AdhesionLaw adhesion_law = contact::AdhesionLaw::kConstant;
+  double adhesion_range = 0;   // interaction range beyond touching, for a ranged law
   CoulombBase coulomb_base = CoulombBase::kRepulsive;
   double shear_rate = 0;       // gammadot of the Lees-Edwards images
   double dt = 1e-3;
@@ -135,6 +140,7 @@ class Engine {
   template <class Law> void ComputeForces(const Law& law_ref);
   template <class Law> void ContactsImpl(const Law& law, ContactSnapshot& out) const;
   template <class F> void DispatchLaw(F&& f) const;
+  void UpdateListRange();  // list_range_ from the law
   // Step()'s stages (engine.cpp), in order.
   struct StepPlan {
     double dt, hdt;
@@ -155,7 +161,7 @@ class Engine {
   void SecondKick(const StepPlan& plan);
   void ForcesDispatch();  // contact (+ external) forces into p_.fx, fy, torque
   void SetupWorkspaces();
-  bool TouchingAnyImage(int a, int b) const;  // overlapping under some image row (wrapped positions)
+  template <class Law> bool TouchingAnyImage(const Law& law, int a, int b) const;  // interacting under some image row (wrapped positions)
   void InitMasses();
   void ResetAccelFilter();  // a_f = F/m (or no arrays when the filter is off)
 
@@ -164,6 +170,9 @@ class Engine {
   LeesEdwardsBox box_{};
   NeighbourPairs pairs_;
   double max_radius_ = 0;
+  // The law's largest interaction range beyond touching (0 without one): the
+  // list holds pairs within r_i + r_j + list_range_ + skin.
+  double list_range_ = 0;
 
   double strain_ = 0, time_ = 0;
   std::int64_t steps_ = 0, rebuilds_ = 0, lost_histories_ = 0;

@@ -1,15 +1,34 @@
 #pragma once
 // Contact-law pieces. Each slot (normal, damping, friction, adhesion) is a
 // small value type; an absent piece has `enabled = false` and costs nothing
-// inside ContactLaw (contact/law.hpp). New adhesion models (DMT, JKR,
-// capillary) are new types here plus one line in the dispatch; the integrator
-// never changes.
+// inside ContactLaw (contact/law.hpp). A new adhesion model (DMT, JKR,
+// capillary) is a new type here, satisfying AdhesionPiece, plus one row in
+// contact/adhesion_table.hpp; the engine and the integrator never change.
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 #include <numbers>
 
 namespace granrheo::dem::contact {
+
+// What a piece sees of one pair (i, j): built per pair in the force loop and
+// inlined away, so a field no piece reads costs nothing.
+struct ContactContext {
+  double delta;         // overlap r_i + r_j - |r_ij|: > 0 touching, < 0 a gap of -delta
+  double ri, rj;        // radii
+  double nx, ny;        // unit normal (r_i - r_j)/|r_i - r_j|
+  double vn, vt;        // normal and tangential relative velocity (see ContactLaw::Evaluate)
+  double reduced_mass;  // m_i m_j / (m_i + m_j)
+  double Gap() const { return -delta; }
+  double ReducedRadius() const { return ri * rj / (ri + rj); }  // computed only if read
+};
+
+// The parameters an adhesion row may read (EngineConfig fills them).
+struct AdhesionParameters {
+  double f0 = 0;     // the law's force scale (pull-off force), C in units of P d
+  double range = 0;  // the law's interaction range beyond touching (gap), where it has one
+};
 
 // Hookean elastic repulsion k*delta.
 struct HookeNormal {
@@ -55,15 +74,63 @@ struct NoFriction {
   static constexpr bool enabled = false;
 };
 
+// An adhesion piece (one row of contact/adhesion_table.hpp):
+//  - Force(ctx): its normal force on i along n (attraction < 0);
+//  - ranged: false when it acts only in contact (delta > 0): then the touch
+//    test is exactly today's |r_ij| < r_i + r_j and nothing else is computed;
+//    true when it acts up to a gap Range(r_i, r_j) > 0 beyond touching, which
+//    widens the touch test, the neighbour list and its skin (Range must not
+//    decrease with either radius: the list uses Range(r_max, r_max));
+//  - history_width: the per-pair history it needs beyond friction's;
+//  - Make(parameters), and Vanishes(parameters): true when the law is zero
+//    at these parameters, so that the engine runs NoAdhesion (C = 0 pays nothing).
+template <class A>
+concept AdhesionPiece = requires(const A a, const ContactContext& c, const AdhesionParameters& p, double r) {
+  { A::enabled } -> std::convertible_to<bool>;
+  { A::ranged } -> std::convertible_to<bool>;
+  { A::history_width } -> std::convertible_to<int>;
+  { a.Force(c) } -> std::same_as<double>;
+  { a.Range(r, r) } -> std::same_as<double>;
+  { A::Make(p) } -> std::same_as<A>;
+  { A::Vanishes(p) } -> std::same_as<bool>;
+};
+
 // Constant adhesion -f0 while the grains overlap (delta > 0).
 struct ConstantAdhesion {
   static constexpr bool enabled = true;
+  static constexpr bool ranged = false;
+  static constexpr int history_width = 0;
   double f0 = 0;
-  double Force(double /*delta*/) const { return -f0; }
+  double Force(const ContactContext& /*c*/) const { return -f0; }
+  double Range(double, double) const { return 0; }
+  static ConstantAdhesion Make(const AdhesionParameters& p) { return {p.f0}; }
+  static bool Vanishes(const AdhesionParameters& p) { return !(p.f0 > 0); }
 };
+
+// Test only (not exposed to the scene or the CLI): a constant attraction -f0
+// acting in contact and across a gap up to `range`, the simplest law whose
+// force reaches beyond touching (tests/dem/test_adhesion_table.cpp).
+struct RangedConstantAdhesionForTests {
+  static constexpr bool enabled = true;
+  static constexpr bool ranged = true;
+  static constexpr int history_width = 0;
+  double f0 = 0;
+  double range = 0;
+  double Force(const ContactContext& /*c*/) const { return -f0; }
+  double Range(double, double) const { return range; }
+  static RangedConstantAdhesionForTests Make(const AdhesionParameters& p) { return {p.f0, p.range}; }
+  static bool Vanishes(const AdhesionParameters& p) { return !(p.f0 > 0); }
+};
+
 struct NoAdhesion {
   static constexpr bool enabled = false;
-  double Force(double) const { return 0; }
+  static constexpr bool ranged = false;
+  static constexpr int history_width = 0;
+  double Force(const ContactContext&) const { return 0; }
+  double Range(double, double) const { return 0; }
+  static NoAdhesion Make(const AdhesionParameters&) { return {}; }
+  static bool Vanishes(const AdhesionParameters&) { return true; }
 };
+static_assert(AdhesionPiece<NoAdhesion>);
 
 }  // namespace granrheo::dem::contact
