@@ -14,5 +14,6 @@ int RunReport(int argc, char** argv);    // app/cmd_reproduce.cpp (the fit and r
 int RunReplicas(int argc, char** argv);  // app/cmd_replicas.cpp
 int RunStability(int argc, char** argv); // app/cmd_stability.cpp
 int RunExport(int argc, char** argv);    // app/cmd_export.cpp
+int RunCompareLaws(int argc, char** argv);  // app/cmd_compare_laws.cpp
 
 }  // namespace granrheo::app

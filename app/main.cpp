@@ -25,6 +25,7 @@ constexpr Command kCommands[] = {
     {"fit", "fit the paper's laws to measurements (CSV/HDF5)", granrheo::app::RunFit},
     {"replicas", "check reported SEs against the spread of replicas (runs differing only in seed)", granrheo::app::RunReplicas},
     {"stability", "map where runs blow up (time step against K and C) and the corners of the range", granrheo::app::RunStability},
+    {"compare-laws", "compare adhesion laws at matched C and W (runs of each law, one verdict per law)", granrheo::app::RunCompareLaws},
     {"reproduce", "the paper in one command: plan -> sweep -> fit -> report (html, figures)", granrheo::app::RunReproduce},
     {"report", "the reproduce report (fit, table, figures) from measurements already made", granrheo::app::RunReport},
 };

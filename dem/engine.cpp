@@ -109,10 +109,10 @@ void Engine::SetupWorkspaces() {
 }
 
 template <class Law>
-bool Engine::TouchingAnyImage(const Law& law, int a, int b) const {
+bool Engine::TouchingAnyImage(const Law& law, int a, int b, bool bond) const {
   for (int sy = -1; sy <= 1; ++sy) {
     const double dx = box_.Dx(p_.x[a], p_.x[b], sy), dy = box_.Dy(p_.y[a], p_.y[b], sy);
-    if (law.Interacts(dx * dx + dy * dy, p_.radius[a], p_.radius[b])) return true;
+    if (law.Interacts(dx * dx + dy * dy, p_.radius[a], p_.radius[b], bond)) return true;
   }
   return false;
 }
@@ -126,11 +126,15 @@ void Engine::Rebuild() {
   UpdateListRange();
   // The list reaches the law's range plus the skin (skin + 0 = skin exactly).
   const double list_skin = config_.skin + list_range_;
-  // 1. Remember the histories of touching pairs (non-touching ones are zero).
-  struct Kept { std::int32_t a, b; double s; };
+  // 1. Remember the histories of touching pairs (non-touching ones are zero)
+  //    and the bonds that last.
+  struct Kept { std::int32_t a, b; double s, bond; };
   std::vector<Kept> kept;
-  for (std::size_t q = 0; q < pairs_.size(); ++q)
-    if (pairs_.history[q] != 0.0) kept.push_back({pairs_.i[q], pairs_.j[q], pairs_.history[q]});
+  const bool bonds = !pairs_.bond.empty();
+  for (std::size_t q = 0; q < pairs_.size(); ++q) {
+    const double bond = bonds ? pairs_.bond[q] : 0.0;
+    if (pairs_.history[q] != 0.0 || bond != 0.0) kept.push_back({pairs_.i[q], pairs_.j[q], pairs_.history[q], bond});
+  }
 
   // 2. Wrap every grain back into the cell.
   for (int i = 0; i < n; ++i) box_.Wrap(p_.x[i], p_.y[i], p_.vx[i]);
@@ -180,16 +184,20 @@ void Engine::Rebuild() {
     pairs_.syd[q] = pairs_.sy[q];
   }
 
-  // 5. Carry the histories over (both sequences are sorted by (i, j)).
+  // 5. Carry the histories and bonds over (both sequences are sorted by (i, j)).
   DispatchLaw([&](const auto& law) {
+    using Law = std::decay_t<decltype(law)>;
+    if constexpr (Law::bonded) pairs_.bond.assign(pairs_.size(), 0.0);
+    else pairs_.bond.clear();
     std::size_t q = 0;
     for (const Kept& k : kept) {
       while (q < pairs_.size() &&
              (pairs_.i[q] < k.a || (pairs_.i[q] == k.a && pairs_.j[q] < k.b)))
         ++q;
-      if (q < pairs_.size() && pairs_.i[q] == k.a && pairs_.j[q] == k.b)
+      if (q < pairs_.size() && pairs_.i[q] == k.a && pairs_.j[q] == k.b) {
         pairs_.history[q] = k.s;
-      else if (TouchingAnyImage(law, k.a, k.b))
+        if constexpr (Law::bonded) pairs_.bond[q] = k.bond;
+      } else if (TouchingAnyImage(law, k.a, k.b, k.bond != 0.0))
         ++lost_histories_;  // a contact left out of the list: a bug
       // else the pair separated since its last force: its history ends anyway
       // (a skin smaller than one step's motion leaves such pairs out)
@@ -219,8 +227,6 @@ void Engine::DispatchLaw(F&& f) const {
                 config_.force_adhesion_kernel, [&]<class Ad>(const Ad& ad) {
                   using Law = ContactLaw<HookeNormal, RestitutionDamping, CoulombFriction, Ad>;
                   using LawTotal = ContactLaw<HookeNormal, RestitutionDamping, CoulombFrictionTotal, Ad>;
-                  // The engine stores one scalar history per pair (friction's).
-                  static_assert(Law::history_width <= 1, "adhesion history is not stored yet (issue 20)");
                   if (!friction) {
                     f(ContactLaw<HookeNormal, RestitutionDamping, NoFriction, Ad>{normal, damping, {}, ad});
                   } else if constexpr (Ad::enabled) {
@@ -262,6 +268,7 @@ struct PairOperands {
   const std::int32_t *pi, *pj;
   const double *xshift, *syd;
   double* hist;
+  double* bond;  // a bonded law's bonds (else null)
   double drift, hbox, vjump, dt;
 };
 
@@ -292,7 +299,14 @@ template <class Law>
     const double sy = psyd[q];
     const double dx = x[i] - x[j] - pxs[q] - sy * drift;
     const double dy = y[i] - y[j] - sy * hbox;
-    const bool touch = law.Interacts(dx * dx + dy * dy, r[i], r[j]);
+    bool touch;
+    if constexpr (Law::bonded) {
+      // The bond forms on touching and lasts while the pair is within reach.
+      touch = law.Interacts(dx * dx + dy * dy, r[i], r[j], o.bond[q] != 0.0);
+      o.bond[q] = static_cast<double>(touch);
+    } else {
+      touch = law.Interacts(dx * dx + dy * dy, r[i], r[j]);
+    }
     hist[q] *= static_cast<double>(touch);
     cand[nc] = static_cast<std::int32_t>(q);
     nc += touch;
@@ -422,7 +436,7 @@ void Engine::ComputeForces(const Law& law_ref) {
   const PairOperands o{p_.x.data(),     p_.y.data(),     p_.vx.data(),     p_.vy.data(),   p_.omega.data(),
                        p_.radius.data(), p_.inv_mass.data(), pairs_.i.data(), pairs_.j.data(),
                        pairs_.xshift.data(), pairs_.syd.data(), pairs_.history.data(),
-                       offset_since_, box_.h, box_.shear_rate * box_.h, config_.dt};
+                       Law::bonded ? pairs_.bond.data() : nullptr, offset_since_, box_.h, box_.shear_rate * box_.h, config_.dt};
   double* __restrict bx = p_.fx.data();
   double* __restrict by = p_.fy.data();
   double* __restrict bt = p_.torque.data();
@@ -635,7 +649,8 @@ void Engine::ContactsImpl(const Law& law, ContactSnapshot& out) const {
     const double dx = box.Dx(p_.x[i], p_.x[j], sy);
     const double dy = box.Dy(p_.y[i], p_.y[j], sy);
     const double rr = p_.radius[i] + p_.radius[j];
-    if (!law.Interacts(dx * dx + dy * dy, p_.radius[i], p_.radius[j])) continue;
+    const bool bond = Law::bonded && pairs_.bond[q] != 0.0;
+    if (!law.Interacts(dx * dx + dy * dy, p_.radius[i], p_.radius[j], bond)) continue;
     const double dist = std::sqrt(dx * dx + dy * dy);
     const double nx = dx / dist, ny = dy / dist;
     const double delta = rr - dist;
@@ -713,6 +728,14 @@ void Engine::Restore(const EngineConfig& config, EngineState st) {
   const std::size_t m = pairs_.i.size();
   if (pairs_.j.size() != m || pairs_.sy.size() != m || pairs_.history.size() != m || pairs_.xshift.size() != m)
     throw std::runtime_error("checkpoint: contact-pair arrays differ in length");
+  DispatchLaw([&](const auto& law) {
+    if constexpr (std::decay_t<decltype(law)>::bonded) {
+      if (pairs_.bond.empty()) pairs_.bond.assign(m, 0.0);  // a state saved without bonds: none formed yet
+      if (pairs_.bond.size() != m) throw std::runtime_error("checkpoint: contact-pair bonds have the wrong length");
+    } else {
+      pairs_.bond.clear();
+    }
+  });
   for (std::size_t k = 0; k < m; ++k) {
     if (pairs_.i[k] < 0 || pairs_.j[k] < 0 || static_cast<std::size_t>(pairs_.i[k]) >= n ||
         static_cast<std::size_t>(pairs_.j[k]) >= n)

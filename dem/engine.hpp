@@ -161,7 +161,7 @@ class Engine {
   void SecondKick(const StepPlan& plan);
   void ForcesDispatch();  // contact (+ external) forces into p_.fx, fy, torque
   void SetupWorkspaces();
-  template <class Law> bool TouchingAnyImage(const Law& law, int a, int b) const;  // interacting under some image row (wrapped positions)
+  template <class Law> bool TouchingAnyImage(const Law& law, int a, int b, bool bond) const;  // interacting under some image row (wrapped positions)
   void InitMasses();
   void ResetAccelFilter();  // a_f = F/m (or no arrays when the filter is off)
 

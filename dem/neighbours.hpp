@@ -15,12 +15,15 @@ struct NeighbourPairs {
   std::vector<std::int32_t> i, j;
   std::vector<std::int8_t> sy;
   std::vector<double> history;  // tangential spring elongation per pair
+  // Engine: 1 while a pair's adhesive bond lasts, for a law with one
+  // (JKR-like, capillary; contact/pieces.hpp); empty otherwise.
+  std::vector<double> bond;
   // Engine: x shift of j's image fixed at the rebuild (sy*offset + sx*L), so
   // that dx = x_i - x_j - xshift - sy*(offset drift since the rebuild).
   std::vector<double> xshift;
   std::vector<double> syd;  // Engine: sy as a double (gathers need 32/64-bit elements)
   std::size_t size() const { return i.size(); }
-  void clear() { i.clear(); j.clear(); sy.clear(); history.clear(); xshift.clear(); syd.clear(); }
+  void clear() { i.clear(); j.clear(); sy.clear(); history.clear(); bond.clear(); xshift.clear(); syd.clear(); }
 };
 
 struct CellGrid {

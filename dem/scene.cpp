@@ -1,9 +1,11 @@
 #include "dem/scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
 
+#include "common/format.hpp"
 #include "dem/field_error.hpp"
 
 namespace granrheo::dem {
@@ -35,6 +37,46 @@ bool Scene::IsValid(std::string* why, int min_steps_per_collision) const {
                                " (the stability limit with its margin, reports/stability.md)";
     return fail(FieldError("steps_per_collision", steps_per_collision, reason.c_str()));
   }
+  if (!contact::AdhesionLawOffered(adhesion_law) && adhesion_law != contact::AdhesionLaw::kRangedConstantForTests)
+    return fail(FieldError("adhesion_law", static_cast<int>(adhesion_law), "is not a row of the adhesion table (contact/adhesion_table.hpp)"));
+  if (!(W >= 0) || !std::isfinite(W)) return fail(FieldError("W_requested", W, "must be >= 0 (0: the constant law's C sqrt(K) / I)"));
+  if (!(energy_K >= 0) || !(energy_K < 0.1))
+    return fail(FieldError("energy_K", energy_K, "must satisfy 0 <= energy_K < 0.1 (0: unused)"));
+  // Both given (a run file records both): they must agree.
+  if (W > 0 && energy_K > 0 && std::abs(W - C * std::sqrt(energy_K) / I) > 1e-12 * W)
+    return fail(FieldError("energy_K", energy_K, "sets W = C sqrt(energy_K) / I, not the W given: give one of them"));
+  if (C > 0) {
+    const double own = C * std::sqrt(K) / I;  // W of the contact part alone, w0 = f0^2/2k
+    const std::string law = contact::AdhesionLawName(adhesion_law);
+    const double Wx = CohesionEnergyNumber(*this);
+    const char* field = energy_K > 0 ? "energy_K" : "W_requested";
+    const double value = energy_K > 0 ? energy_K : W;
+    if (!contact::AdhesionLawRanged(adhesion_law)) {
+      if ((W != 0 || energy_K != 0) && std::abs(Wx - own) > 1e-12 * own) {
+        const std::string reason = "the " + law + " law's W is C sqrt(K) / I = " + format::RoundTripG(own) +
+                                   " (its w0 = f0^2/2k): leave W unset, or choose a law acting across a gap "
+                                   "(--adhesion-law dmt, jkr or capillary)";
+        return fail(FieldError(field, value, reason.c_str()));
+      }
+    } else {
+      if ((W == 0 && energy_K == 0) || Wx < own * (1 - 1e-12)) {
+        const std::string reason = "the " + law + " law needs W >= C sqrt(K) / I = " + format::RoundTripG(own) +
+                                   " (the contact's own w0 = f0^2/2k; its range across a gap makes up the rest)" +
+                                   (energy_K > 0 ? std::string(", i.e. energy_K >= K") : std::string());
+        return fail(FieldError(field, value, reason.c_str()));
+      }
+      const double range = DeriveParameters(*this).adhesion_range;
+      if (!(range <= kMaxAdhesionRange)) {
+        const std::string reason = "gives the " + law + " law a range of " + format::RoundTripG(range) +
+                                   " d across a gap, above " + format::RoundTripG(kMaxAdhesionRange) +
+                                   " d (the neighbour list would grow with it): lower W or raise C";
+        return fail(FieldError(field, value, reason.c_str()));
+      }
+    }
+  } else if (W != 0 || energy_K != 0) {
+    return fail(FieldError(W != 0 ? "W_requested" : "energy_K", W != 0 ? W : energy_K,
+                           "needs C > 0 (without adhesion there is no energy to set)"));
+  }
   if (!(barostat_gain > 0) || !std::isfinite(barostat_gain))
     return fail(FieldError("barostat_gain", barostat_gain, "must be > 0"));
   if (!(barostat_max_rate > 0) || !std::isfinite(barostat_max_rate))
@@ -49,6 +91,16 @@ PhysicalParameters DeriveParameters(const Scene& scene) {
   p.k_n = 1.0 / scene.K;
   p.k_t = scene.kt_over_k * p.k_n;
   p.f0 = scene.C;
+  // W = sqrt(2 w0 / (P d^2)) / I with d = P = 1, so w0 = (I W)^2 / 2.
+  const double W = CohesionEnergyNumber(scene);
+  p.w0 = scene.C > 0 ? 0.5 * (scene.I * W) * (scene.I * W) : 0.0;
+  p.adhesion_range = 0;
+  if (scene.C > 0 && contact::AdhesionLawRanged(scene.adhesion_law)) {
+    p.adhesion_range = std::max(0.0, contact::AdhesionRangeForWork(scene.adhesion_law, p.f0, p.k_n, p.w0));
+    p.w0 = contact::AdhesionWork(scene.adhesion_law, p.f0, p.k_n, p.adhesion_range);  // the law's own, as run
+  } else if (scene.C > 0) {
+    p.w0 = contact::AdhesionWork(scene.adhesion_law, p.f0, p.k_n, 0.0);
+  }
   p.d_min = 1.0 - scene.polydispersity;
   p.d_max = 1.0 + scene.polydispersity;
   // Lightest pair: two smallest disks, reduced mass m/2 with m = rho pi d^2/4.
@@ -63,6 +115,11 @@ PhysicalParameters DeriveParameters(const Scene& scene) {
   p.collision_time = pi / omega_d;
   p.dt = p.collision_time / scene.steps_per_collision;
   return p;
+}
+
+double CohesionEnergyNumber(const Scene& scene) {
+  if (scene.W > 0) return scene.W;
+  return scene.C * std::sqrt(scene.energy_K > 0 ? scene.energy_K : scene.K) / scene.I;
 }
 
 }  // namespace granrheo::dem

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <string>
 
+#include "dem/contact/adhesion_table.hpp"
+
 namespace granrheo::dem {
 
 // Which normal force bounds the Coulomb friction |f_t| <= mu_p * f_n.
@@ -36,6 +38,9 @@ const char* SizeSamplingName(SizeSampling s);  // "stratified", "random"
 // at least 5, and over n = 10..100 mu and phi show no trend with dt.
 inline constexpr int kMinStepsPerCollision = 10;
 
+// The largest gap (in d) across which a scene's adhesion law may act.
+inline constexpr double kMaxAdhesionRange = 0.5;
+
 struct Scene {
   // --- Dimensionless control numbers (paper, Methods) ---
   double I = 0.1;   // inertial number, I = gammadot d sqrt(rho/P)
@@ -52,6 +57,19 @@ struct Scene {
   double friction = 0.5;         // mu_p
   double kt_over_k = 0.5;        // tangential stiffness k_t / k
   CoulombBase coulomb_base = CoulombBase::kRepulsive;
+  // The adhesion law (a row of dem/contact/adhesion_table.hpp). Every law
+  // pulls with f0 = C P d in contact; the laws differ across a gap.
+  contact::AdhesionLaw adhesion_law = contact::AdhesionLaw::kConstant;
+  // Cohesion energy number W = sqrt(2 w0 / (P d^2)) / I, w0 the work of
+  // separation: the paper's W = C sqrt(K) / I for its law, whose w0 =
+  // f0^2/2k is fixed by C and K (so W = 0 there means "its own"). A law
+  // acting across a gap needs W >= C sqrt(K) / I: its range makes up the rest.
+  double W = 0;
+  // Or W through a stiffness: the law's w0 is the constant law's at stiffness
+  // energy_K, w0 = f0^2 K_w / 2 (W = C sqrt(energy_K) / I), so a grid of I
+  // and C at K = K_w / 4, say, matches the constant law's grid at K_w point by
+  // point. 0: unused (W, or the law's own).
+  double energy_K = 0;
 
   // --- Integration ---
   int steps_per_collision = 50;  // dt = t_c(lightest pair) / steps_per_collision
@@ -78,11 +96,17 @@ struct PhysicalParameters {
   double k_n;            // 1/K
   double k_t;
   double f0;             // C
+  double w0;             // work of separation (P d^2): the law's, from W
+  double adhesion_range; // gap (d) across which the law acts; 0 for the constant law
   double dt;
   double collision_time; // t_c of the lightest pair
   double d_min, d_max;
 };
 
 PhysicalParameters DeriveParameters(const Scene& scene);
+
+// W of a scene: Scene::W; else C sqrt(energy_K) / I; else C sqrt(K) / I (the
+// constant law's own).
+double CohesionEnergyNumber(const Scene& scene);
 
 }  // namespace granrheo::dem

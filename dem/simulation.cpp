@@ -79,6 +79,8 @@ struct Simulation::Impl {
     c.friction = scene.friction;
     c.restitution = scene.restitution;
     c.f0 = params.f0;
+    c.adhesion_law = scene.adhesion_law;
+    c.adhesion_range = params.adhesion_range;
     c.coulomb_base = scene.coulomb_base;
     c.shear_rate = params.shear_rate;
     c.dt = params.dt;
@@ -114,7 +116,8 @@ bool SimulationOptions::IsValid(const Scene& scene, std::string* why) const {
     return fail(FieldError("accel_filter_time", accel_filter_time, "must be >= 0 (0 = off)"));
   if (!(max_overlap >= 0) || !std::isfinite(max_overlap))
     return fail(FieldError("max_overlap", max_overlap, "must be >= 0 (0 = automatic)"));
-  // Adhesion alone holds a contact at k delta = f0, i.e. delta = C K d; an
+  // Adhesion alone holds a contact at k delta = f0, i.e. delta = C K d (every
+  // law of contact/adhesion_table.hpp pulls with f0 in contact); an
   // arriving grain overshoots to twice that, and cluster collapse and force
   // chains add more. Measured at 200 grains, max_overlap 0.1: C = 10 ran at
   // K = 2e-3 and stopped on max_overlap at K = 2.5e-3 and 3e-3; at K = 1e-2

@@ -464,7 +464,7 @@ Measurements ComputeMeasurements(const Scene& scene, const std::vector<Sample>& 
   m.I = scene.I;
   m.C = scene.C;
   m.K = scene.K;
-  m.W = scene.C * std::sqrt(scene.K) / scene.I;
+  m.W = CohesionEnergyNumber(scene);  // C sqrt(K) / I for the constant law
   m.grains = scene.grains;
   m.seed = scene.seed;
   m.samples = end - start;

@@ -231,7 +231,7 @@ struct BandingOptions {
 
 struct Measurements {
   // Control numbers of the scene.
-  double I = 0, C = 0, K = 0, W = 0;  // W = C sqrt(K) / I
+  double I = 0, C = 0, K = 0, W = 0;  // W: CohesionEnergyNumber (C sqrt(K) / I for the constant law)
   int grains = 0;
   std::uint64_t seed = 0;
 

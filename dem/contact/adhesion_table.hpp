@@ -11,35 +11,88 @@
 
 #include <stdexcept>
 #include <string_view>
+#include <utility>
 
 #include "dem/contact/pieces.hpp"
 
 namespace granrheo::dem::contact {
 
-#define GRANRHEO_ADHESION_LAWS(X)                          \
-  X(kConstant, "constant", ConstantAdhesion)               \
+// X(id, name, Piece): the rows a scene may choose (--adhesion-law), then a
+// row that exists for tests only.
+#define GRANRHEO_ADHESION_LAWS(X)                \
+  X(kConstant, "constant", ConstantAdhesion)     \
+  X(kDmt, "dmt", DmtAdhesion)                    \
+  X(kJkr, "jkr", JkrAdhesion)                    \
+  X(kCapillary, "capillary", CapillaryAdhesion)
+#define GRANRHEO_ADHESION_LAWS_FOR_TESTS(X) \
   X(kRangedConstantForTests, "ranged-constant-test", RangedConstantAdhesionForTests)
+#define GRANRHEO_ALL_ADHESION_LAWS(X) GRANRHEO_ADHESION_LAWS(X) GRANRHEO_ADHESION_LAWS_FOR_TESTS(X)
 
 enum class AdhesionLaw {
 #define GRANRHEO_ADHESION_ENUM(id, name, Piece) id,
-  GRANRHEO_ADHESION_LAWS(GRANRHEO_ADHESION_ENUM)
+  GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_ENUM)
 #undef GRANRHEO_ADHESION_ENUM
 };
 
 #define GRANRHEO_ADHESION_CHECK(id, name, Piece) \
   static_assert(AdhesionPiece<Piece>, "adhesion row " name ": the piece does not satisfy AdhesionPiece");
-GRANRHEO_ADHESION_LAWS(GRANRHEO_ADHESION_CHECK)
+GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_CHECK)
 #undef GRANRHEO_ADHESION_CHECK
 
-inline constexpr std::string_view AdhesionLawName(AdhesionLaw law) {
+inline constexpr const char* AdhesionLawName(AdhesionLaw law) {
   switch (law) {
 #define GRANRHEO_ADHESION_NAME(id, name, Piece) \
-  case AdhesionLaw::id:                         \
+  case AdhesionLaw::id:                                  \
     return name;
-    GRANRHEO_ADHESION_LAWS(GRANRHEO_ADHESION_NAME)
+    GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_NAME)
 #undef GRANRHEO_ADHESION_NAME
   }
   return "?";
+}
+
+// The offered rows as (name, law) pairs, for the scene's choice parser.
+inline constexpr std::pair<const char*, AdhesionLaw> kOfferedAdhesionLaws[] = {
+#define GRANRHEO_ADHESION_OFFER(id, name, Piece) {name, AdhesionLaw::id},
+    GRANRHEO_ADHESION_LAWS(GRANRHEO_ADHESION_OFFER)
+#undef GRANRHEO_ADHESION_OFFER
+};
+inline constexpr bool AdhesionLawOffered(AdhesionLaw law) {
+  for (const auto& [name, l] : kOfferedAdhesionLaws)
+    if (l == law) return true;
+  return false;
+}
+
+// What a scene derives from a row without building it: w0 of a range, and
+// the range of a chosen w0 (contact/pieces.hpp, Work and RangeForWork).
+inline bool AdhesionLawRanged(AdhesionLaw law) {
+  switch (law) {
+#define GRANRHEO_ADHESION_RANGED(id, name, Piece) \
+  case AdhesionLaw::id:                                    \
+    return Piece::ranged;
+    GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_RANGED)
+#undef GRANRHEO_ADHESION_RANGED
+  }
+  return false;
+}
+inline double AdhesionWork(AdhesionLaw law, double f0, double k, double range) {
+  switch (law) {
+#define GRANRHEO_ADHESION_WORK(id, name, Piece) \
+  case AdhesionLaw::id:                                  \
+    return Piece::Work(f0, k, range);
+    GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_WORK)
+#undef GRANRHEO_ADHESION_WORK
+  }
+  return 0;
+}
+inline double AdhesionRangeForWork(AdhesionLaw law, double f0, double k, double w0) {
+  switch (law) {
+#define GRANRHEO_ADHESION_RANGE(id, name, Piece) \
+  case AdhesionLaw::id:                                   \
+    return Piece::RangeForWork(f0, k, w0);
+    GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_RANGE)
+#undef GRANRHEO_ADHESION_RANGE
+  }
+  return 0;
 }
 
 // Calls f once with the piece of `law` made from p, or with NoAdhesion when
@@ -48,14 +101,14 @@ inline constexpr std::string_view AdhesionLawName(AdhesionLaw law) {
 template <class F>
 void VisitAdhesion(AdhesionLaw law, const AdhesionParameters& p, bool keep_vanishing, F&& f) {
   switch (law) {
-#define GRANRHEO_ADHESION_VISIT(id, name, Piece)      \
+#define GRANRHEO_ADHESION_VISIT(id, name, Piece) \
   case AdhesionLaw::id:                               \
     if (!keep_vanishing && Piece::Vanishes(p))        \
       f(NoAdhesion{});                                \
     else                                              \
       f(Piece::Make(p));                              \
     return;
-    GRANRHEO_ADHESION_LAWS(GRANRHEO_ADHESION_VISIT)
+    GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_VISIT)
 #undef GRANRHEO_ADHESION_VISIT
   }
   throw std::invalid_argument("VisitAdhesion: unknown adhesion law");

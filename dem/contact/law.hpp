@@ -31,12 +31,20 @@ struct ContactLaw {
   static constexpr bool ranged = Adhesion::ranged;
   // Per-pair history: friction's elongation plus the adhesion's own.
   static constexpr int history_width = (Friction::enabled ? 1 : 0) + Adhesion::history_width;
+  // A bond per pair (the adhesion's history): it forms on touching and acts
+  // across a gap only while it lasts (JKR-like, capillary).
+  static constexpr bool bonded = Adhesion::history_width > 0;
+  static_assert(Adhesion::history_width <= 1, "the engine stores one bond scalar per pair");
 
   // The one touch test: does the pair at squared distance d2 interact?
-  // Without a range exactly d2 < (r_i + r_j)^2.
-  bool Interacts(double d2, double ri, double rj) const {
+  // Without a range exactly d2 < (r_i + r_j)^2; a bonded law reaches beyond
+  // touching only for a pair whose bond lasts (`bond`).
+  bool Interacts(double d2, double ri, double rj, bool bond = false) const {
     const double rr = ri + rj;
-    if constexpr (ranged) {
+    if constexpr (bonded) {
+      const double reach = rr + adhesion.Range(ri, rj);
+      return d2 < rr * rr || (bond && d2 < reach * reach);
+    } else if constexpr (ranged) {
       const double reach = rr + adhesion.Range(ri, rj);
       return d2 < reach * reach;
     } else {

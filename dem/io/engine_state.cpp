@@ -27,6 +27,7 @@ void WriteEngineState(H5::Group& g, const EngineState& st) {
   WriteVector(g, "pair_j", st.pairs.j);
   WriteVector(g, "pair_sy", st.pairs.sy);
   WriteVector(g, "pair_history", st.pairs.history);
+  if (!st.pairs.bond.empty()) WriteVector(g, "pair_bond", st.pairs.bond);
   WriteVector(g, "pair_xshift", st.pairs.xshift);
   WriteVector(g, "x0", st.x0);
   WriteVector(g, "y0", st.y0);
@@ -70,6 +71,7 @@ EngineState ReadEngineState(const H5::Group& g) {
   st.pairs.j = ReadVector<std::int32_t>(g, "pair_j");
   st.pairs.sy = ReadVector<std::int8_t>(g, "pair_sy");
   st.pairs.history = ReadVector<double>(g, "pair_history");
+  if (g.nameExists("pair_bond")) st.pairs.bond = ReadVector<double>(g, "pair_bond");
   st.pairs.xshift = ReadVector<double>(g, "pair_xshift");
   st.x0 = ReadVector<double>(g, "x0");
   st.y0 = ReadVector<double>(g, "y0");

@@ -48,7 +48,7 @@ TEST(SimulateWords, EveryParameterRoundTripsExactly) {
     else if (const auto* i = std::get_if<long long>(&v)) text = std::to_string(*i + 7);
     else if (const auto* u = std::get_if<std::uint64_t>(&v)) text = std::to_string(*u + 9007199254740993ULL);
     else
-      for (const char* w : {"random", "total", "blocking"})
+      for (const char* w : {"random", "total", "blocking", "dmt"})
         if (gd::RunParameters p = r.params; row.set(p, w).empty()) text = w;
     ASSERT_EQ(row.set(r.params, text), "");
     const auto words = ga::SimulateWords(r);

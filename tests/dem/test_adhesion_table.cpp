@@ -90,8 +90,8 @@ std::set<std::pair<int, int>> EnginePairs(const Engine& e) {
 }  // namespace
 
 TEST(AdhesionTable, RowsHaveNamesAndTheConstantLawHasNoRange) {
-  EXPECT_EQ(contact::AdhesionLawName(contact::AdhesionLaw::kConstant), "constant");
-  EXPECT_EQ(contact::AdhesionLawName(contact::AdhesionLaw::kRangedConstantForTests), "ranged-constant-test");
+  EXPECT_STREQ(contact::AdhesionLawName(contact::AdhesionLaw::kConstant), "constant");
+  EXPECT_STREQ(contact::AdhesionLawName(contact::AdhesionLaw::kRangedConstantForTests), "ranged-constant-test");
   static_assert(!contact::ConstantAdhesion::ranged);
   static_assert(contact::RangedConstantAdhesionForTests::ranged);
 }

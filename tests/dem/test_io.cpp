@@ -372,7 +372,7 @@ TEST(RunFile, ReadRunParametersGivesBackEverySettableRow) {
     } else if (const auto* u = std::get_if<std::uint64_t>(&v)) {
       text = std::to_string(*u + 12345678901234567ULL);
     } else {
-      for (const char* w : {"stratified", "random", "repulsive", "total", "spectral", "blocking"}) {
+      for (const char* w : {"stratified", "random", "repulsive", "total", "spectral", "blocking", "dmt"}) {
         gd::RunParameters p = want;
         if (row.set(p, w).empty() && row.get(p) != v) text = w;
       }

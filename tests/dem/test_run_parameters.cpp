@@ -26,7 +26,7 @@ std::string OtherText(const gd::ParameterRow& row, const gd::RunParameters& base
   if (const auto* d = std::get_if<double>(&v)) return Digits17(*d * 1.5 + 0.0123456789);
   if (const auto* i = std::get_if<long long>(&v)) return std::to_string(*i + 3);
   if (const auto* u = std::get_if<std::uint64_t>(&v)) return std::to_string(*u + 12345678901234567ULL);
-  for (const char* w : {"stratified", "random", "repulsive", "total", "spectral", "blocking"}) {
+  for (const char* w : {"stratified", "random", "repulsive", "total", "spectral", "blocking", "dmt"}) {
     gd::RunParameters p = base;
     if (row.set(p, w).empty() && row.get(p) != v) return w;
   }

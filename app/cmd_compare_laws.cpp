@@ -1,0 +1,324 @@
+// granrheo compare-laws --dir DIR... --out OUT: do the adhesion laws give the
+// paper's rheology at matched C and W? Reads every run file in the
+// directories (sweeps of each law, e.g. data/plans/adhesion-laws.sh),
+// matches runs on (I, C, W) and compares each law with the constant-force
+// law point by point (app/workflow/law_comparison.hpp). Writes
+// OUT/law-comparison.md, OUT/law-comparison.csv (one row per point, law and
+// quantity) and OUT/figures/collapse.{dat,gp,png}: g = mu / mu_d(I) against
+// W per law, mu_d at the paper's constants. Exit: 0, 1 I/O, 2 bad input.
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/cli.hpp"
+#include "app/commands.hpp"
+#include "app/workflow/law_comparison.hpp"
+#include "app/workflow/plan_cost.hpp"
+#include "app/workflow/report_figures.hpp"
+#include "common/format.hpp"
+#include "dem/io/atomic_file.hpp"
+#include "dem/io/measurements_csv.hpp"
+#include "dem/io/run_file.hpp"
+#include "dem/scene.hpp"
+#include "fitting/paper.hpp"
+#include "granrheo/version.hpp"
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+namespace gd = granrheo::dem;
+namespace gw = granrheo::workflow;
+namespace gf = granrheo::fitting;
+namespace format = granrheo::format;
+
+namespace {
+
+constexpr const char* kName = "granrheo compare-laws";
+
+int BadInput(const std::string& message) { return granrheo::app::ReportBadInput(kName, message); }
+
+std::string G(double v) { return gd::io::FormatCsvNumber(v, false); }
+std::string Sig(double v, int d = 3) { return std::isfinite(v) ? format::Sig(v, d) : "-"; }
+
+struct Args {
+  std::vector<std::string> dirs;
+  std::string out;
+  gw::LawComparisonOptions o;
+};
+
+int Parse(int argc, char** argv, Args& a) {
+  std::string quantities = "mu,phi,Z,F";
+  po::options_description opts("Compare laws");
+  opts.add_options()
+      ("dir", po::value(&a.dirs)->multitoken(), "directories of run files (one sweep per law, any layout)")
+      ("out", po::value(&a.out), "where law-comparison.{md,csv} and figures/ go")
+      ("reference-law", po::value(&a.o.reference_law)->default_value(a.o.reference_law),
+       "the law every other is compared with")
+      ("quantities", po::value(&quantities)->default_value(quantities), "steady estimates compared, comma list")
+      ("alarm", po::value(&a.o.alarm)->default_value(a.o.alarm, format::Sig(a.o.alarm)),
+       "false-alarm rate of a law's verdict on data from the reference law itself")
+      ("help,h", "show this help");
+  po::variables_map vm;
+  try {
+    if (const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm); !unused.empty())
+      return BadInput("unexpected argument '" + unused + "'");
+    if (vm.count("help")) {
+      std::cout << "usage: granrheo compare-laws --dir DIR... --out OUT\n\n"
+                   "Matches the runs of every adhesion law on (I, C, W) and compares each law's\n"
+                   "steady means with the reference law's at the same point: z = difference /\n"
+                   "combined SE; per law and quantity chi^2 = sum z^2 on as many dof; a law differs\n"
+                   "when a quantity's chi^2 passes alarm / (number of quantities). Writes\n"
+                   "OUT/law-comparison.md, OUT/law-comparison.csv and OUT/figures/collapse.png.\n\n"
+                << opts << "\n";
+      return 0;
+    }
+  } catch (const po::error& e) {
+    return BadInput(e.what());
+  }
+  if (a.dirs.empty()) return BadInput("--dir is required");
+  if (a.out.empty()) return BadInput("--out is required");
+  for (const auto& d : a.dirs)
+    if (!fs::is_directory(d)) return BadInput("--dir '" + d + "' is not a directory");
+  a.o.quantities.clear();
+  std::stringstream ss(quantities);
+  for (std::string q; std::getline(ss, q, ',');)
+    if (!q.empty()) a.o.quantities.push_back(q);
+  if (std::string why; !a.o.IsValid(&why)) return BadInput(why);
+  return -1;
+}
+
+// A run file's law, point and steady estimates; false (with why) when it is
+// not a finished run file.
+bool ReadRun(const fs::path& f, const std::vector<std::string>& quantities, gw::LawRun& r, std::string& why) {
+  try {
+    const gd::RunParameters p = gd::io::ReadRunParameters(f);
+    r.law = gd::contact::AdhesionLawName(p.scene.adhesion_law);
+    r.I = p.scene.I, r.C = p.scene.C, r.K = p.scene.K, r.W = gd::CohesionEnergyNumber(p.scene);
+    r.source = f.filename().string();
+    for (const std::string& q : quantities)
+      r.values[q] = {gd::io::ReadAttribute(f, "/steady/" + q, "mean"), gd::io::ReadAttribute(f, "/steady/" + q, "se")};
+    return true;
+  } catch (const std::exception& e) {
+    why = e.what();
+    return false;
+  }
+}
+
+std::string Verdicts(const gw::LawComparison& c, const gw::LawComparisonOptions& o) {
+  std::ostringstream s;
+  std::vector<std::string> agree, differ;
+  for (const auto& v : c.verdicts)
+    if (v.quantity.empty() && v.verdict != "n/a") (v.verdict == "agrees" ? agree : differ).push_back(v.law);
+  auto list = [](const std::vector<std::string>& v) {
+    std::string t;
+    for (std::size_t k = 0; k < v.size(); ++k) t += (k ? (k + 1 == v.size() ? " and " : ", ") : "") + v[k];
+    return t;
+  };
+  s << "**Verdict.** ";
+  if (!agree.empty())
+    s << "At matched C and W, " << list(agree) << (agree.size() == 1 ? " gives" : " give") << " the "
+      << o.reference_law << " law's " << list(o.quantities) << " within their SEs (no quantity's chi^2 beyond "
+      << Sig(o.alarm / o.quantities.size()) << "). ";
+  for (const std::string& law : differ) {
+    s << law << " differs:";
+    for (const auto& v : c.verdicts)
+      if (v.law == law && !v.quantity.empty() && v.verdict == "differs")
+        s << " " << v.quantity << " (chi^2 " << Sig(v.chi2) << " on " << v.points << ", p = " << Sig(v.p, 2)
+          << ", mean z " << Sig(v.mean_z, 2) << ")";
+    std::string where;
+    for (const auto& w : c.by_regime)
+      if (w.law == law && w.verdict == "differs") where += (where.empty() ? "" : ", ") + w.quantity + " in " + w.regime;
+    s << (where.empty() ? "" : "; by regime: " + where) << ". ";
+  }
+  s << "\n";
+  return s.str();
+}
+
+}  // namespace
+
+namespace granrheo::app {
+
+int RunCompareLaws(int argc, char** argv) {
+  Args a;
+  if (const int rc = Parse(argc, argv, a); rc >= 0) return rc;
+  std::vector<gw::LawRun> runs;
+  std::vector<std::string> skipped;
+  for (const auto& d : a.dirs) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::recursive_directory_iterator(d))
+      if (e.is_regular_file() && e.path().extension() == ".h5" && e.path().string().find("checkpoint") == std::string::npos)
+        files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      gw::LawRun r;
+      if (std::string why; ReadRun(f, a.o.quantities, r, why)) {
+        r.source = fs::relative(f, d).string();
+        r.source = fs::path(d).filename().string() + "/" + r.source;
+        runs.push_back(r);
+      } else {
+        skipped.push_back(f.string() + ": " + why);
+      }
+    }
+  }
+  if (runs.empty()) return BadInput("no run files in the --dir directories");
+  const gw::LawComparison c = gw::CompareLaws(runs, a.o);
+
+  // mu_d(I) at the paper's constants, for g = mu / mu_d.
+  const gf::PaperConstants paper = gf::ReadPaperConstants(gf::DefaultPaperConstantsPath());
+  const double mu0 = paper.Value("mu0"), mu2 = paper.Value("mu2"), I0 = paper.Value("I0");
+  const double b = paper.Value("b"), I1 = paper.Value("I1");
+  auto mud = [&](double I) { return mu0 + (mu2 - mu0) / (1 + I0 / I); };
+
+  std::ostringstream md, csv;
+  md << "# Adhesion laws at matched C and W\n\n"
+     << "Made by `granrheo compare-laws";
+  for (const auto& d : a.dirs) md << " --dir " << d;
+  md << " --out " << a.out << "` (granrheo " << granrheo::kVersion << ", " << granrheo::kGitDescribe << ") on "
+     << gw::ProcessorModel() << ": " << runs.size() << " run files. Reference law: " << a.o.reference_law
+     << ". Each run is matched to the reference run at the same I, C and W (W = sqrt(2 w0 / (P d^2)) / I; "
+     << "C sqrt(K) / I for the constant law), whatever its K. z = (law - reference) / sqrt(SE^2 + SE_ref^2), "
+     << "SEs from each run's steady window (spectral). Per law and quantity, chi^2 = sum of z^2 over the points "
+     << "(independent runs) on as many dof; a law **differs** when any quantity's chi^2 has p < alarm / "
+     << a.o.quantities.size() << " (alarm " << Sig(a.o.alarm) << ", Bonferroni over the quantities), so on laws "
+     << "drawn from the reference itself the verdict raises a false alarm at most " << Sig(a.o.alarm)
+     << " of the time (tests/app/workflow/test_law_comparison.cpp measures it). Regimes as the paper's: "
+     << "non-cohesive when C < 1 or W < 1, else cohesive-strength (C < W) or cohesive-energy (C >= W).\n\n"
+     << Verdicts(c, a.o) << "\n";
+  md << "## Per law and quantity\n\n| law | quantity | points | chi^2 | p | mean z | max abs z | verdict |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& v : c.verdicts)
+    md << "| " << v.law << " | " << (v.quantity.empty() ? "**all**" : v.quantity) << " | " << v.points << " | "
+       << (v.quantity.empty() ? "" : Sig(v.chi2)) << " | " << Sig(v.p, 2) << " | "
+       << (v.quantity.empty() ? "" : Sig(v.mean_z, 2)) << " | " << Sig(v.max_abs_z, 2) << " | " << v.verdict
+       << " |\n";
+  md << "\n## By regime\n\n| law | regime | quantity | points | chi^2 | p | mean z | verdict |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& v : c.by_regime)
+    md << "| " << v.law << " | " << v.regime << " | " << v.quantity << " | " << v.points << " | " << Sig(v.chi2)
+       << " | " << Sig(v.p, 2) << " | " << Sig(v.mean_z, 2) << " | " << v.verdict << " |\n";
+  md << "\n## Point by point\n\nvalue ± SE (z against the reference)\n\n| I | C | W | regime | law | K |";
+  for (const auto& q : a.o.quantities) md << " " << q << " |";
+  md << "\n|---|---|---|---|---|---|";
+  for (std::size_t k = 0; k < a.o.quantities.size(); ++k) md << "---|";
+  md << "\n";
+  csv << "I,C,W,regime,law,K,quantity,value,se,reference_value,reference_se,reference_K,z\n";
+  // Rows: per point (first seen), the reference then each law.
+  std::vector<std::tuple<double, double, double>> points;
+  for (const auto& d : c.differences)
+    if (std::find(points.begin(), points.end(), std::make_tuple(d.I, d.C, d.W)) == points.end())
+      points.emplace_back(d.I, d.C, d.W);
+  for (const auto& [I, C, W] : points) {
+    bool ref_done = false;
+    std::vector<std::string> laws_here;
+    for (const auto& d : c.differences)
+      if (d.I == I && d.C == C && d.W == W && std::find(laws_here.begin(), laws_here.end(), d.law) == laws_here.end())
+        laws_here.push_back(d.law);
+    for (const std::string& law : laws_here) {
+      if (!ref_done) {
+        md << "| " << Sig(I) << " | " << Sig(C) << " | " << Sig(W) << " | " << gw::AdhesionRegime(C, W) << " | "
+           << a.o.reference_law << " |";
+        bool k_done = false;
+        for (const auto& q : a.o.quantities)
+          for (const auto& d : c.differences)
+            if (d.I == I && d.C == C && d.W == W && d.law == law && d.quantity == q) {
+              if (!k_done) md << " " << Sig(d.ref_K) << " |", k_done = true;
+              md << " " << Sig(d.ref_value, 4) << " ± " << Sig(d.ref_se, 2) << " |";
+              break;
+            }
+        md << "\n";
+        ref_done = true;
+      }
+      md << "| | | | | " << law << " |";
+      bool k_done = false;
+      for (const auto& q : a.o.quantities)
+        for (const auto& d : c.differences)
+          if (d.I == I && d.C == C && d.W == W && d.law == law && d.quantity == q) {
+            if (!k_done) md << " " << Sig(d.K) << " |", k_done = true;
+            md << " " << Sig(d.value, 4) << " ± " << Sig(d.se, 2) << " (" << Sig(d.z, 2) << ") |";
+            csv << G(I) << "," << G(C) << "," << G(W) << "," << d.regime << "," << law << "," << G(d.K) << "," << q
+                << "," << G(d.value) << "," << G(d.se) << "," << G(d.ref_value) << "," << G(d.ref_se) << ","
+                << G(d.ref_K) << "," << G(d.z) << "\n";
+            break;
+          }
+      md << "\n";
+    }
+  }
+  if (!c.unmatched.empty()) {
+    md << "\n## Runs without a reference at their point\n\n";
+    for (const auto& u : c.unmatched) md << "- " << u << "\n";
+  }
+  if (!skipped.empty()) {
+    md << "\n## Files skipped (not finished run files)\n\n";
+    for (const auto& s : skipped) md << "- " << s << "\n";
+  }
+
+  // The collapse figure: g = mu / mu_d(I) against W, one point style per law.
+  const fs::path fig_dir = fs::path(a.out) / "figures";
+  std::string figure_note;
+  try {
+    fs::create_directories(fig_dir);
+    std::ostringstream dat, gp;
+    std::vector<std::string> laws = {a.o.reference_law};
+    for (const auto& r : runs)
+      if (std::find(laws.begin(), laws.end(), r.law) == laws.end()) laws.push_back(r.law);
+    for (const std::string& law : laws) {
+      dat << "# law " << law << ": W g g_se C I\n";
+      for (const auto& r : runs)
+        if (r.law == law && r.values.count("mu") && r.C > 0) {
+          const auto [mu, se] = r.values.at("mu");
+          dat << G(r.W) << " " << G(mu / mud(r.I)) << " " << G(se / mud(r.I)) << " " << G(r.C) << " " << G(r.I)
+              << "\n";
+        }
+      dat << "\n\n";
+    }
+    std::set<double> Is;
+    for (const auto& r : runs) Is.insert(r.I);
+    gp << "set terminal pngcairo size 900,640\nset output 'collapse.png'\nset logscale x\n"
+       << "set xlabel 'W = sqrt(2 w0/(P d^2)) / I'\nset ylabel 'g = mu / mu_d(I)'\nset key top left\n"
+       << "set title 'Adhesion laws at matched C and W (mu_d at the paper constants)'\n"
+       << "b = " << G(b) << "; I1 = " << G(I1) << "\nplot ";
+    const char* pts[] = {"7", "5", "9", "13", "11", "3"};
+    for (std::size_t k = 0; k < laws.size(); ++k)
+      gp << (k ? ", \\\n     " : "") << "'collapse.dat' index " << k << " using 1:2:3 with yerrorbars pt "
+         << pts[k % 6] << " ps 1.3 title '" << laws[k] << "'";
+    for (double I : Is)
+      gp << ", \\\n     1 + b * x / (1 + I1 / " << G(I) << ") with lines dt 2 lc 'gray' title 'paper g at I = "
+         << G(I) << "'";
+    gp << "\n";
+    gd::io::WriteTextAtomically(fig_dir / "collapse.dat", dat.str());
+    gd::io::WriteTextAtomically(fig_dir / "collapse.gp", gp.str());
+    std::string looked;
+    const std::string gnuplot = gw::FindGnuplot(&looked);
+    if (gnuplot.empty()) {
+      figure_note = "no figure: no gnuplot (" + looked + ")";
+    } else {
+      const std::string cmd = "cd '" + fig_dir.string() + "' && '" + gnuplot + "' collapse.gp > collapse.log 2>&1";
+      figure_note = std::system(cmd.c_str()) == 0 ? "" : "gnuplot failed: see " + (fig_dir / "collapse.log").string();
+    }
+  } catch (const std::exception& e) {
+    figure_note = std::string("no figure: ") + e.what();
+  }
+  md << "\n## Collapse\n\n![g against W per law](figures/collapse.png)\n\ng = mu / mu_d(I) with mu_d at the paper's "
+        "constants (mu0, mu2, I0 of data/paper/constants.csv); dashed: the paper's g = 1 + b W / (1 + I1 / I) at its "
+        "b and I1, one line per I of the runs. A law that obeys the two-number claim puts its points on the "
+        "constant law's at the same W.\n"
+     << (figure_note.empty() ? "" : "\n" + figure_note + "\n");
+  try {
+    fs::create_directories(a.out);
+    gd::io::WriteTextAtomically(fs::path(a.out) / "law-comparison.md", md.str());
+    gd::io::WriteTextAtomically(fs::path(a.out) / "law-comparison.csv", csv.str());
+  } catch (const std::exception& e) {
+    std::cerr << kName << ": " << e.what() << "\n";
+    return 1;
+  }
+  std::cout << Verdicts(c, a.o) << "wrote " << (fs::path(a.out) / "law-comparison.md").string() << "\n";
+  if (!figure_note.empty()) std::cerr << kName << ": " << figure_note << "\n";
+  return 0;
+}
+
+}  // namespace granrheo::app
