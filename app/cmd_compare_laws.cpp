@@ -48,6 +48,7 @@ std::string Sig(double v, int d = 3) { return std::isfinite(v) ? format::Sig(v, 
 struct Args {
   std::vector<std::string> dirs;
   std::string out;
+  std::string by = "law";  // what names a variant: its adhesion law, or its --dir (any scene change)
   gw::LawComparisonOptions o;
 };
 
@@ -58,8 +59,13 @@ int Parse(int argc, char** argv, Args& a) {
       ("dir", po::value(&a.dirs)->multitoken(), "directories of run files (one sweep per law, any layout)")
       ("out", po::value(&a.out), "where law-comparison.{md,csv} and figures/ go")
       ("reference-law", po::value(&a.o.reference_law)->default_value(a.o.reference_law),
-       "the law every other is compared with")
+       "the law (with --by dir: the directory's name) every other is compared with")
+      ("by", po::value(&a.by)->default_value(a.by),
+       "what names a variant: 'law' (the runs' adhesion law) or 'dir' (the --dir it is in, e.g. a series in "
+       "--restitution at matched I, C, W)")
       ("quantities", po::value(&quantities)->default_value(quantities), "steady estimates compared, comma list")
+      ("no-match-W", po::bool_switch()->notifier([&a](bool v) { a.o.match_W = !v; }),
+       "match runs on I, C and seed only: what a change of K or e_n does at fixed I and C (W may differ)")
       ("alarm", po::value(&a.o.alarm)->default_value(a.o.alarm, format::Sig(a.o.alarm)),
        "false-alarm rate of a law's verdict on data from the reference law itself")
       ("help,h", "show this help");
@@ -80,6 +86,7 @@ int Parse(int argc, char** argv, Args& a) {
   } catch (const po::error& e) {
     return BadInput(e.what());
   }
+  if (a.by != "law" && a.by != "dir") return BadInput("--by '" + a.by + "': not 'law' or 'dir'");
   if (a.dirs.empty()) return BadInput("--dir is required");
   if (a.out.empty()) return BadInput("--out is required");
   for (const auto& d : a.dirs)
@@ -99,6 +106,7 @@ bool ReadRun(const fs::path& f, const std::vector<std::string>& quantities, gw::
     const gd::RunParameters p = gd::io::ReadRunParameters(f);
     r.law = gd::contact::AdhesionLawName(p.scene.adhesion_law);
     r.I = p.scene.I, r.C = p.scene.C, r.K = p.scene.K, r.W = gd::CohesionEnergyNumber(p.scene);
+    r.seed = p.scene.seed;
     r.source = f.filename().string();
     for (const std::string& q : quantities)
       r.values[q] = {gd::io::ReadAttribute(f, "/steady/" + q, "mean"), gd::io::ReadAttribute(f, "/steady/" + q, "se")};
@@ -157,8 +165,11 @@ int RunCompareLaws(int argc, char** argv) {
     for (const auto& f : files) {
       gw::LawRun r;
       if (std::string why; ReadRun(f, a.o.quantities, r, why)) {
-        r.source = fs::relative(f, d).string();
-        r.source = fs::path(d).filename().string() + "/" + r.source;
+        fs::path dp = fs::path(d).lexically_normal();
+        if (dp.filename().empty()) dp = dp.parent_path();  // "dir/"
+        const std::string dir_name = dp.filename().string();
+        r.source = dir_name + "/" + fs::relative(f, d).string();
+        if (a.by == "dir") r.law = dir_name;
         runs.push_back(r);
       } else {
         skipped.push_back(f.string() + ": " + why);
@@ -180,7 +191,8 @@ int RunCompareLaws(int argc, char** argv) {
   for (const auto& d : a.dirs) md << " --dir " << d;
   md << " --out " << a.out << "` (granrheo " << granrheo::kVersion << ", " << granrheo::kGitDescribe << ") on "
      << gw::ProcessorModel() << ": " << runs.size() << " run files. Reference law: " << a.o.reference_law
-     << ". Each run is matched to the reference run at the same I, C and W (W = sqrt(2 w0 / (P d^2)) / I; "
+     << ". Each run is matched to the reference run at the same I, C, " << (a.o.match_W ? "W " : "")
+     << "and seed" << (a.o.match_W ? "" : " (not W: --no-match-W)") << " (W = sqrt(2 w0 / (P d^2)) / I; "
      << "C sqrt(K) / I for the constant law), whatever its K. z = (law - reference) / sqrt(SE^2 + SE_ref^2), "
      << "SEs from each run's steady window (spectral). Per law and quantity, chi^2 = sum of z^2 over the points "
      << "(independent runs) on as many dof; a law **differs** when any quantity's chi^2 has p < alarm / "

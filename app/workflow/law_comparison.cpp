@@ -60,13 +60,13 @@ LawComparison CompareLaws(const std::vector<LawRun>& runs, const LawComparisonOp
     if (std::find(laws.begin(), laws.end(), r.law) == laws.end()) laws.push_back(r.law);
     const LawRun* ref = nullptr;
     for (const LawRun& c : runs)
-      if (c.law == o.reference_law && Near(c.I, r.I, o.match_tolerance) && Near(c.C, r.C, o.match_tolerance) &&
-          Near(c.W, r.W, o.match_tolerance)) {
+      if (c.law == o.reference_law && c.seed == r.seed && Near(c.I, r.I, o.match_tolerance) &&
+          Near(c.C, r.C, o.match_tolerance) && (!o.match_W || Near(c.W, r.W, o.match_tolerance))) {
         ref = &c;
         break;
       }
     if (!ref) {
-      out.unmatched.push_back(r.source + " (" + r.law + "): no " + o.reference_law + " run at its I, C and W");
+      out.unmatched.push_back(r.source + " (" + r.law + "): no " + o.reference_law + " run at its I, C, W and seed");
       continue;
     }
     for (const std::string& q : o.quantities) {

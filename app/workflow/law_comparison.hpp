@@ -1,7 +1,7 @@
 #pragma once
 // Do other adhesion laws give the paper's rheology at matched C and W?
 // Runs of several laws (dem/contact/adhesion_table.hpp) are matched point by
-// point on (I, C, W); at each point every law's steady mean is compared with
+// point on (I, C, W) and seed; at each point every law's steady mean is compared with
 // the reference law's (the paper's constant force) as z = difference /
 // combined SE. Per law and quantity the points' z are pooled into chi^2 on
 // as many dof (the runs are independent); a law differs from the reference
@@ -20,6 +20,7 @@ namespace granrheo::workflow {
 struct LawRun {
   std::string law;   // the adhesion law's name
   double I = 0, C = 0, K = 0, W = 0;
+  unsigned long long seed = 0;  // replicas are matched seed to seed (each reference run is used once per law)
   std::map<std::string, std::pair<double, double>> values;  // quantity -> (mean, SE)
   std::string source;  // the run file, for the tables
 };
@@ -29,6 +30,7 @@ struct LawComparisonOptions {
   std::vector<std::string> quantities = {"mu", "phi", "Z", "F"};
   double alarm = 0.01;  // family-wise false-alarm rate of a law's verdict
   double match_tolerance = 1e-9;  // relative, on I, C and W
+  bool match_W = true;  // false: match on I, C and seed only (what K or e_n does at fixed I and C)
   bool IsValid(std::string* why) const;
 };
 

@@ -11,6 +11,7 @@
 
 #include <stdexcept>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 
 #include "dem/contact/pieces.hpp"
@@ -62,37 +63,29 @@ inline constexpr bool AdhesionLawOffered(AdhesionLaw law) {
   return false;
 }
 
-// What a scene derives from a row without building it: w0 of a range, and
-// the range of a chosen w0 (contact/pieces.hpp, Work and RangeForWork).
-inline bool AdhesionLawRanged(AdhesionLaw law) {
+// Calls f(std::type_identity<Piece>{}) with the row's piece type: what a
+// scene derives from a row without building it.
+template <class F>
+decltype(auto) VisitAdhesionType(AdhesionLaw law, F&& f) {
   switch (law) {
-#define GRANRHEO_ADHESION_RANGED(id, name, Piece) \
-  case AdhesionLaw::id:                                    \
-    return Piece::ranged;
-    GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_RANGED)
-#undef GRANRHEO_ADHESION_RANGED
+#define GRANRHEO_ADHESION_TYPE(id, name, Piece) \
+  case AdhesionLaw::id:                         \
+    return f(std::type_identity<Piece>{});
+    GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_TYPE)
+#undef GRANRHEO_ADHESION_TYPE
   }
-  return false;
+  throw std::invalid_argument("VisitAdhesionType: unknown adhesion law");
+}
+// Whether it acts across a gap, w0 of a range, and the range of a chosen w0
+// (contact/pieces.hpp, Work and RangeForWork).
+inline bool AdhesionLawRanged(AdhesionLaw law) {
+  return VisitAdhesionType(law, []<class P>(std::type_identity<P>) { return P::ranged; });
 }
 inline double AdhesionWork(AdhesionLaw law, double f0, double k, double range) {
-  switch (law) {
-#define GRANRHEO_ADHESION_WORK(id, name, Piece) \
-  case AdhesionLaw::id:                                  \
-    return Piece::Work(f0, k, range);
-    GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_WORK)
-#undef GRANRHEO_ADHESION_WORK
-  }
-  return 0;
+  return VisitAdhesionType(law, [&]<class P>(std::type_identity<P>) { return P::Work(f0, k, range); });
 }
 inline double AdhesionRangeForWork(AdhesionLaw law, double f0, double k, double w0) {
-  switch (law) {
-#define GRANRHEO_ADHESION_RANGE(id, name, Piece) \
-  case AdhesionLaw::id:                                   \
-    return Piece::RangeForWork(f0, k, w0);
-    GRANRHEO_ALL_ADHESION_LAWS(GRANRHEO_ADHESION_RANGE)
-#undef GRANRHEO_ADHESION_RANGE
-  }
-  return 0;
+  return VisitAdhesionType(law, [&]<class P>(std::type_identity<P>) { return P::RangeForWork(f0, k, w0); });
 }
 
 // Calls f once with the piece of `law` made from p, or with NoAdhesion when

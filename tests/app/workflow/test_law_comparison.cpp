@@ -111,6 +111,6 @@ TEST(LawComparison, RunsWithoutAReferenceAtTheirPointAreListed) {
   runs[1].W *= 1.01;  // the first point's dmt run, off the grid
   const gw::LawComparison c = gw::CompareLaws(runs, {});
   ASSERT_EQ(c.unmatched.size(), 1u);
-  EXPECT_NE(c.unmatched[0].find("dmt.h5 (dmt): no constant run at its I, C and W"), std::string::npos)
+  EXPECT_NE(c.unmatched[0].find("dmt.h5 (dmt): no constant run at its I, C, W and seed"), std::string::npos)
       << c.unmatched[0];
 }
