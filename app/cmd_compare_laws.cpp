@@ -188,8 +188,8 @@ int RunCompareLaws(int argc, char** argv) {
   std::ostringstream md, csv;
   md << "# Adhesion laws at matched C and W\n\n"
      << "Made by `granrheo compare-laws";
-  for (const auto& d : a.dirs) md << " --dir " << d;
-  md << " --out " << a.out << "` (granrheo " << granrheo::kVersion << ", " << granrheo::kGitDescribe << ") on "
+  for (int k = 1; k < argc; ++k) md << " " << argv[k];
+  md << "` (granrheo " << granrheo::kVersion << ", " << granrheo::kGitDescribe << ") on "
      << gw::ProcessorModel() << ": " << runs.size() << " run files. Reference law: " << a.o.reference_law
      << ". Each run is matched to the reference run at the same I, C, " << (a.o.match_W ? "W " : "")
      << "and seed" << (a.o.match_W ? "" : " (not W: --no-match-W)") << " (W = sqrt(2 w0 / (P d^2)) / I; "
@@ -278,6 +278,7 @@ int RunCompareLaws(int argc, char** argv) {
     std::vector<std::string> laws = {a.o.reference_law};
     for (const auto& r : runs)
       if (std::find(laws.begin(), laws.end(), r.law) == laws.end()) laws.push_back(r.law);
+    double g_max = 1;  // the data's top: the paper's lines may leave it far behind
     for (const std::string& law : laws) {
       dat << "# law " << law << ": W g g_se C I\n";
       for (const auto& r : runs)
@@ -285,6 +286,7 @@ int RunCompareLaws(int argc, char** argv) {
           const auto [mu, se] = r.values.at("mu");
           dat << G(r.W) << " " << G(mu / mud(r.I)) << " " << G(se / mud(r.I)) << " " << G(r.C) << " " << G(r.I)
               << "\n";
+          if (std::isfinite(mu + se)) g_max = std::max(g_max, (mu + se) / mud(r.I));
         }
       dat << "\n\n";
     }
@@ -292,6 +294,7 @@ int RunCompareLaws(int argc, char** argv) {
     for (const auto& r : runs) Is.insert(r.I);
     gp << "set terminal pngcairo size 900,640\nset output 'collapse.png'\nset logscale x\n"
        << "set xlabel 'W = sqrt(2 w0/(P d^2)) / I'\nset ylabel 'g = mu / mu_d(I)'\nset key top left\n"
+       << "set yrange [0:" << G(1.3 * g_max) << "]\n"
        << "set title 'Adhesion laws at matched C and W (mu_d at the paper constants)'\n"
        << "b = " << G(b) << "; I1 = " << G(I1) << "\nplot ";
     const char* pts[] = {"7", "5", "9", "13", "11", "3"};
