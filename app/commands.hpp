@@ -12,6 +12,7 @@ int RunMerge(int argc, char** argv);     // app/cmd_merge.cpp
 int RunReproduce(int argc, char** argv); // app/cmd_reproduce.cpp
 int RunReport(int argc, char** argv);    // app/cmd_reproduce.cpp (the fit and report stages alone)
 int RunReplicas(int argc, char** argv);  // app/cmd_replicas.cpp
+int RunShift(int argc, char** argv);     // app/cmd_shift.cpp
 int RunStability(int argc, char** argv); // app/cmd_stability.cpp
 int RunExport(int argc, char** argv);    // app/cmd_export.cpp
 

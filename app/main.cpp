@@ -24,6 +24,7 @@ constexpr Command kCommands[] = {
     {"merge", "join the output directories of sweep shards (--shard i/n) into one dataset", granrheo::app::RunMerge},
     {"fit", "fit the paper's laws to measurements (CSV/HDF5)", granrheo::app::RunFit},
     {"replicas", "check reported SEs against the spread of replicas (runs differing only in seed)", granrheo::app::RunReplicas},
+    {"shift", "the pooled shift of each quantity between two replica sets (e.g. two time steps), in run SEs", granrheo::app::RunShift},
     {"stability", "map where runs blow up (time step against K and C) and the corners of the range", granrheo::app::RunStability},
     {"reproduce", "the paper in one command: plan -> sweep -> fit -> report (html, figures)", granrheo::app::RunReproduce},
     {"report", "the reproduce report (fit, table, figures) from measurements already made", granrheo::app::RunReport},
