@@ -27,6 +27,14 @@ using dem::SimulationError;
 using dem::SimulationOptions;
 namespace {
 
+// The default step's n (dem::Scene), which the report's shift and margin are about.
+int DefaultSteps() { return Scene{}.steps_per_collision; }
+
+// "100 → 20": the reference and the default, as the report's headers name them.
+std::string ShiftHeader(const StabilityOptions& o) {
+  return std::to_string(o.steps_per_collision.front()) + " → " + std::to_string(DefaultSteps());
+}
+
 // Bounds of a physical steady shear of 2D disks at P = 1: a solid fraction
 // between a loose gas and beyond any disk packing is a blow-up, as is a
 // friction coefficient or coordination no granular flow has.
@@ -452,7 +460,8 @@ void WriteIntro(std::ostream& md, const StabilityEnvelope& env, const std::strin
      << " is flagged (with " << 2 * env.scans.size() << " trends tested, a 2 SE flag would fire "
      << "by chance in about half of all reports). The issue asks for a change below one SE from t_c/100 "
      << "to the default; "
-     << "the tables give that shift, slope × (1/50 − 1/100), beside the runs' own SE.\n\n";
+     << "the tables give that shift, slope × (1/" << DefaultSteps() << " − 1/" << o.steps_per_collision.front()
+     << "), beside the runs' own SE.\n\n";
 }
 
 void WriteVerdict(std::ostream& md, const StabilityOptions& o, const std::vector<std::string>& failures) {
@@ -469,9 +478,9 @@ void WriteVerdict(std::ostream& md, const StabilityOptions& o, const std::vector
   }
 }
 
-// The μ and φ cells of one scan's row: the trend's shift 100 -> 50, the
-// median run SE, the trend's z.
-void WriteTrendCells(std::ostream& md, const TimeStepScan& s) {
+// The μ and φ cells of one scan's row: the trend's shift from the reference
+// to the default n, the median run SE, the trend's z.
+void WriteTrendCells(std::ostream& md, const TimeStepScan& s, const StabilityOptions& o) {
   for (const auto& [t, q] : {std::pair<const TimeStepTrend&, Estimate ProbeOutcome::*>{s.mu_trend, &ProbeOutcome::mu},
                              {s.phi_trend, &ProbeOutcome::phi}}) {
     std::vector<double> se;
@@ -482,7 +491,8 @@ void WriteTrendCells(std::ostream& md, const TimeStepScan& s) {
       md << " | — | — | —";
       continue;
     }
-    const double shift = t.slope * (1.0 / 50 - 1.0 / 100), shift_se = t.slope_se * (1.0 / 50 - 1.0 / 100);
+    const double span = 1.0 / DefaultSteps() - 1.0 / o.steps_per_collision.front();
+    const double shift = t.slope * span, shift_se = t.slope_se * span;
     md << " | " << format::Sig(shift, 2) << " ± " << format::Sig(shift_se, 2) << " | "
        << format::Sig(se[se.size() / 2], 2) << " | " << format::Fixed(t.z(), 2);
   }
@@ -491,7 +501,7 @@ void WriteTrendCells(std::ostream& md, const TimeStepScan& s) {
 void WriteLimitRow(std::ostream& md, const TimeStepScan& s, const StabilityOptions& o) {
   if (!s.probes.empty() && s.probes.front().outcome.status == ProbeStatus::kRefused) {
     md << "| " << format::Sig(s.K) << " | " << format::Sig(s.C) << " | refused before any run: "
-       << OneLine(s.probes.front().outcome.reason) << " | | | | | | | | |\n";
+       << OneLine(s.probes.front().outcome.reason) << " | | | | | | | | | |\n";
     return;
   }
   md << "| " << format::Sig(s.K) << " | " << format::Sig(s.C) << " | "
@@ -500,8 +510,11 @@ void WriteLimitRow(std::ostream& md, const TimeStepScan& s, const StabilityOptio
      << " | " << (s.smallest_stable > 0 ? std::to_string(s.smallest_stable) : "—") << " | "
      << (std::isfinite(s.margin())
              ? format::Fixed(s.margin(), 1)
-             : "> " + format::Fixed(double(kMinStepsPerCollision) / o.steps_per_collision.back(), 1));
-  WriteTrendCells(md, s);
+             : "> " + format::Fixed(double(kMinStepsPerCollision) / o.steps_per_collision.back(), 1))
+     << " | "
+     << (s.largest_unstable > 0 ? format::Fixed(double(DefaultSteps()) / s.largest_unstable, 1)
+                                : "> " + format::Fixed(double(DefaultSteps()) / o.steps_per_collision.back(), 1));
+  WriteTrendCells(md, s, o);
   md << " |\n";
 }
 
@@ -510,11 +523,14 @@ void WriteLimitTable(std::ostream& md, const StabilityEnvelope& env) {
   md << "## Time-step limit against K and C\n\n"
      << "dt = t_c / n (t_c: collision time of the lightest pair); scan at I = " << format::Sig(o.scan_I)
      << ", from n = " << o.steps_per_collision.front() << " (the reference) down to the first blow-up. "
-     << "`simulate` refuses n < " << kMinStepsPerCollision << ". Shift 100 → 50: the trend's change of the "
-     << "measurement from t_c/100 to the default t_c/50, ± its SE; run SE: the median SE of one run.\n\n"
+     << "`simulate` refuses n < " << kMinStepsPerCollision << "; the default is n = " << DefaultSteps()
+     << " (its margin to blow-up: " << DefaultSteps() << " / n_blow-up). Shift " << ShiftHeader(o)
+     << ": the trend's change of the measurement from t_c/" << o.steps_per_collision.front() << " to the default t_c/"
+     << DefaultSteps() << ", ± its SE; run SE: the median SE of one run.\n\n"
      << "| K | C | largest n that blew up | smallest n that ran | margin " << kMinStepsPerCollision
-     << " / n_blow-up | μ: shift 100 → 50 | μ: run SE | μ: trend z | φ: shift 100 → 50 | φ: run SE | φ: trend z |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << " / n_blow-up | margin " << DefaultSteps() << " / n_blow-up | μ: shift " << ShiftHeader(o)
+     << " | μ: run SE | μ: trend z | φ: shift " << ShiftHeader(o) << " | φ: run SE | φ: trend z |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const TimeStepScan& s : env.scans) WriteLimitRow(md, s, o);
 }
 
@@ -542,7 +558,7 @@ void WriteTimeStepTables(std::ostream& md, const std::vector<TimeStepScan>& scan
 void WriteCorners(std::ostream& md, const std::vector<CornerOutcome>& corners) {
   md << "## Corners\n\n"
      << "Each must finish with finite, physical measurements, or be refused with a reason. Default time step "
-        "(n = 50).\n\n"
+        "(n = " << DefaultSteps() << ").\n\n"
      << "| corner | I | C | K | outcome | μ | φ | Z | banded | notes | wall s |\n"
      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CornerOutcome& c : corners) {
