@@ -1,6 +1,6 @@
 // Replica validation of the default time step (issue 19, item 1): at six
-// corners of the paper's range, 12 seeds at the default dt = t_c/n
-// (dem::Scene's steps_per_collision) and 12 at t_c/100; per quantity (mu,
+// corners of the paper's range, 24 seeds at the default dt = t_c/n
+// (dem::Scene's steps_per_collision) and 24 at t_c/100; per quantity (mu,
 // phi, Z, n_c, F, A) the pooled shift default - t_c/100 in units of one run's
 // SE must stay below 0.3, and no corner alone may shift beyond a Bonferroni
 // band (`granrheo shift --fail-on-shift`, app/workflow/shift_check.hpp).
@@ -10,7 +10,11 @@
 // 10x those of K = 1e-3). The other two corners of the range, I = 5e-3 at
 // K = 1e-5, cost 10x an I = 5e-3, K = 1e-3 case each (~15 min per run at
 // 400 grains) and are left out. 400 grains, strain 5 (the quick profile's
-// cells). About an hour on 2 cores (reports/2026-12-23-coarse-dt/). Too long
+// cells). 24 seeds, not 12: the pooled shift's SE is then 0.12 run SE, so a
+// quantity that does not shift fails the 0.3 bound 1.2% of the time (8% with
+// 12 seeds), and a shift of 0.40 is caught 80% of the time. The t_c/100 runs
+// take ~38 min on 2 cores of an AMD EPYC VM shared with other work, t_c/50
+// ~20 more (reports/2026-12-23-coarse-dt/, which keeps the campaigns). Too long
 // for CI: label validation_heavy, and it skips unless GRANRHEO_HEAVY=1:
 //   GRANRHEO_HEAVY=1 scripts/run-tests.sh -L heavy
 // GRANRHEO_DT_CAMPAIGN=DIR keeps the campaign there (a rerun keeps its
@@ -50,7 +54,7 @@ TEST_F(DtReplicas, DefaultStepMeasuresWhatTcOver100MeasuresAtSixCorners) {
   if (EnvInt("GRANRHEO_HEAVY", 0) != 1) GTEST_SKIP() << "a campaign of about an hour: set GRANRHEO_HEAVY=1";
   const char* keep = std::getenv("GRANRHEO_DT_CAMPAIGN");
   const fs::path campaign = keep && *keep ? fs::absolute(keep) : dir_ / "campaign";
-  const int seeds = EnvInt("GRANRHEO_DT_SEEDS", 12);
+  const int seeds = EnvInt("GRANRHEO_DT_SEEDS", 24);
   const int grains = EnvInt("GRANRHEO_DT_GRAINS", 400);
   const int n_ref = 100, n_new = EnvInt("GRANRHEO_DT_NEW", granrheo::dem::Scene{}.steps_per_collision);
   ASSERT_GE(seeds, 3);
@@ -95,7 +99,7 @@ TEST_F(DtReplicas, DefaultStepMeasuresWhatTcOver100MeasuresAtSixCorners) {
     else ++cases[f[h.at("quantity")]];
   }
   EXPECT_EQ(power_rows, 3);
-  const bool full = grains >= 400 && seeds >= 12;
+  const bool full = grains >= 400 && seeds >= 24;
   for (const char* q : {"mu", "phi", "Z", "nc", "F", "A"}) {
     ASSERT_TRUE(pooled.count(q)) << q;
     EXPECT_EQ(cases[q], 6) << q << ": every corner in both sets";
