@@ -54,7 +54,10 @@ struct Scene {
   CoulombBase coulomb_base = CoulombBase::kRepulsive;
 
   // --- Integration ---
-  int steps_per_collision = 50;  // dt = t_c(lightest pair) / steps_per_collision
+  // dt = t_c(lightest pair) / steps_per_collision. 40: at six corners of the
+  // paper's range (24 seeds each) no steady estimate moves from t_c/100's by
+  // 0.3 of a run's SE; at 20, A moved by 0.45 (reports/2026-12-23-coarse-dt/).
+  int steps_per_collision = 40;
 
   // --- Pressure control: hdot/h = gain * gammadot * (syy - P)/P, capped ---
   // Tuned on N = 300..1000, I = 0.1..0.3, K = 1e-3..1e-5 (dem/README.md): the

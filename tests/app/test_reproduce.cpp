@@ -90,13 +90,16 @@ std::vector<std::array<double, 3>> DataRows(const fs::path& file) {
 }
 
 // C = 0 at four I (mu_d: 3 constants), two C > 0 (b, I1; phi's cphi), one
-// extra K: 9 cases of 100 grains.
+// extra K: 9 cases of 100 grains. Cells this small identify every constant
+// only on lucky trajectories: at the default t_c/40 mu_d's fit did not
+// converge and F0 lost its C = 2 point, so the step stays pinned at t_c/50,
+// where they do (a pipeline check, not physics).
 const std::string kTinyPlan =
     "# test plan\n"
     "grains = 100\n"
     "strain = 1\n"
     "seeds = 1\n"
-    "sweep_flags = --quiet --threads 1\n"
+    "sweep_flags = --quiet --threads 1 --steps-per-collision 50\n"
     "identifies = nothing (a pipeline check)\n"
     "[series cohesion]\n"
     "I = 0.05, 0.1, 0.2, 0.3\n"

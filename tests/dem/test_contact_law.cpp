@@ -94,12 +94,12 @@ INSTANTIATE_TEST_SUITE_P(SizePairs, HeadOnCollision,
                                            std::pair{0.45, 0.55}));
 
 TEST(HeadOnCollision, DefaultTimeStepAlsoGivesRestitutionWithinTolerance) {
-  // At the production step (t_c/50 of the lightest pair) the measured e of the
-  // lightest pair must still be close to the target.
+  // At the production step (Scene's default, t_c/40 of the lightest pair) the
+  // measured e of the lightest pair must still be close to the target.
   const double r = 0.4, k = 1000, e = 0.5;
   const double tc = CollisionTime(k, Mass(r) / 2, e);
   EngineConfig cfg = BaseConfig(k);
-  cfg.dt = tc / 50;
+  cfg.dt = tc / Scene{}.steps_per_collision;
   ParticleArrays p = Pair(r, r, 10.0, 10.0 + 2 * r + 0.01, 10.0);
   p.vx = {0.3, -0.3};
   Engine eng(cfg, p, Box(30, 30));

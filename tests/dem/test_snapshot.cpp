@@ -70,6 +70,13 @@ class Snapshot : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   gd::io::SnapshotFrame Frame() const { return gd::io::CaptureFrame(sim_->engine(), sim_->strain(), sim_->time()); }
+  // The engine's grains as a snapshot writes them: wrapped into the cell. The
+  // engine wraps only at list rebuilds, so a grain may lie just outside it.
+  static gd::ParticleArrays Wrapped() {
+    gd::ParticleArrays w = sim_->engine().particles();
+    for (std::size_t i = 0; i < w.x.size(); ++i) sim_->engine().box().Wrap(w.x[i], w.y[i], w.vx[i]);
+    return w;
+  }
 
   static gd::Simulation* sim_;
   fs::path dir_;
@@ -81,7 +88,7 @@ gd::Simulation* Snapshot::sim_ = nullptr;
 TEST_F(Snapshot, ExtendedXyzHoldsEveryGrainAndTheCell) {
   gd::io::WriteExtendedXyz(dir_ / "s.xyz", Frame());
   const auto& e = sim_->engine();
-  const auto& p = e.particles();
+  const gd::ParticleArrays p = Wrapped();
   std::istringstream in(Slurp(dir_ / "s.xyz"));
   int n = 0;
   in >> n;
@@ -131,7 +138,7 @@ TEST_F(Snapshot, VtpHoldsGrainsAndContactForcesAndNoLineSpansTheCell) {
   gd::io::WriteVtp(dir_ / "s.vtp", Frame());
   const std::string xml = Slurp(dir_ / "s.vtp");
   const auto& e = sim_->engine();
-  const auto& p = e.particles();
+  const gd::ParticleArrays p = Wrapped();
   const auto c = e.Contacts();
   ASSERT_GT(c.size(), 100u);
   const long points = Attribute(xml, "NumberOfPoints");
@@ -167,7 +174,7 @@ TEST_F(Snapshot, ContactsCsvJoinsTouchingGrainsWithTheirForce) {
   std::string line;
   ASSERT_TRUE(std::getline(in, line));
   EXPECT_EQ(line, "i,j,x1,y1,x2,y2,force_normal,force_magnitude");
-  const auto& p = sim_->engine().particles();
+  const gd::ParticleArrays p = Wrapped();
   std::vector<int> at(p.size());  // id -> index
   for (int k = 0; k < p.size(); ++k) at[p.id[k]] = k;
   double total = 0;
