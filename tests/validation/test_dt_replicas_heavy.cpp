@@ -13,8 +13,9 @@
 // cells). 24 seeds, not 12: the pooled shift's SE is then 0.12 run SE, so a
 // quantity that does not shift fails the 0.3 bound 1.2% of the time (8% with
 // 12 seeds), and a shift of 0.40 is caught 80% of the time. The t_c/100 runs
-// take ~38 min on 2 cores of an AMD EPYC VM shared with other work, t_c/50
-// ~20 more (reports/2026-12-23-coarse-dt/, which keeps the campaigns). Too long
+// take ~38 min on 2 cores of an AMD EPYC VM shared with other work, the
+// default t_c/40 16 more (reports/2026-12-23-coarse-dt/, which keeps the
+// campaigns: t_c/40 passes, t_c/20 fails on A). Too long
 // for CI: label validation_heavy, and it skips unless GRANRHEO_HEAVY=1:
 //   GRANRHEO_HEAVY=1 scripts/run-tests.sh -L heavy
 // GRANRHEO_DT_CAMPAIGN=DIR keeps the campaign there (a rerun keeps its

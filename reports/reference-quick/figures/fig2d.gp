@@ -15,10 +15,10 @@ set arrow from graph 0, first 1 to graph 1, first 1 nohead lc 'white' lw 2 front
 set xrange [0.25:20]
 set yrange [0.0263523:126.491]
 set palette rgb 33,13,10
-set cbrange [1:4.02246]
+set cbrange [1:4.00605]
 set cblabel 'g' noenhanced
 clip(v) = v < 0 ? 0 : v > 1 ? 1 : v
-frac(v) = clip((v - 1) / (4.02246 - 1))
+frac(v) = clip((v - 1) / (4.00605 - 1))
 rgb(f) = int(255*clip(abs(2*f - 0.5)))*65536 + int(255*clip(sin(pi*f)))*256 + int(255*clip(cos(pi/2*f)))
 plot 'fig2d.law.dat' using 1:2:(rgb(frac($3))) with points pt 5 ps 1.5 lc rgb variable title 'g(C, W) at our constants (background)', \
      'fig2d.dat' using 1:2:6 with points pt 7 ps 2 lc palette title 'DEM', \
