@@ -91,15 +91,16 @@ PhysicalParameters DeriveParameters(const Scene& scene) {
   p.k_n = 1.0 / scene.K;
   p.k_t = scene.kt_over_k * p.k_n;
   p.f0 = scene.C;
-  // W = sqrt(2 w0 / (P d^2)) / I with d = P = 1, so w0 = (I W)^2 / 2.
-  const double W = CohesionEnergyNumber(scene);
-  p.w0 = scene.C > 0 ? 0.5 * (scene.I * W) * (scene.I * W) : 0.0;
+  // W = sqrt(2 w0 / (P d^2)) / I with d = P = 1, so the w0 asked for is
+  // (I W)^2 / 2; a law with a range gets the range that gives it, and w0 is
+  // then the law's own at that range, as run.
+  p.w0 = 0;
   p.adhesion_range = 0;
-  if (scene.C > 0 && contact::AdhesionLawRanged(scene.adhesion_law)) {
-    p.adhesion_range = std::max(0.0, contact::AdhesionRangeForWork(scene.adhesion_law, p.f0, p.k_n, p.w0));
-    p.w0 = contact::AdhesionWork(scene.adhesion_law, p.f0, p.k_n, p.adhesion_range);  // the law's own, as run
-  } else if (scene.C > 0) {
-    p.w0 = contact::AdhesionWork(scene.adhesion_law, p.f0, p.k_n, 0.0);
+  if (scene.C > 0) {
+    const double IW = scene.I * CohesionEnergyNumber(scene);
+    if (contact::AdhesionLawRanged(scene.adhesion_law))
+      p.adhesion_range = std::max(0.0, contact::AdhesionRangeForWork(scene.adhesion_law, p.f0, p.k_n, 0.5 * IW * IW));
+    p.w0 = contact::AdhesionWork(scene.adhesion_law, p.f0, p.k_n, p.adhesion_range);
   }
   p.d_min = 1.0 - scene.polydispersity;
   p.d_max = 1.0 + scene.polydispersity;

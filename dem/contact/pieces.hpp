@@ -208,8 +208,9 @@ struct RangedConstantAdhesionForTests {
   double Range(double, double) const { return range; }
   static RangedConstantAdhesionForTests Make(const AdhesionParameters& p) { return {p.f0, p.range}; }
   static bool Vanishes(const AdhesionParameters& p) { return !(p.f0 > 0); }
-  static double Work(double f0, double k, double range) { return ContactWork(f0, k) + f0 * range; }
-  static double RangeForWork(double f0, double k, double w0) { return (w0 - ContactWork(f0, k)) / f0; }
+  // The JKR-like law's force curve without its bond: the same w0.
+  static double Work(double f0, double k, double range) { return JkrAdhesion::Work(f0, k, range); }
+  static double RangeForWork(double f0, double k, double w0) { return JkrAdhesion::RangeForWork(f0, k, w0); }
 };
 
 struct NoAdhesion {
