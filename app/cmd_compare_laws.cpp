@@ -3,8 +3,8 @@
 // directories (sweeps of each law, e.g. data/plans/adhesion-laws.sh),
 // matches runs on (I, C, W) and compares each law with the constant-force
 // law point by point (app/workflow/law_comparison.hpp). Writes
-// OUT/law-comparison.md, OUT/law-comparison.csv (one row per point, law and
-// quantity) and OUT/figures/collapse.{dat,gp,png}: g = mu / mu_d(I) against
+// OUT/law-comparison.md, OUT/law-comparison.csv (one row per point, seed, law
+// and quantity) and OUT/figures/collapse.{dat,gp,png}: g = mu / mu_d(I) against
 // W per law, mu_d at the paper's constants. Exit: 0, 1 I/O, 2 bad input.
 #include <boost/program_options.hpp>
 #include <cmath>
@@ -213,50 +213,53 @@ int RunCompareLaws(int argc, char** argv) {
   for (const auto& v : c.by_regime)
     md << "| " << v.law << " | " << v.regime << " | " << v.quantity << " | " << v.points << " | " << Sig(v.chi2)
        << " | " << Sig(v.p, 2) << " | " << Sig(v.mean_z, 2) << " | " << v.verdict << " |\n";
-  md << "\n## Point by point\n\nvalue ± SE (z against the reference)\n\n| I | C | W | regime | law | K |";
+  md << "\n## Point by point\n\nvalue ± SE (z against the reference), one block per point and seed\n\n"
+        "| I | C | W | seed | regime | law | K |";
   for (const auto& q : a.o.quantities) md << " " << q << " |";
-  md << "\n|---|---|---|---|---|---|";
+  md << "\n|---|---|---|---|---|---|---|";
   for (std::size_t k = 0; k < a.o.quantities.size(); ++k) md << "---|";
   md << "\n";
-  csv << "I,C,W,regime,law,K,quantity,value,se,reference_value,reference_se,reference_K,z\n";
-  // Rows: per point (first seen), the reference then each law.
-  std::vector<std::tuple<double, double, double>> points;
+  csv << "I,C,W,seed,regime,law,K,quantity,value,se,reference_value,reference_se,reference_K,z\n";
   for (const auto& d : c.differences)
-    if (std::find(points.begin(), points.end(), std::make_tuple(d.I, d.C, d.W)) == points.end())
-      points.emplace_back(d.I, d.C, d.W);
-  for (const auto& [I, C, W] : points) {
-    bool ref_done = false;
-    std::vector<std::string> laws_here;
-    for (const auto& d : c.differences)
-      if (d.I == I && d.C == C && d.W == W && std::find(laws_here.begin(), laws_here.end(), d.law) == laws_here.end())
-        laws_here.push_back(d.law);
-    for (const std::string& law : laws_here) {
-      if (!ref_done) {
-        md << "| " << Sig(I) << " | " << Sig(C) << " | " << Sig(W) << " | " << gw::AdhesionRegime(C, W) << " | "
-           << a.o.reference_law << " |";
-        bool k_done = false;
-        for (const auto& q : a.o.quantities)
-          for (const auto& d : c.differences)
-            if (d.I == I && d.C == C && d.W == W && d.law == law && d.quantity == q) {
-              if (!k_done) md << " " << Sig(d.ref_K) << " |", k_done = true;
-              md << " " << Sig(d.ref_value, 4) << " ± " << Sig(d.ref_se, 2) << " |";
-              break;
-            }
+    csv << G(d.I) << "," << G(d.C) << "," << G(d.W) << "," << d.seed << "," << d.regime << "," << d.law << ","
+        << G(d.K) << "," << d.quantity << "," << G(d.value) << "," << G(d.se) << "," << G(d.ref_value) << ","
+        << G(d.ref_se) << "," << G(d.ref_K) << "," << G(d.z) << "\n";
+  // One row per law run (its differences are consecutive), grouped by point
+  // and seed in first-seen order, the reference's values above them.
+  struct RunRow {
+    std::tuple<double, double, double, unsigned long long> point;
+    std::vector<const gw::LawDifference*> q;
+  };
+  std::vector<RunRow> rows;
+  for (const auto& d : c.differences) {
+    const auto point = std::make_tuple(d.I, d.C, d.W, d.seed);
+    if (rows.empty() || rows.back().point != point || rows.back().q.front()->law != d.law) rows.push_back({point, {}});
+    rows.back().q.push_back(&d);
+  }
+  std::vector<decltype(RunRow::point)> points;
+  for (const auto& r : rows)
+    if (std::find(points.begin(), points.end(), r.point) == points.end()) points.push_back(r.point);
+  auto cell = [&](const RunRow& r, const std::string& q, bool reference) {
+    for (const gw::LawDifference* d : r.q)
+      if (d->quantity == q)
+        return reference ? Sig(d->ref_value, 4) + " ± " + Sig(d->ref_se, 2)
+                         : Sig(d->value, 4) + " ± " + Sig(d->se, 2) + " (" + Sig(d->z, 2) + ")";
+    return std::string("-");
+  };
+  for (const auto& point : points) {
+    bool first = true;
+    for (const RunRow& r : rows) {
+      if (r.point != point) continue;
+      const gw::LawDifference& d0 = *r.q.front();
+      if (first) {
+        md << "| " << Sig(d0.I) << " | " << Sig(d0.C) << " | " << Sig(d0.W) << " | " << d0.seed << " | " << d0.regime
+           << " | " << a.o.reference_law << " | " << Sig(d0.ref_K) << " |";
+        for (const auto& q : a.o.quantities) md << " " << cell(r, q, true) << " |";
         md << "\n";
-        ref_done = true;
+        first = false;
       }
-      md << "| | | | | " << law << " |";
-      bool k_done = false;
-      for (const auto& q : a.o.quantities)
-        for (const auto& d : c.differences)
-          if (d.I == I && d.C == C && d.W == W && d.law == law && d.quantity == q) {
-            if (!k_done) md << " " << Sig(d.K) << " |", k_done = true;
-            md << " " << Sig(d.value, 4) << " ± " << Sig(d.se, 2) << " (" << Sig(d.z, 2) << ") |";
-            csv << G(I) << "," << G(C) << "," << G(W) << "," << d.regime << "," << law << "," << G(d.K) << "," << q
-                << "," << G(d.value) << "," << G(d.se) << "," << G(d.ref_value) << "," << G(d.ref_se) << ","
-                << G(d.ref_K) << "," << G(d.z) << "\n";
-            break;
-          }
+      md << "| | | | | | " << d0.law << " | " << Sig(d0.K) << " |";
+      for (const auto& q : a.o.quantities) md << " " << cell(r, q, false) << " |";
       md << "\n";
     }
   }

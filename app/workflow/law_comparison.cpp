@@ -74,6 +74,7 @@ LawComparison CompareLaws(const std::vector<LawRun>& runs, const LawComparisonOp
       if (a == r.values.end() || b == ref->values.end()) continue;
       LawDifference d;
       d.I = r.I, d.C = r.C, d.W = r.W, d.K = r.K, d.ref_K = ref->K;
+      d.seed = r.seed;
       d.regime = AdhesionRegime(r.C, r.W);
       d.law = r.law;
       d.quantity = q;

@@ -40,6 +40,7 @@ std::string AdhesionRegime(double C, double W);
 
 struct LawDifference {
   double I = 0, C = 0, W = 0;
+  unsigned long long seed = 0;
   std::string regime, law, quantity;
   double value = 0, se = 0, ref_value = 0, ref_se = 0, K = 0, ref_K = 0;
   double z = 0;  // (value - ref_value) / sqrt(se^2 + ref_se^2)
