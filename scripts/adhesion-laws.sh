@@ -24,7 +24,8 @@
 # in OUT_DIR/report-*). GRAINS, STRAIN, SEEDS and JOBS override the profile
 # (400 grains, strain 5, seeds 1,2,3, 2 jobs: 216 cases, about 45 min on the
 # 2-core development VM while other work shared it). A rerun keeps every
-# finished case.
+# finished case. STEPS (default 50, the step the report ran at; the engine's
+# default has been t_c/40 since issue 19) sets --steps-per-collision.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 out="${1:-adhesion-laws}"
@@ -34,7 +35,8 @@ grains="${GRAINS:-400}"
 strain="${STRAIN:-5}"
 seeds="${SEEDS:-1,2,3}"
 jobs="${JOBS:-2}"
-grid=(--I 0.01,0.05,0.3 --C 0.5,4,10 --seeds "$seeds" --grains "$grains" --strain "$strain" --jobs "$jobs" --quiet)
+steps="${STEPS:-50}"
+grid=(--I 0.01,0.05,0.3 --C 0.5,4,10 --seeds "$seeds" --grains "$grains" --strain "$strain" --jobs "$jobs" --steps-per-collision "$steps" --quiet)
 
 run() {  # variant, then sweep flags
   local name="$1"
