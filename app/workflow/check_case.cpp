@@ -84,7 +84,9 @@ std::string CheckOutputs(const CaseRequest& request) {
 }
 
 // The donor must be this scene but for I (and the seed): same grains,
-// sizes, C, K and contact parameters.
+// sizes, C, K and contact parameters. What follows I is not compared: the
+// shear rate, W as run, and at a fixed --W a ranged law's w0 and range
+// (what sets those, the law, W asked for and energy_K, still is).
 std::string CheckWarmStart(const CaseRequest& request) {
   const std::string& donor = request.warm_start_path;
   if (donor.empty()) return "";
@@ -96,7 +98,10 @@ std::string CheckWarmStart(const CaseRequest& request) {
   try {
     const std::string diff = gd::io::FirstParameterDifference(
         donor, p.scene, p.simulation, p.run, [](const gd::io::RecordedParameter& r) {
-          return r.group == "scene" && r.name != "I" && r.name != "W" && r.name != "seed" && r.name != "shear_rate";
+          if (r.group != "scene") return false;
+          for (const char* follows : {"I", "seed", "shear_rate", "W", "w0", "adhesion_range"})
+            if (r.name == follows) return false;
+          return true;
         });
     if (!diff.empty()) return "--warm-start " + donor + ": " + diff;
   } catch (const std::exception& e) {

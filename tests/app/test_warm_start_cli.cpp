@@ -49,3 +49,21 @@ TEST_F(WarmStartCli, ADonorOfAnotherSceneOrWithoutStateIsRefusedByName) {
   EXPECT_NE(Err().find("nothere.h5"), std::string::npos) << Err();
   EXPECT_FALSE(std::filesystem::exists(dir_ / "w.h5"));
 }
+
+// At a fixed --W a ranged law's w0 and range follow I, so they differ
+// between donor and case; what sets them (the law, W) must still match.
+TEST_F(WarmStartCli, AFixedWLetsARangedLawWarmStartAcrossIButNotAcrossW) {
+  const std::string law = " --adhesion-law jkr --W 2 ";
+  ASSERT_EQ(RunCommand(std::string("simulate --I 0.2") + law + kShort + " --out donor.h5"), 0) << Err();
+  ASSERT_EQ(RunCommand(std::string("simulate --I 0.1") + law + kShort + " --out warm.h5 --warm-start donor.h5"), 0)
+      << Err();
+  EXPECT_NE(RunAttr("warm.h5", "warm_start").find("I = 0.2"), std::string::npos);
+  EXPECT_EQ(RunCommand(std::string("simulate --I 0.1 --adhesion-law jkr --W 3 ") + kShort +
+                       " --out w.h5 --warm-start donor.h5"),
+            2);
+  EXPECT_NE(Err().find("scene.W_requested"), std::string::npos) << Err();
+  EXPECT_EQ(RunCommand(std::string("simulate --I 0.1 --adhesion-law dmt --W 2 ") + kShort +
+                       " --out w.h5 --warm-start donor.h5"),
+            2);
+  EXPECT_NE(Err().find("scene.adhesion_law"), std::string::npos) << Err();
+}
