@@ -356,6 +356,12 @@ std::vector<std::string> RequiredColumns(const std::string& law) { return SpecNa
 
 std::vector<std::string> SigmaColumns(const std::string& law) { return {SpecNamed(law).SigmaColumn()}; }
 
+std::vector<std::string> OptionalColumns(const std::string& law) {
+  const LawSpec& s = SpecNamed(law);
+  if (*s.energy_column) return {s.energy_column};
+  return {};
+}
+
 bool DatasetSupportsLaw(const Dataset& ds, const std::string& law) {
   for (const auto& c : RequiredColumns(law))
     if (!ds.HasColumn(c)) return false;
@@ -393,22 +399,28 @@ void ValidateForLaws(const Dataset& ds, const std::vector<std::string>& laws) {
       if (!f.Has(used[k]))
         throw DatasetError(f.path, 0, used[k],
                            "missing required column (needed by law '" + need_by[k] + "')");
-  // SE columns are optional, but a file that lacks them while another has them
-  // would mix weighted and unweighted points: reject that too.
+  // SE columns and a law's optional inputs (W) are optional, but a file that
+  // lacks one while another has it would mix weighted and unweighted points,
+  // or W as run with C sqrt(K)/I: reject that too.
   std::vector<std::string> sigma;
-  for (const auto& law : laws)
-    for (const auto& c : SigmaColumns(law)) {
+  for (const auto& law : laws) {
+    std::vector<std::string> optional = SigmaColumns(law);
+    for (const auto& c : OptionalColumns(law)) optional.push_back(c);
+    for (const auto& c : optional) {
       bool any = false;
       for (const auto& f : ds.files) any = any || f.Has(c);
       if (!any || std::find(sigma.begin(), sigma.end(), c) != sigma.end()) continue;
       for (const auto& f : ds.files)
         if (!f.Has(c))
           throw DatasetError(f.path, 0, c,
-                             "missing, but other input files have it (all files or none must "
-                             "carry standard errors)");
+                             c.size() > 3 && c.ends_with("_se")
+                                 ? "missing, but other input files have it (all files or none must carry "
+                                   "standard errors)"
+                                 : "missing, but other input files have it (all files or none must carry it)");
       sigma.push_back(c);
       used.push_back(c);
     }
+  }
   for (std::size_t r = 0; r < ds.rows(); ++r)
     for (const auto& c : used) {
       const std::string problem = DomainProblem(c, ds.Column(c)[r]);

@@ -80,6 +80,9 @@ const std::vector<std::string>& KnownLawNames();
 // Columns a law needs (required) and its optional SE columns.
 std::vector<std::string> RequiredColumns(const std::string& law);
 std::vector<std::string> SigmaColumns(const std::string& law);
+// Inputs a law reads where the dataset has them (W: the law's own cohesion
+// energy number; without it, C sqrt(K)/I).
+std::vector<std::string> OptionalColumns(const std::string& law);
 // True when every file has the law's required columns.
 bool DatasetSupportsLaw(const Dataset& ds, const std::string& law);
 // "" when every row has a value in each of the law's required columns, else

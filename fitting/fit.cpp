@@ -308,6 +308,7 @@ Points Prepare(const LawData& d) {
   check_len(d.C, "C");
   check_len(d.K, "K");
   check_len(d.aux, "aux");
+  check_len(d.W, "W");
   check_len(d.sigma, "sigma");
   auto check_finite = [&](const std::vector<double>& v, const char* field) {
     for (size_t i = 0; i < v.size(); ++i) {
@@ -321,6 +322,7 @@ Points Prepare(const LawData& d) {
   check_finite(d.C, "C");
   check_finite(d.K, "K");
   check_finite(d.aux, "aux");
+  check_finite(d.W, "W");
   check_finite(d.y, "y");
   check_finite(d.sigma, "sigma");
   Points pts;
@@ -335,6 +337,7 @@ Points Prepare(const LawData& d) {
     if (!d.C.empty()) x.C = d.C[i];
     if (!d.K.empty()) x.K = d.K[i];
     if (!d.aux.empty()) x.aux = d.aux[i];
+    if (!d.W.empty()) x.W = d.W[i];
     pts.x.push_back(x);
     pts.y.push_back(d.y[i]);
     pts.w.push_back(pts.weighted ? 1.0 / d.sigma[i] : 1.0);

@@ -8,6 +8,7 @@
 //   auto summary = granrheo::fitting::FitLaw(Law::kMuD, data, {});
 //   std::cout << summary.FullReport();
 
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <map>
@@ -39,6 +40,7 @@ std::vector<std::string> ParameterNames(Law law);
 struct LawData {
   std::vector<double> I, C, K;
   std::vector<double> aux;    // extra input (kKappa: A)
+  std::vector<double> W;      // cohesion energy number; empty => C sqrt(K)/I
   std::vector<double> y;
   std::vector<double> sigma;  // per-point standard error; empty => unweighted
   // Degrees of freedom of each sigma (an SE estimated from few effective
@@ -168,7 +170,14 @@ FitSummary FitLaw(Law law, const LawData& data, const FitOptions& options);
 // Inputs of one point, as a model sees them (unused ones are 0).
 struct ModelPoint {
   double I = 0, C = 0, K = 0, aux = 0;
+  // Cohesion energy number sqrt(2 w0/(P d^2))/I; NaN: the constant law's
+  // C sqrt(K)/I (the paper's). A law acting across a gap has another.
+  double W = std::numeric_limits<double>::quiet_NaN();
 };
+
+inline double EnergyNumber(const ModelPoint& x) {
+  return std::isnan(x.W) ? x.C * std::sqrt(x.K) / x.I : x.W;
+}
 
 // A model y = f(theta; x) for the generic engine that FitLaw uses too. The
 // paper's laws are built by MakeModel<Functor>() in fitting/laws.hpp (Ceres

@@ -66,6 +66,7 @@ GslFitResult GslFitModel(const Model& model, const LawData& data, const std::vec
     if (!data.C.empty()) x.C = data.C.at(i);
     if (!data.K.empty()) x.K = data.K.at(i);
     if (!data.aux.empty()) x.aux = data.aux.at(i);
+    if (!data.W.empty()) x.W = data.W.at(i);
     c.x.push_back(x);
     c.y.push_back(data.y[i]);
   }

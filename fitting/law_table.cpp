@@ -76,7 +76,7 @@ std::array<double, 2> StartG(const std::vector<ModelPoint>& x, const std::vector
     std::vector<double> a(n), t(n);
     for (int i = 0; i < n; ++i) {
       const double m = laws::MuD::Eval(mud.data(), x[i]);
-      const double W = x[i].C * std::sqrt(x[i].K) / x[i].I;
+      const double W = EnergyNumber(x[i]);
       a[i] = m * W * x[i].I / (x[i].I + I1);
       t[i] = y[i] - m;
       sab += a[i] * t[i];
@@ -185,11 +185,12 @@ const std::vector<LawSpec>& LawTable() {
       {.law = Law::kMuCohesive, .name = "mu", .aliases = {"g"}, .make_model = Make<laws::MuCohesive>,
        .fitted = {"b", "I1"}, .must_fix = {"mu0", "mu2", "I0"},
        .must_fix_why = "staged fit: mu_d from the C = 0 fit; use kMuJoint to fit all five", .y_column = "mu",
-       .columns = {"I", "C", "K", "mu"}, .domain = {{"I", true}, {"C", false}, {"K", false}},
+       .energy_column = "W", .columns = {"I", "C", "K", "mu"}, .domain = {{"I", true}, {"C", false}, {"K", false}},
        .lower_bounds = {{"I0", 0.0}, {"I1", 0.0}}, .start = StartMu, .rows = RowSelection::kCohesive,
        .upstream = Upstream::kMuD},
       {.law = Law::kMuJoint, .name = "mu_joint", .make_model = Make<laws::MuCohesive>,
-       .fitted = {"mu0", "mu2", "I0", "b", "I1"}, .y_column = "mu", .columns = {"I", "C", "K", "mu"},
+       .fitted = {"mu0", "mu2", "I0", "b", "I1"}, .y_column = "mu", .energy_column = "W",
+       .columns = {"I", "C", "K", "mu"},
        .domain = {{"I", true}, {"C", false}, {"K", false}}, .lower_bounds = {{"I0", 0.0}, {"I1", 0.0}},
        .start = StartMu, .rows = RowSelection::kAll, .default_use = DefaultUse::kOnRequest,
        .note = "joint: mu0, mu2, I0, b, I1 fitted together on all points"},

@@ -55,6 +55,9 @@ struct LawSpec {
   const char* must_fix_why = "";
   const char* y_column;                   // dataset column fitted
   const char* aux_column = "";            // dataset column passed as ModelPoint::aux, or ""
+  // Dataset column read as ModelPoint::W where the dataset has it (the law's
+  // own W, e.g. a law acting across a gap); otherwise W = C sqrt(K)/I.
+  const char* energy_column = "";
   std::vector<std::string> columns;       // dataset columns required (inputs and y)
   std::vector<DomainRule> domain = {};
   std::map<std::string, double> lower_bounds = {};  // defaults; FitOptions overrides

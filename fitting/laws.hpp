@@ -29,13 +29,14 @@ struct MuD {
 };
 
 // mu = mu_d(I) g, g = 1 + b W/(1 + I1/I), W = C sqrt(K)/I   (eq:musplit, eq:g)
+// for the paper's constant law; the point's own W when it has one.
 struct MuCohesive {
   static constexpr int kP = 5;
   static constexpr std::array<const char*, kP> kNames{"mu0", "mu2", "I0", "b", "I1"};
   template <typename T>
   static T Eval(const T* t, const ModelPoint& x) {
     const T mud = MuD::Eval(t, x);
-    const double W = x.C * std::sqrt(x.K) / x.I;
+    const double W = EnergyNumber(x);
     return mud * (1.0 + t[3] * W / (1.0 + t[4] / x.I));
   }
 };

@@ -29,7 +29,7 @@ namespace granrheo {
   X(I, "1", "inertial number gammadot d sqrt(rho/P)", m.I)                                               \
   X(C, "1", "cohesion number f0/(P d)", m.C)                                                             \
   X(K, "1", "stiffness number P/k", m.K)                                                                 \
-  X(W, "1", "cohesion energy number C sqrt(K)/I", m.W)                                                   \
+  X(W, "1", "cohesion energy number sqrt(2 w0/(P d^2))/I as run (constant law: C sqrt(K)/I)", m.W)      \
   X(mu, "1", "friction coefficient tau/sigma_yy (ratio of the mean stresses)", m.mu.mean)               \
   X(mu_se, "1", "standard error of mu", m.mu.se)                                                         \
   X(phi, "1", "solid fraction", m.phi.mean)                                                              \

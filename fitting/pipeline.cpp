@@ -473,6 +473,12 @@ LawData CollectFor(const LawSpec& spec, const RowPlan& plan, const std::vector<s
   LawData d = Collect(plan.cols(), rows, spec.y_column, spec.SigmaColumn(), what, plan.options().pool_replica_se);
   if (*spec.aux_column)
     for (std::size_t r : rows) d.aux.push_back(plan.cols().Get(spec.aux_column, r));
+  if (*spec.energy_column && plan.cols().Has(spec.energy_column)) {
+    for (std::size_t r : rows) d.W.push_back(plan.cols().Get(spec.energy_column, r));
+    d.provenance += "; W from column " + std::string(spec.energy_column);
+  } else if (*spec.energy_column) {
+    d.provenance += "; W = C sqrt(K)/I (no " + std::string(spec.energy_column) + " column)";
+  }
   return d;
 }
 

@@ -148,6 +148,7 @@ PriorRefit RefitWithUpstreamPrior(Law law, const LawData& d, const FitOptions& o
     x.C = d.C.empty() ? 0 : d.C[i];
     x.K = d.K.empty() ? 0 : d.K[i];
     x.aux = d.aux.empty() ? 0 : d.aux[i];
+    if (!d.W.empty()) x.W = d.W[i];
     problem.AddResidualBlock(new PointResidual(&model, &f, x, d.y[i], 1.0 / d.sigma[i]), nullptr, q.data());
   }
   problem.AddResidualBlock(new PriorResidual(R, prior.value, prior_cols, static_cast<int>(q.size())), nullptr,

@@ -436,3 +436,37 @@ TEST(Pipeline, ReplicaSEsArePooledOnTheirDof) {
   EXPECT_EQ(own.fits[0].data.sigma[6], 0.001);
   EXPECT_EQ(own.fits[0].data.provenance.find("pooled"), std::string::npos);
 }
+
+// A law acting across a gap has its own W, not C sqrt(K)/I: g reads the
+// dataset's W column where there is one. Noise-free mu made with W twice
+// C sqrt(K)/I: with the column the fit gives the generator's b; without it,
+// the same mu reads as twice the b (g depends on b W only).
+TEST(Pipeline, GReadsTheDatasetsWColumnWhereThereIsOne) {
+  const double mu0 = 0.27, mu2 = 0.9, I0 = 0.3, b = 0.5, I1 = 0.06, K = 1e-3;
+  std::ostringstream with_w, without_w;
+  with_w << "I,C,K,W,mu,mu_se\n";
+  without_w << "I,C,K,mu,mu_se\n";
+  for (double I : {0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3})
+    for (double C : {0.0, 1.0, 2.0, 5.0, 10.0}) {
+      const double W = 2 * C * std::sqrt(K) / I;
+      const double mu = (mu0 + (mu2 - mu0) / (1 + I0 / I)) * (1 + b * W / (1 + I1 / I));
+      with_w << I << "," << C << "," << K << "," << W << "," << mu << "," << 1e-3 * mu << "\n";
+      without_w << I << "," << C << "," << K << "," << mu << "," << 1e-3 * mu << "\n";
+    }
+  PipelineOptions po;
+  po.laws = {"mu_d", "mu"};
+  po.fit.absolute_sigma = true;
+  std::istringstream a(with_w.str()), c(without_w.str());
+  const PipelineResult rw = RunPipeline(ReadCsvStream(a, "with_w.csv"), po);
+  const PipelineResult rc = RunPipeline(ReadCsvStream(c, "without_w.csv"), po);
+  const auto* bw = FitNamed(rw, "mu").summary.Find("b");
+  const auto* bc = FitNamed(rc, "mu").summary.Find("b");
+  ASSERT_NE(bw, nullptr);
+  ASSERT_NE(bc, nullptr);
+  EXPECT_NEAR(bw->value, b, 1e-4);
+  EXPECT_NEAR(bc->value, 2 * b, 2e-4);
+  EXPECT_NEAR(FitNamed(rw, "mu").summary.Find("I1")->value, I1, 1e-4);
+  EXPECT_NE(FitNamed(rw, "mu").data.provenance.find("W from column W"), std::string::npos)
+      << FitNamed(rw, "mu").data.provenance;
+  EXPECT_NE(FitNamed(rc, "mu").data.provenance.find("W = C sqrt(K)/I"), std::string::npos);
+}
