@@ -101,14 +101,5 @@ StepRate MeasureStepRate(const CaseRequest& like, double seconds, int max_grains
   return r;
 }
 
-std::string ProcessorModel() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) {
-      const std::size_t colon = line.find(':');
-      if (colon != std::string::npos) return line.substr(line.find_first_not_of(" \t", colon + 1));
-    }
-  return "unknown processor";
-}
 
 }  // namespace granrheo::workflow

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "app/workflow/reproduce_plan.hpp"
+#include "common/processor.hpp"
 #include "app/workflow/sweep_plan.hpp"
 
 namespace granrheo::workflow {
@@ -47,8 +48,7 @@ struct StepRate {
 // Simulation throws.
 StepRate MeasureStepRate(const CaseRequest& like, double seconds = 1.0, int max_grains = 2000);
 
-// The processor's model name (/proc/cpuinfo), "unknown processor" if none.
-std::string ProcessorModel();
+using granrheo::ProcessorModel;  // common/processor.hpp
 
 // What a dry run says of a cost, indented lines: cases and particle-steps,
 // those already answered by a run file in `runs`, this machine's step rate

@@ -21,6 +21,7 @@
 
 #include "bench_common.hpp"
 #include "common/format.hpp"
+#include "common/processor.hpp"
 #include "granrheo/version.hpp"
 
 namespace granrheo::bench {
@@ -201,8 +202,11 @@ void WriteCsv(const std::string& path, const std::vector<Row>& rows, const Optio
   if (!out) throw std::runtime_error("cannot write " + path);
   out << "engine,grains,C,I,K,threads,skin,steps,repeats,ns_per_particle_step_median,"
          "ns_per_particle_step_min,ns_per_particle_step_max,rebuilds_per_1000_steps,"
-         "speedup_vs_threads0,lammps_over_ours,prepare_s,warmup_s\n";
+         "speedup_vs_threads0,lammps_over_ours,prepare_s,warmup_s,processor\n";
   out.precision(6);
+  std::string processor = ProcessorModel();  // quoted in the CSV: a model name may hold a comma
+  for (char& c : processor)
+    if (c == '"') c = '\'';
   auto num = [&](double v) {
     std::ostringstream s;
     s.precision(6);
@@ -215,7 +219,7 @@ void WriteCsv(const std::string& path, const std::vector<Row>& rows, const Optio
         << r.threads << "," << r.skin << "," << r.steps << "," << r.ns.size() << ","
         << num(Median(r.ns)) << "," << num(*lo) << "," << num(*hi) << ","
         << num(Median(r.rebuilds)) << "," << num(r.speedup) << "," << num(r.lammps_over_ours)
-        << "," << num(r.prepare_s) << "," << num(r.warmup_s) << "\n";
+        << "," << num(r.prepare_s) << "," << num(r.warmup_s) << ",\"" << processor << "\"\n";
   }
 }
 
@@ -240,8 +244,8 @@ int Main(int argc, char** argv) {
     const std::time_t now = std::time(nullptr);
     char date[64];
     std::strftime(date, sizeof date, "%Y-%m-%d %H:%M", std::localtime(&now));
-    std::printf("granrheo_bench  %s  (git %s, %d cores visible)\n", date, kGitDescribe,
-                omp_get_num_procs());
+    std::printf("granrheo_bench  %s  (git %s, %d cores visible)\nprocessor: %s\n", date, kGitDescribe,
+                omp_get_num_procs(), ProcessorModel().c_str());
     const char* wait = std::getenv("OMP_WAIT_POLICY");
     const double load = LoadAverage();
     std::printf("load average %.2f before the bench; OMP_WAIT_POLICY=%s\n", load,
