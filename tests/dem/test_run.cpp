@@ -129,9 +129,10 @@ TEST(Run, PhiTargetAloneStopsEarly) {
   EXPECT_TRUE(r.stopped_on_target);
   EXPECT_TRUE(r.target_mu_met);  // not set, so met
   EXPECT_LE(r.measurements.phi.se, 0.05);
-  // phi decorrelates slowly: the window is longer than the pilot, shorter than 50.
+  // phi decorrelates slowly: the window is longer than the pilot, shorter than 50
+  // (how much shorter depends on the trajectory: 35 in the sanitizer build at t_c/40).
   EXPECT_GT(r.target_window_strain, opt.min_window_strain);
-  EXPECT_LT(r.samples.back().strain - r.steady_strain, 30);
+  EXPECT_LT(r.samples.back().strain - r.steady_strain, opt.window_strain - 1);
   EXPECT_NE(r.Summary().find("target SE(phi) <= 0.05"), std::string::npos) << r.Summary();
   std::printf("phi target: window %.3g, phi n_eff %.1f, met %d\n", r.target_window_strain,
               r.measurements.phi.effective_samples, int(r.target_phi_met));
@@ -269,7 +270,9 @@ TEST(Run, ReplayOfTheOwnSeriesEndsInTheRunsLoopState) {
 // written but never read back, so the resumed run committed anew).
 TEST(Run, ResumeAfterThePilotKeepsTheCommittedTargetWindow) {
   auto opt = Short();
-  opt.window_strain = 5;  // the committed window ends the run first
+  // The committed window ends the run first: it took 20 effective samples of
+  // mu, 5.2 strain in the sanitizer build at t_c/40, so the cap is well above.
+  opt.window_strain = 15;
   opt.target_mu_rel_se = 0.5;
   opt.min_window_strain = 0.5;
   const auto whole = gd::RunSteadyShear(SmallScene(), OneThread(), opt);
