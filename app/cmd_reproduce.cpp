@@ -205,14 +205,15 @@ int DryRun(const gw::ReproducePlan& plan, const Options& o, const std::string& p
 // reproduce's flags, with their defaults from `o`.
 po::options_description ReproduceFlags(Options& o) {
   po::options_description opts(
-      "usage: granrheo reproduce [--profile smoke|quick|full | --plan FILE] [--out DIR] [--jobs N]\n\n"
+      "usage: granrheo reproduce [--profile smoke|quick|standard|full | --plan FILE] [--out DIR] [--jobs N]\n\n"
       "Runs the plan's DEM sweep into DIR/runs (a rerun keeps finished cases), fits the paper's laws\n"
       "(DIR/comparison.*, as 'fit --out') and writes DIR/report.md, a self-contained DIR/report.html\n"
       "and DIR/figures/ (gnuplot data and scripts). Plans: " + DataText("plans") + ".\n\noptions");
   opts.add_options()
       ("help,h", "show this help")
       ("profile", po::value(&o.profile)->default_value(o.profile),
-       "plan data/plans/<profile>.plan: smoke (CI, minutes), quick (the README's main command), full (the paper's size)")
+       "plan data/plans/<profile>.plan: smoke (CI, minutes), quick (the README's main command), standard (2,000 "
+       "grains, strain 10: about half an hour on 2 cores), full (the paper's size)")
       ("plan", po::value(&o.plan_file), "a plan file of your own instead of --profile")
       ("out", po::value(&o.out), "output directory (default: reproduce-<profile>)")
       ("jobs", po::value(&o.jobs)->default_value(o.jobs), "cases run at once (0 = the number of cores), as for sweep")
