@@ -27,7 +27,8 @@
   X(sxy_contact, "P", "contact part of sigma_xy")                                                  \
   X(mu, "1", "instantaneous friction sxy / syy")                                                   \
   X(phi, "1", "solid (area) fraction")                                                             \
-  X(Z, "1", "coordination number 2 N_c / N")                                                       \
+  X(Z, "1", "coordination number 2 N_c / N, N_c the interacting pairs (a ranged law's across a gap too)") \
+  X(Z_touching, "1", "2 N_t / N, N_t the pairs in contact (overlap > 0); Z for a law acting in contact only") \
   X(nc, "d^-2", "contact density 2 N_c / area: contact ends per unit area")                        \
   X(F, "P d", "force fluctuation std(f^y) over contact ends / (P d)")                              \
   X(corr, "1", "correlation of f^y and l^x over contact ends (l: centre to contact point)")        \
@@ -56,6 +57,7 @@
   X(sxy_contact, sxy_contact)           \
   X(phi, phi)                           \
   X(Z, Z)                               \
+  X(Z_touching, Z_touching)             \
   X(nc, nc)                             \
   X(F, F)                               \
   X(corr, corr)                         \

@@ -51,7 +51,7 @@ GrainSums SumGrains(const ParticleArrays& p, const LeesEdwardsBox& box, int n) {
 // Sums over contact ends: end i gets (f, l_i = -a_i n), end j gets
 // (-f, l_j = +a_j n), n = (r_i - r_j)/|r_i - r_j|.
 struct ContactSums {
-  std::size_t nc = 0;
+  std::size_t nc = 0, touching = 0;  // interacting pairs; those in contact (delta > 0)
   double fxlx = 0, fyly = 0, fxly = 0, fylx = 0, max_delta = 0;
   double sum_f = 0, sum_l = 0, sum_ff = 0, sum_ll = 0, sum_fl = 0;
   double sum_bb = 0;  // centre-to-centre branch b = r_i - r_j, once per contact
@@ -80,6 +80,7 @@ ContactSums SumContacts(const ContactSnapshot& c) {
       t.sum_fl += fy * lx;
     }
     t.max_delta = std::max(t.max_delta, c.delta[k]);
+    t.touching += c.delta[k] > 0;
   }
   return t;
 }
@@ -96,6 +97,7 @@ void AssembleStress(const GrainSums& g, const ContactSums& t, double area, int n
   s->mu = s->syy != 0 ? s->sxy / s->syy : 0;
   s->phi = g.grain_area / area;
   s->Z = n > 0 ? 2.0 * t.nc / n : 0;
+  s->Z_touching = n > 0 ? 2.0 * t.touching / n : 0;
   s->nc = 2.0 * t.nc / area;
 }
 

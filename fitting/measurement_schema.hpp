@@ -58,6 +58,9 @@ namespace granrheo {
   X(beta, "1", "mean of the per-sample beta = nc alpha_l corr (mu = beta F for the contact stress)", m.beta.mean) \
   X(beta_se, "1", "standard error of beta", m.beta.se)                                                   \
   X(corr_se, "1", "standard error of corr", m.corr.se)                                                   \
+  X(Z_touching, "1", "2 N_t/N over the pairs in contact (Z counts a ranged law's pairs across a gap too)", \
+    m.Z_touching.mean)                                                                                    \
+  X(Z_touching_se, "1", "standard error of Z_touching", m.Z_touching.se)                                 \
   X(mu_se_dof, "1", "degrees of freedom of mu_se (effective samples / 2; t intervals use it)",             \
     dem::SeDegreesOfFreedom(m.mu))                                                                        \
   X(phi_se_dof, "1", "degrees of freedom of phi_se", dem::SeDegreesOfFreedom(m.phi))                     \
@@ -65,6 +68,7 @@ namespace granrheo {
   X(nc_se_dof, "1", "degrees of freedom of nc_se", dem::SeDegreesOfFreedom(m.nc))                        \
   X(F_se_dof, "1", "degrees of freedom of F_se", dem::SeDegreesOfFreedom(m.F))                           \
   X(A_se_dof, "1", "degrees of freedom of A_se", dem::SeDegreesOfFreedom(m.A))                           \
+  X(Z_touching_se_dof, "1", "degrees of freedom of Z_touching_se", dem::SeDegreesOfFreedom(m.Z_touching))   \
   X(short_window, "1", "1 if mu, phi, Z, nc, F or A has fewer than ~4 effective samples (se_dof < 2), else 0", \
     dem::ShortWindowQuantities(m).empty() ? 0 : 1)
 

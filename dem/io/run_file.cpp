@@ -54,7 +54,8 @@ constexpr EstimateField kEstimates[] = {
 // absent from older files, where they read as NaN (an empty CSV cell).
 bool IsAddedLater(std::string_view name) {
   for (const char* later : {"alpha_l_cc", "A_filtered", "A_filtered_se", "beta", "beta_se", "corr_se", "mu_se_dof",
-                            "phi_se_dof", "Z_se_dof", "nc_se_dof", "F_se_dof", "A_se_dof", "short_window"})
+                            "phi_se_dof", "Z_se_dof", "nc_se_dof", "F_se_dof", "A_se_dof", "short_window", "Z_touching", "Z_touching_se",
+                            "Z_touching_se_dof"})
     if (name == later) return true;
   return false;
 }

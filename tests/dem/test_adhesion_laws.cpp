@@ -23,6 +23,7 @@
 #include "dem/io/run_file.hpp"
 #include "dem/run.hpp"
 #include "dem/scene.hpp"
+#include "dem/simulation.hpp"
 
 namespace fs = std::filesystem;
 using namespace granrheo::dem;
@@ -335,4 +336,50 @@ TEST(AdhesionLaws, ScenesRefuseAWTheLawCannotHave) {
   s.W = 1;
   EXPECT_FALSE(s.IsValid(&why));
   EXPECT_NE(why.find("needs C > 0"), std::string::npos) << why;
+}
+
+// Z counts the pairs a law acts on, across a gap too; Z_touching only those
+// in contact. Both against a count over the engine's own pair list, in a
+// sheared capillary cell (bridges across gaps) and a constant-law one (no
+// pair acts beyond contact, so the two are equal).
+TEST(AdhesionLaws, ZTouchingCountsOnlyThePairsInContact) {
+  for (AdhesionLaw law : {AdhesionLaw::kConstant, AdhesionLaw::kCapillary}) {
+    Scene s;
+    s.grains = 200;
+    s.I = 0.05;
+    s.C = 4;
+    s.K = 1e-3;
+    s.adhesion_law = law;
+    s.W = law == AdhesionLaw::kConstant ? 0.0 : 5.0;  // capillary range 0.1 d or so
+    SimulationOptions so;
+    so.threads = 1;
+    Simulation sim(s, so);
+    sim.Prepare();
+    sim.Advance(0.5);
+    const Sample obs = sim.Observe();
+    // Z: the pairs the law acts on (the engine's list; whether a bridge
+    // still holds depends on its history). Z_touching by brute force: every
+    // pair and every Lees-Edwards image, overlapping or not.
+    const Engine& e = sim.engine();
+    const auto& p = e.particles();
+    const auto& box = e.box();
+    const std::size_t acting = e.Contacts().size();
+    std::size_t touching = 0;
+    const int n = p.size();
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        for (int sy = -1; sy <= 1; ++sy) {
+          const double dist = std::hypot(box.Dx(p.x[i], p.x[j], sy), box.Dy(p.y[i], p.y[j], sy));
+          touching += dist < p.radius[i] + p.radius[j];
+        }
+    EXPECT_DOUBLE_EQ(obs.Z, 2.0 * acting / n) << Name(law);
+    EXPECT_DOUBLE_EQ(obs.Z_touching, 2.0 * touching / n) << Name(law);
+    if (law == AdhesionLaw::kConstant) {
+      EXPECT_EQ(obs.Z_touching, obs.Z);
+    } else {
+      EXPECT_GT(acting, touching) << "a capillary cell holds bridges across gaps";
+      EXPECT_LT(obs.Z_touching, obs.Z);
+      EXPECT_GT(obs.Z_touching, 0.5);
+    }
+  }
 }

@@ -121,7 +121,8 @@ TEST(MeasurementsCsv, HeaderIsTheSchema) {
   EXPECT_EQ(io::MeasurementsCsvHeader(),
             "I,C,K,W,mu,mu_se,phi,phi_se,Z,Z_se,nc,nc_se,F,F_se,corr,alpha_l,A,A_se,syy,syy_se,"
             "grains,strain,seed,banded,alpha_l_cc,A_filtered,A_filtered_se,beta,beta_se,corr_se,"
-            "mu_se_dof,phi_se_dof,Z_se_dof,nc_se_dof,F_se_dof,A_se_dof,short_window");
+            "Z_touching,Z_touching_se,mu_se_dof,phi_se_dof,Z_se_dof,nc_se_dof,F_se_dof,A_se_dof,Z_touching_se_dof,"
+            "short_window");
 }
 
 TEST(MeasurementsCsv, CreatesThenAppendsAndRoundTrips) {
@@ -483,22 +484,25 @@ TEST(RunFile, DatasetsCarryUnitsAndOlderFilesStillRead) {
   for (const auto& c : granrheo::kMeasurementColumns)
     EXPECT_FALSE(attr("/measurements/" + std::string(c.name), "description").empty()) << c.name;
 
-  {  // An older file: no alpha_l_cc and no A_filtered anywhere.
+  {  // An older file: none of the columns added after the first 24.
     H5::H5File f(h5.string(), H5F_ACC_RDWR);
     for (const char* name : {"/measurements/alpha_l_cc", "/timeseries/alpha_l_cc", "/measurements/A_filtered",
                              "/measurements/A_filtered_se", "/timeseries/A_filtered", "/measurements/beta",
                              "/measurements/beta_se", "/measurements/corr_se", "/measurements/mu_se_dof",
                              "/measurements/phi_se_dof", "/measurements/Z_se_dof", "/measurements/nc_se_dof",
-                             "/measurements/F_se_dof", "/measurements/A_se_dof", "/measurements/short_window"})
+                             "/measurements/F_se_dof", "/measurements/A_se_dof", "/measurements/short_window",
+                             "/measurements/Z_touching", "/measurements/Z_touching_se",
+                             "/measurements/Z_touching_se_dof", "/timeseries/Z_touching"})
       f.unlink(name);
   }
   const auto samples = io::ReadSamples(h5);
   ASSERT_EQ(samples.size(), r.samples.size());
   EXPECT_TRUE(std::isnan(samples[0].alpha_l_cc));
   EXPECT_TRUE(std::isnan(samples[0].A_filtered));
+  EXPECT_TRUE(std::isnan(samples[0].Z_touching));
   EXPECT_EQ(samples[3].phi, r.samples[3].phi);
   const std::string row = io::MeasurementsCsvRowOfRunFile(h5);
-  EXPECT_EQ(row.substr(row.size() - 13), std::string(13, ',')) << "the last thirteen columns are empty: " << row;
+  EXPECT_EQ(row.substr(row.size() - 16), std::string(16, ',')) << "the last sixteen columns are empty: " << row;
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), static_cast<long>(granrheo::kMeasurementColumns.size() - 1));
   {  // Another missing column is still an error naming it.
     H5::H5File f(h5.string(), H5F_ACC_RDWR);
