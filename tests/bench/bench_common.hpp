@@ -23,6 +23,7 @@ struct Options {
   int repeats = 3;
   bool quick = false;
   double skin = 0.3;       // our Verlet skin, units of d
+  int steps_per_collision = 0;  // dt = t_c / this; 0: the engine's default (dem::Scene)
   double warmup_strain = 0.1;
   // Preparation: a dense sheared packing, not a certified steady state.
   double prepare_min_strain = 0.3;

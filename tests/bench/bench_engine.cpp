@@ -30,6 +30,7 @@ dem::Scene MakeScene(const Options& o, int grains, double C) {
   s.C = C;
   s.grains = grains;
   s.seed = o.seed;
+  if (o.steps_per_collision > 0) s.steps_per_collision = o.steps_per_collision;
   return s;
 }
 

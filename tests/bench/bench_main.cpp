@@ -22,6 +22,7 @@
 #include "bench_common.hpp"
 #include "common/format.hpp"
 #include "common/processor.hpp"
+#include "dem/scene.hpp"
 #include "granrheo/version.hpp"
 
 namespace granrheo::bench {
@@ -41,6 +42,8 @@ Usage: granrheo_bench [options]
   --repeats R        repeats per configuration; the median is reported (default 3)
   --quick            small: N = 1000,10000 and a quarter of the steps
   --skin X           our Verlet skin in units of d (default 0.3)
+  --steps-per-collision N  dt = t_c/N for both engines (default: the engine's, t_c/40; a coarser
+                     step moves grains further per step, so more list rebuilds per step)
   --warmup-strain X  shear strain after Prepare(), before the checkpoint (default 0.1)
   --prepare-min-strain X, --prepare-max-strain X
                      SimulationOptions for Prepare() (default 0.3, 1.0)
@@ -115,6 +118,8 @@ Options ParseArgs(int argc, char** argv) {
       o.repeats = static_cast<int>(ParseNumber(value()));
     } else if (a == "--quick") {
       o.quick = true;
+    } else if (a == "--steps-per-collision") {
+      o.steps_per_collision = static_cast<int>(ParseNumber(value()));
     } else if (a == "--skin") {
       o.skin = ParseNumber(value());
     } else if (a == "--warmup-strain") {
@@ -253,9 +258,10 @@ int Main(int argc, char** argv) {
     if (load > 0.5)
       std::printf("WARNING: the machine is busy; multi-thread figures suffer most (a thread that "
                   "loses its core stalls every parallel region)\n");
-    std::printf("scene: I = %g, K = %g, polydispersity 0.2, e_n 0.5, mu_p 0.5, k_t/k 0.5; "
+    const int n_dt = o.steps_per_collision > 0 ? o.steps_per_collision : dem::Scene{}.steps_per_collision;
+    std::printf("scene: I = %g, K = %g, polydispersity 0.2, e_n 0.5, mu_p 0.5, k_t/k 0.5, dt = t_c/%d; "
                 "our skin %g d; %d repeats, median; ns/particle-step = wall ns / (N steps)\n\n",
-                o.I, o.K, o.skin, o.repeats);
+                o.I, o.K, n_dt, o.skin, o.repeats);
   }
 
   std::vector<Row> rows;
