@@ -50,9 +50,11 @@ constexpr const char* kQuantities[] = {"mu", "phi", "Z", "nc", "F", "A"};
 std::string G(double v) { return gd::io::FormatCsvNumber(v, false); }
 std::string Fixed(double v, int digits) { return std::isfinite(v) ? format::Fixed(v, digits) : "-"; }
 
-// The rows a case key leaves out: what the two sets may differ in.
-bool LeftOut(const gd::RecordedParameter& p) {
-  return p.name == "seed" || p.name == "steps_per_collision" || p.name == "dt" || p.name == "frame_every_strain";
+// The rows a case key leaves out: what the two sets may differ in (and
+// those --may-differ names, e.g. a warm start's lower transient floor).
+bool LeftOut(const gd::RecordedParameter& p, const std::set<std::string>& may_differ) {
+  return p.name == "seed" || p.name == "steps_per_collision" || p.name == "dt" || p.name == "frame_every_strain" ||
+         may_differ.count(p.group + "." + p.name) > 0;
 }
 
 // One run file: its case, its time step, its other parameters, its estimates.
@@ -64,7 +66,7 @@ struct Run {
   std::map<std::string, std::pair<double, double>> estimates;  // name -> (mean, se)
 };
 
-Run ReadRun(const fs::path& f) {
+Run ReadRun(const fs::path& f, const std::set<std::string>& may_differ) {
   Run r;
   r.file = f;
   const gd::RunParameters p = gd::io::ReadRunParameters(f);
@@ -72,7 +74,7 @@ Run ReadRun(const fs::path& f) {
   r.key = "I=" + G(p.scene.I) + " C=" + G(p.scene.C) + " K=" + G(p.scene.K) + " grains=" +
           std::to_string(p.scene.grains) + " strain=" + G(p.run.window_strain);
   for (const auto& q : gd::RecordedParametersOf(p))
-    if (!LeftOut(q)) r.signature += q.group + "." + q.name + "=" + q.Text() + "\n";
+    if (!LeftOut(q, may_differ)) r.signature += q.group + "." + q.name + "=" + q.Text() + "\n";
   for (const char* q : kQuantities) {
     const std::string g = std::string("/steady/") + q;
     r.estimates[q] = {gd::io::ReadAttribute(f, g, "mean"), gd::io::ReadAttribute(f, g, "se")};
@@ -91,6 +93,7 @@ std::string FirstDifference(const std::string& a, const std::string& b) {
 struct ShiftArgs {
   std::vector<std::string> ref, fresh;
   std::string out_dir;
+  std::vector<std::string> may_differ;  // group.name of further parameters the sets may differ in
   bool fail_on_shift = false;
   gw::ShiftCheckOptions o;
   int draws = 20000;
@@ -103,6 +106,10 @@ int ParseShiftArgs(int argc, char** argv, ShiftArgs& a) {
       ("ref", po::value(&a.ref)->multitoken(), "directories of the reference set's run files (e.g. dt = t_c/100)")
       ("new", po::value(&a.fresh)->multitoken(), "directories of the new set's run files (e.g. the default dt)")
       ("out", po::value(&a.out_dir), "where shift.csv and shift.md go (default: the first --new)")
+      ("may-differ", po::value(&a.may_differ)->multitoken(),
+       "further run parameters (group.name, as the run file's /scene and /run attributes, e.g. "
+       "run.steady.min_transient_strain) in which the two sets' runs of one case may differ: a warm against a "
+       "cold start, a rule against another; said in shift.md")
       ("limit", po::value(&a.o.limit)->default_value(a.o.limit, format::Sig(a.o.limit)),
        "largest accepted pooled |shift| of a quantity, in units of one run's SE")
       ("family-alpha", po::value(&a.o.family_alpha)->default_value(a.o.family_alpha, format::Sig(a.o.family_alpha)),
@@ -115,7 +122,7 @@ int ParseShiftArgs(int argc, char** argv, ShiftArgs& a) {
     if (const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm); !unused.empty())
       return BadInput("unexpected argument '" + unused + "'");
     if (vm.count("help")) {
-      std::cout << "usage: granrheo shift --ref DIR... --new DIR... [--out DIR] [--limit 0.3] [--fail-on-shift]\n\n"
+      std::cout << "usage: granrheo shift --ref DIR... --new DIR... [--out DIR] [--limit 0.3] [--may-differ P...] [--fail-on-shift]\n\n"
                    "Do two sets of replicas measure the same thing? Runs that differ only in their seed\n"
                    "and time step (steps_per_collision) are replicas of one case. Per case and quantity\n"
                    "(mu, phi, Z, nc, F, A), the shift from the --ref set's mean to the --new set's, in\n"
@@ -150,11 +157,18 @@ struct Sets {
 
 Sets ReadSets(const ShiftArgs& a) {
   Sets s;
+  const std::set<std::string> may_differ(a.may_differ.begin(), a.may_differ.end());
+  std::set<std::string> known;
+  for (const auto& q : gd::RecordedParametersOf(gd::RunParameters{})) known.insert(q.group + "." + q.name);
+  for (const auto& m : may_differ)
+    if (!known.count(m))
+      throw std::invalid_argument("--may-differ " + m + ": not a run parameter (group.name, e.g. "
+                                  "run.steady.min_transient_strain or scene.restitution)");
   std::ostringstream notes;
   for (const auto& d : a.ref)
-    for (const auto& f : gw::RunFilesIn(d, {}, notes)) s.ref.push_back(ReadRun(f));
+    for (const auto& f : gw::RunFilesIn(d, {}, notes)) s.ref.push_back(ReadRun(f, may_differ));
   for (const auto& d : a.fresh)
-    for (const auto& f : gw::RunFilesIn(d, {}, notes)) s.fresh.push_back(ReadRun(f));
+    for (const auto& f : gw::RunFilesIn(d, {}, notes)) s.fresh.push_back(ReadRun(f, may_differ));
   if (s.ref.empty() || s.fresh.empty()) throw std::invalid_argument("a set holds no granrheo run file");
   std::map<std::string, const Run*> first;
   for (const auto* set : {&s.ref, &s.fresh})
@@ -162,11 +176,18 @@ Sets ReadSets(const ShiftArgs& a) {
       (set == &s.ref ? s.n_ref : s.n_new).insert(r.steps_per_collision);
       const auto [it, fresh] = first.emplace(r.key, &r);
       if (!fresh && it->second->signature != r.signature)
-        throw std::invalid_argument("runs of case " + r.key + " differ in more than seed and time step: " +
+        throw std::invalid_argument("runs of case " + r.key + " differ in more than seed and time step" +
+                                    std::string(may_differ.empty() ? "" : " and the --may-differ parameters") + ": " +
                                     it->second->file.string() + " and " + r.file.string() + ": " +
                                     FirstDifference(it->second->signature, r.signature));
     }
   s.notes = notes.str();
+  return s;
+}
+
+std::string Joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
   return s;
 }
 
@@ -182,6 +203,8 @@ void WriteIntro(const ShiftArgs& a, const Sets& s, std::ostream& md) {
      << ", " << gd::io::UtcNow() << ":\n\n    " << a.command << "\n\n"
      << "Reference set: " << s.ref.size() << " run files, steps_per_collision " << List(s.n_ref)
      << "; new set: " << s.fresh.size() << " run files, steps_per_collision " << List(s.n_new) << ".\n\n"
+     << (a.may_differ.empty() ? std::string()
+                              : "The runs of one case may also differ in: " + Joined(a.may_differ) + ".\n\n")
      << "Per case (runs alike but for seed and time step), the shift is d = J (mean_new - mean_ref) / s, s the\n"
      << "replicas' pooled spread of one run's mean (both sets: one run's true SE), J = 1 - 3/(4 nu - 1) + ... Hedges'\n"
      << "correction for dividing by an estimated s (nu = n_ref + n_new - 2), with SE^2 = J^2 nu/(nu - 2) (v + d^2) - d^2,\n"
@@ -195,6 +218,12 @@ void WriteIntro(const ShiftArgs& a, const Sets& s, std::ostream& md) {
 void WritePower(const ShiftArgs& a, const gw::ShiftResult& r, std::ostream& md, std::ostream& csv) {
   std::vector<std::pair<int, int>> counts;
   for (const auto& c : r.cases) counts.emplace_back(c.n_ref, c.n_new);
+  for (const auto& [nr, nn] : counts)
+    if (nr + nn < 5) {  // two runs per set: the shift's variance is infinite
+      md << "\n## Power of the pooled test\n\nNot computed: a case has " << nr << " + " << nn
+         << " runs, and the shift's SE needs at least 5 runs per case (2 per set).\n";
+      return;
+    }
   const gw::ShiftPower p = gw::PowerOfShiftCheck(counts, a.o.limit, a.draws);
   md << "\n## Power of the pooled test\n\n"
      << "With these " << counts.size() << " case(s) and their seed counts, the pooled shift has an SE of "

@@ -86,3 +86,26 @@ TEST_F(Shift, RefusesSetsThatDifferInMoreThanSeedAndTimeStep) {
   EXPECT_EQ(RunCommand("shift --ref ref"), 2);
   EXPECT_NE(Err().find("--ref and --new are both required"), std::string::npos) << Err();
 }
+
+// Warm against cold starts (or one rule against another) differ in a run
+// parameter: refused, naming it, until --may-differ lets it differ; a name
+// that is no run parameter is refused.
+TEST_F(Shift, MayDifferLetsTheSetsDifferInTheNamedParameterOnly) {
+  // Two seeds per set: the check runs, its power cannot be computed (said, not an error).
+  const std::string sweep = "sweep --I 0.3 --seeds 1,2 --grains 100 --strain 1 --quiet --jobs 2";
+  ASSERT_EQ(RunCommand(sweep + " --dir ref"), 0) << Err();
+  ASSERT_EQ(RunCommand(sweep + " --min-transient-strain 0.3 --dir new"), 0) << Err();
+  EXPECT_EQ(RunCommand("shift --ref ref --new new --draws 0"), 2);
+  EXPECT_NE(Err().find("steady.min_transient_strain"), std::string::npos) << Err();
+  ASSERT_EQ(RunCommand("shift --ref ref --new new --out out --draws 0 --may-differ run.steady.min_transient_strain"), 0)
+      << Err();
+  const std::string md = Slurp(dir_ / "out" / "shift.md");
+  EXPECT_NE(md.find("may also differ in: run.steady.min_transient_strain"), std::string::npos) << md;
+  EXPECT_NE(md.find("Not computed: a case has 2 + 2 runs"), std::string::npos) << md;
+  EXPECT_EQ(RunCommand("shift --ref ref --new new --draws 0 --may-differ run.min_transient"), 2);
+  EXPECT_NE(Err().find("--may-differ run.min_transient: not a run parameter"), std::string::npos) << Err();
+  // Letting one parameter differ does not let another.
+  ASSERT_EQ(RunCommand(sweep + " --min-transient-strain 0.3 --restitution 0.6 --dir other"), 0) << Err();
+  EXPECT_EQ(RunCommand("shift --ref ref --new other --draws 0 --may-differ run.steady.min_transient_strain"), 2);
+  EXPECT_NE(Err().find("scene.restitution"), std::string::npos) << Err();
+}
