@@ -61,10 +61,10 @@ inline std::string ParseStrictly(int argc, char** argv,
 }
 
 // ParseStrictly with every command's answers: -1 to go on; 0 after --help
-// (`opts` printed); 2 after a word no option takes or a boost error,
-// reported as `command` (ReportBadInput).
+// (`usage`, then `opts`, printed); 2 after a word no option takes or a boost
+// error, reported as `command` (ReportBadInput).
 inline int ParseOrHelp(int argc, char** argv, const boost::program_options::options_description& opts,
-                       boost::program_options::variables_map& vm, const char* command) {
+                       boost::program_options::variables_map& vm, const char* command, const char* usage = "") {
   try {
     // No abbreviated flags (--da is not --data); no word may be left unused.
     if (const std::string unused = ParseStrictly(argc, argv, opts, vm); !unused.empty())
@@ -73,7 +73,7 @@ inline int ParseOrHelp(int argc, char** argv, const boost::program_options::opti
     return ReportBadInput(command, e.what());
   }
   if (vm.count("help")) {
-    std::cout << opts << "\n";
+    std::cout << usage << opts << "\n";
     return 0;
   }
   return -1;

@@ -70,22 +70,14 @@ int Parse(int argc, char** argv, Args& a) {
        "false-alarm rate of a law's verdict on data from the reference law itself")
       ("help,h", "show this help");
   po::variables_map vm;
-  try {
-    if (const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm); !unused.empty())
-      return BadInput("unexpected argument '" + unused + "'");
-    if (vm.count("help")) {
-      std::cout << "usage: granrheo compare-laws --dir DIR... --out OUT\n\n"
-                   "Matches the runs of every adhesion law on (I, C, W) and compares each law's\n"
-                   "steady means with the reference law's at the same point: z = difference /\n"
-                   "combined SE; per law and quantity chi^2 = sum z^2 on as many dof; a law differs\n"
-                   "when a quantity's chi^2 passes alarm / (number of quantities). Writes\n"
-                   "OUT/law-comparison.md, OUT/law-comparison.csv and OUT/figures/collapse.png.\n\n"
-                << opts << "\n";
-      return 0;
-    }
-  } catch (const po::error& e) {
-    return BadInput(e.what());
-  }
+  static const char* const kUsage =
+      "usage: granrheo compare-laws --dir DIR... --out OUT\n\n"
+      "Matches the runs of every adhesion law on (I, C, W) and compares each law's\n"
+      "steady means with the reference law's at the same point: z = difference /\n"
+      "combined SE; per law and quantity chi^2 = sum z^2 on as many dof; a law differs\n"
+      "when a quantity's chi^2 passes alarm / (number of quantities). Writes\n"
+      "OUT/law-comparison.md, OUT/law-comparison.csv and OUT/figures/collapse.png.\n\n";
+  if (const int code = granrheo::app::ParseOrHelp(argc, argv, opts, vm, kName, kUsage); code != -1) return code;
   if (a.by != "law" && a.by != "dir") return BadInput("--by '" + a.by + "': not 'law' or 'dir'");
   if (a.dirs.empty()) return BadInput("--dir is required");
   if (a.out.empty()) return BadInput("--out is required");

@@ -122,24 +122,16 @@ int ParseReplicasArgs(int argc, char** argv, ReplicasArgs& a) {
        "an SE is 'low' where the whole interval says it is low by more than this fraction")
       ("help,h", "show this help");
   po::variables_map vm;
-  try {
-    if (const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm); !unused.empty())
-      return BadInput("unexpected argument '" + unused + "'");
-    if (vm.count("help")) {
-      std::cout << "usage: granrheo replicas --dir DIR... [--out DIR] [--fail-on-low]\n\n"
-                   "The replica check of the reported standard errors. Every run file in DIR is\n"
-                   "re-analysed over its own steady window by each SE method (spectral, blocking);\n"
-                   "runs that differ only in their seed are replicas of one case. Per case and\n"
-                   "quantity, sd / rms(SE) should be 1: it is printed with an interval that also\n"
-                   "carries the noise of the SEs themselves (F on n - 1 and their own dof), a\n"
-                   "verdict and the coverage of each run's 1.96 SE interval, then pooled over the\n"
-                   "cases. Writes DIR/replicas.csv and DIR/replicas.md.\n\n"
-                << opts << "\n";
-      return 0;
-    }
-  } catch (const po::error& e) {
-    return BadInput(e.what());
-  }
+  static const char* const kUsage =
+      "usage: granrheo replicas --dir DIR... [--out DIR] [--fail-on-low]\n\n"
+      "The replica check of the reported standard errors. Every run file in DIR is\n"
+      "re-analysed over its own steady window by each SE method (spectral, blocking);\n"
+      "runs that differ only in their seed are replicas of one case. Per case and\n"
+      "quantity, sd / rms(SE) should be 1: it is printed with an interval that also\n"
+      "carries the noise of the SEs themselves (F on n - 1 and their own dof), a\n"
+      "verdict and the coverage of each run's 1.96 SE interval, then pooled over the\n"
+      "cases. Writes DIR/replicas.csv and DIR/replicas.md.\n\n";
+  if (const int code = granrheo::app::ParseOrHelp(argc, argv, opts, vm, kName, kUsage); code != -1) return code;
   if (a.dirs.empty()) return BadInput("--dir is required");
   for (const auto& m : kMethods) a.o.methods.emplace_back(m.name);
   if (std::string why; !a.o.IsValid(&why)) return BadInput("--" + why);

@@ -118,23 +118,15 @@ int ParseShiftArgs(int argc, char** argv, ShiftArgs& a) {
       ("fail-on-shift", po::bool_switch(&a.fail_on_shift), "exit 3 when any quantity fails the check")
       ("help,h", "show this help");
   po::variables_map vm;
-  try {
-    if (const std::string unused = granrheo::app::ParseStrictly(argc, argv, opts, vm); !unused.empty())
-      return BadInput("unexpected argument '" + unused + "'");
-    if (vm.count("help")) {
-      std::cout << "usage: granrheo shift --ref DIR... --new DIR... [--out DIR] [--limit 0.3] [--may-differ P...] [--fail-on-shift]\n\n"
-                   "Do two sets of replicas measure the same thing? Runs that differ only in their seed\n"
-                   "and time step (steps_per_collision) are replicas of one case. Per case and quantity\n"
-                   "(mu, phi, Z, nc, F, A), the shift from the --ref set's mean to the --new set's, in\n"
-                   "units of one run's SE (the replicas' pooled spread), with its SE; then pooled over\n"
-                   "the cases, and the pooled test's power. A quantity passes when its pooled |shift| <\n"
-                   "--limit and no case's t lies beyond a Bonferroni band. Writes shift.csv and shift.md.\n\n"
-                << opts << "\n";
-      return 0;
-    }
-  } catch (const po::error& e) {
-    return BadInput(e.what());
-  }
+  static const char* const kUsage =
+      "usage: granrheo shift --ref DIR... --new DIR... [--out DIR] [--limit 0.3] [--may-differ P...] [--fail-on-shift]\n\n"
+      "Do two sets of replicas measure the same thing? Runs that differ only in their seed\n"
+      "and time step (steps_per_collision) are replicas of one case. Per case and quantity\n"
+      "(mu, phi, Z, nc, F, A), the shift from the --ref set's mean to the --new set's, in\n"
+      "units of one run's SE (the replicas' pooled spread), with its SE; then pooled over\n"
+      "the cases, and the pooled test's power. A quantity passes when its pooled |shift| <\n"
+      "--limit and no case's t lies beyond a Bonferroni band. Writes shift.csv and shift.md.\n\n";
+  if (const int code = granrheo::app::ParseOrHelp(argc, argv, opts, vm, kName, kUsage); code != -1) return code;
   if (a.ref.empty() || a.fresh.empty()) return BadInput("--ref and --new are both required");
   if (std::string why; !a.o.IsValid(&why)) return BadInput("--" + why);
   if (a.draws < 0) return BadInput("--draws must be >= 0");
