@@ -222,10 +222,12 @@ const ParameterRow kRows[] = {
      GR_RECORDED(p.simulation.prepare_tolerance)},
     {"run", "simulation.sort_every", nullptr, R, "", "spatial re-sort every this many rebuilds",
      GR_RECORDED(LL(p.simulation.sort_every))},
-    {"run", "simulation.prepare_tile_above", nullptr, R, "", "tiled preparation above this many grains",
-     GR_RECORDED(LL(p.simulation.prepare_tile_above))},
-    {"run", "simulation.prepare_tile_grains", nullptr, R, "", "grains per preparation tile",
-     GR_RECORDED(LL(p.simulation.prepare_tile_grains))},
+    {"run", "simulation.prepare_tile_above", "prepare-tile-above", R, "",
+     "prepare scenes of more grains than this by tiling one prepared tile of about --prepare-tile-grains grains "
+     "k x k times (0 = never; an untiled start of 50,000 grains takes ~15 s more)",
+     GR_INT(simulation.prepare_tile_above)},
+    {"run", "simulation.prepare_tile_grains", "prepare-tile-grains", R, "", "grains per preparation tile, >= 100",
+     GR_INT(simulation.prepare_tile_grains)},
     {"run", "simulation.accel_filter_time", "accel-filter-time", R, "t_i",
      "time constant of the low-pass filter on each grain's acceleration behind A_filtered, t_i = d sqrt(rho/P) "
      "(0 = off); >> the collision time, it gives the rigid-grain limit",
