@@ -224,7 +224,8 @@ const ParameterRow kRows[] = {
      GR_RECORDED(LL(p.simulation.sort_every))},
     {"run", "simulation.prepare_tile_above", "prepare-tile-above", R, "",
      "prepare scenes of more grains than this by tiling one prepared tile of about --prepare-tile-grains grains "
-     "k x k times (0 = never; an untiled start of 50,000 grains takes ~15 s more)",
+     "k x k times (0 = never). Fast, but at 50,000 grains and C = 0 a tiled start's Z is 0.3% high and F 0.4% "
+     "low through strain 10 (mu and phi agree; reports/2026-12-24-tiling); the untiled preparation takes 8-13 s there",
      GR_INT(simulation.prepare_tile_above)},
     {"run", "simulation.prepare_tile_grains", "prepare-tile-grains", R, "", "grains per preparation tile, >= 100",
      GR_INT(simulation.prepare_tile_grains)},

@@ -75,10 +75,11 @@ struct SimulationOptions {
   // above and repeated k x k times, each row shifted by the tile's
   // Lees-Edwards offset, so that the copy is the tile's own periodic image;
   // surplus grains are removed at random. The tangential springs restart
-  // at zero, as on a fresh packing. The repetition and the springs relax
-  // within the run's transient (min_transient_strain). Below the threshold every
-  // trajectory is as before.
-  int prepare_tile_above = 50000;
+  // at zero, as on a fresh packing. Off by default: at 50,000 grains a tiled
+  // start's mu, phi and A agree with an untiled one's, but at C = 0 its Z is
+  // 0.3% high and F 0.4% low (3-5 combined SE) through strain 10, while the
+  // untiled preparation costs only 8-13 s there (reports/2026-12-24-tiling).
+  int prepare_tile_above = 0;
   int prepare_tile_grains = 2500;
   // Spatial re-sort of the grains every this many neighbour-list rebuilds (0 = never).
   int sort_every = 8;

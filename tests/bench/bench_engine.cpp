@@ -36,6 +36,9 @@ dem::Scene MakeScene(const Options& o, int grains, double C) {
 
 dem::SimulationOptions MakeOptions(const Options& o, int threads) {
   dem::SimulationOptions so;
+  // The bench times steps, not means: a tiled start (off in simulate by
+  // default, reports/2026-12-24-tiling) prepares 100,000 grains in seconds.
+  so.prepare_tile_above = 50000;
   so.threads = threads;
   so.skin = o.skin;
   so.prepare_min_strain = o.prepare_min_strain;
