@@ -128,8 +128,9 @@ void Engine::Rebuild() {
   const double list_skin = config_.skin + list_range_;
   // 1. Remember the histories of touching pairs (non-touching ones are zero)
   //    and the bonds that last.
-  struct Kept { std::int32_t a, b; double s, bond; };
-  std::vector<Kept> kept;
+  RebuildWorkspace& ws = rebuild_ws_;
+  std::vector<Kept>& kept = ws.kept;
+  kept.clear();
   const bool bonds = !pairs_.bond.empty();
   for (std::size_t q = 0; q < pairs_.size(); ++q) {
     const double bond = bonds ? pairs_.bond[q] : 0.0;
@@ -142,25 +143,32 @@ void Engine::Rebuild() {
   // 3. Spatial sort by cell, every sort_every rebuilds; histories follow.
   if (config_.sort_every > 0 && rebuilds_ % config_.sort_every == 0) {
     const CellGrid g = MakeCellGrid(box_, 2 * max_radius_ + list_skin);
-    std::vector<int> cell(n);
+    std::vector<int>& cell = ws.cell;
+    std::vector<int>& order = ws.order;  // new -> old
+    std::vector<int>& new_index = ws.new_index;
+    cell.resize(n);
+    order.resize(n);
+    new_index.resize(n);
     CellIndices(g, n, p_.x.data(), p_.y.data(), cell.data());
-    std::vector<int> order(n);  // new -> old
-    for (int i = 0; i < n; ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return cell[a] < cell[b]; });
-    std::vector<int> new_index(n);
+    // Counting sort by cell: stable, so the order std::stable_sort would give, without its buffer.
+    std::vector<int>& fill = ws.list.fill;
+    fill.assign(static_cast<std::size_t>(g.nx) * g.ny + 1, 0);
+    for (int i = 0; i < n; ++i) ++fill[cell[i] + 1];
+    for (std::size_t c = 1; c < fill.size(); ++c) fill[c] += fill[c - 1];
+    for (int i = 0; i < n; ++i) order[fill[cell[i]]++] = i;
     for (int k = 0; k < n; ++k) new_index[order[k]] = k;
-    auto permute = [&](auto& v) {
-      auto copy = v;
+    auto permute = [&](auto& v, auto& copy) {
+      copy.assign(v.begin(), v.end());
       for (int k = 0; k < n; ++k) v[k] = copy[order[k]];
     };
     for (auto* v : {&p_.x, &p_.y, &p_.vx, &p_.vy, &p_.omega, &p_.radius, &p_.inv_mass,
                     &p_.inv_inertia, &p_.fx, &p_.fy, &p_.torque})
-      permute(*v);
+      permute(*v, ws.copy);
     if (!p_.afx.empty()) {
-      permute(p_.afx);
-      permute(p_.afy);
+      permute(p_.afx, ws.copy);
+      permute(p_.afy, ws.copy);
     }
-    permute(p_.id);
+    permute(p_.id, ws.copy_id);
     for (auto& k : kept) {
       k.a = new_index[k.a];
       k.b = new_index[k.b];
@@ -172,7 +180,7 @@ void Engine::Rebuild() {
 
   // 4. New list.
   BuildNeighbourPairs(box_, n, p_.x.data(), p_.y.data(), p_.radius.data(), max_radius_,
-                      list_skin, config_.threads, pairs_);
+                      list_skin, config_.threads, pairs_, ws.list);
 
   // Fixed x image of each pair until the next rebuild (positions are wrapped now).
   pairs_.xshift.resize(pairs_.size());
@@ -678,8 +686,13 @@ void Engine::ContactsImpl(const Law& law, ContactSnapshot& out) const {
 
 ContactSnapshot Engine::Contacts() const {
   ContactSnapshot out;
-  DispatchLaw([&](const auto& law) { ContactsImpl(law, out); });
+  Contacts(out);
   return out;
+}
+
+void Engine::Contacts(ContactSnapshot& out) const {
+  out.clear();
+  DispatchLaw([&](const auto& law) { ContactsImpl(law, out); });
 }
 
 EngineState Engine::State() const {

@@ -65,6 +65,10 @@ struct ContactSnapshot {
   std::vector<double> delta;
   std::vector<double> ft, fn;
   std::size_t size() const { return i.size(); }
+  void clear() {
+    for (auto* v : {&i, &j}) v->clear();
+    for (auto* v : {&dx, &dy, &fx, &fy, &ai, &aj, &delta, &ft, &fn}) v->clear();
+  }
 };
 
 // What a checkpoint keeps of an engine (its data, apart from the config,
@@ -127,6 +131,10 @@ class Engine {
 
   // Recomputes every touching contact with the contact law (no history update).
   ContactSnapshot Contacts() const;
+  // The same into `out`, whose capacity is reused: an observer sampling every
+  // few dozen steps then allocates nothing (fresh vectors page-faulted ~8 MB
+  // per sample at 20,000 grains).
+  void Contacts(ContactSnapshot& out) const;
 
   EngineState State() const;
   // Restores the whole state; the config (parameters) comes from the caller.
@@ -169,6 +177,15 @@ class Engine {
   ParticleArrays p_;
   LeesEdwardsBox box_{};
   NeighbourPairs pairs_;
+  // Rebuild()'s scratch, kept so that a warm rebuild allocates nothing.
+  struct Kept { std::int32_t a, b; double s, bond; };  // a pair's history and bond across a rebuild
+  struct RebuildWorkspace {
+    NeighbourWorkspace list;
+    std::vector<Kept> kept;
+    std::vector<int> cell, order, new_index;  // the spatial sort's
+    std::vector<double> copy;
+    std::vector<std::int32_t> copy_id;
+  } rebuild_ws_;
   double max_radius_ = 0;
   // The law's largest interaction range beyond touching (0 without one): the
   // list holds pairs within r_i + r_j + list_range_ + skin.

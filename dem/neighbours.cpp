@@ -39,32 +39,34 @@ void CellIndices(const CellGrid& g, int n, const double* x, const double* y, int
 
 void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, const double* y,
                          const double* radius, double max_radius, double skin, int threads,
-                         NeighbourPairs& out) {
+                         NeighbourPairs& out, NeighbourWorkspace& ws) {
   const double cutoff = 2 * max_radius + skin;
   const CellGrid g = MakeCellGrid(box, cutoff);
   const int ncell = g.nx * g.ny;
-  std::vector<int> cell(n), start(ncell + 1, 0), members(n);
+  std::vector<int>& cell = ws.cell;
+  std::vector<int>& start = ws.start;
+  std::vector<int>& members = ws.members;
+  cell.resize(n);
+  members.resize(n);
+  start.assign(ncell + 1, 0);
   CellIndices(g, n, x, y, cell.data());
   for (int i = 0; i < n; ++i) ++start[cell[i] + 1];
   for (int c = 0; c < ncell; ++c) start[c + 1] += start[c];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int i = 0; i < n; ++i) members[fill[cell[i]]++] = i;
-  }
+  ws.fill.assign(start.begin(), start.end() - 1);
+  for (int i = 0; i < n; ++i) members[ws.fill[cell[i]]++] = i;
 
   const int chunks = std::max(1, threads);
-  struct Local {
-    std::vector<std::int32_t> i, j;
-    std::vector<std::int8_t> sy;
-  };
-  std::vector<Local> local(chunks);
+  if (static_cast<int>(ws.local.size()) < chunks) ws.local.resize(chunks);
 
 #pragma omp parallel for num_threads(chunks) schedule(static, 1)
   for (int c = 0; c < chunks; ++c) {
-    Local& L = local[c];
+    NeighbourWorkspace::Local& L = ws.local[c];
+    L.i.clear();
+    L.j.clear();
+    L.sy.clear();
     const int i0 = static_cast<int>(static_cast<long long>(n) * c / chunks);
     const int i1 = static_cast<int>(static_cast<long long>(n) * (c + 1) / chunks);
-    std::vector<std::pair<int, int>> row;  // (j, sy)
+    std::vector<std::pair<int, int>>& row = L.row;
     for (int i = i0; i < i1; ++i) {
       row.clear();
       const int cy = cell[i] / g.nx;
@@ -99,14 +101,22 @@ void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, cons
   }
   out.clear();
   std::size_t total = 0;
-  for (auto& L : local) total += L.i.size();
+  for (int c = 0; c < chunks; ++c) total += ws.local[c].i.size();
   out.i.reserve(total); out.j.reserve(total); out.sy.reserve(total);
-  for (auto& L : local) {
+  for (int c = 0; c < chunks; ++c) {
+    const NeighbourWorkspace::Local& L = ws.local[c];
     out.i.insert(out.i.end(), L.i.begin(), L.i.end());
     out.j.insert(out.j.end(), L.j.begin(), L.j.end());
     out.sy.insert(out.sy.end(), L.sy.begin(), L.sy.end());
   }
   out.history.assign(total, 0.0);
+}
+
+void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, const double* y,
+                         const double* radius, double max_radius, double skin, int threads,
+                         NeighbourPairs& out) {
+  NeighbourWorkspace ws;
+  BuildNeighbourPairs(box, n, x, y, radius, max_radius, skin, threads, out, ws);
 }
 
 std::vector<ImagePair> BruteForcePairs(const LeesEdwardsBox& box, int n, const double* x,

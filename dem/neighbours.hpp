@@ -5,6 +5,7 @@
 // x shift sy*offset is applied at force time from the current offset.
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "dem/lees_edwards.hpp"
@@ -38,8 +39,25 @@ CellGrid MakeCellGrid(const LeesEdwardsBox& box, double cutoff);
 // Cell index (cy * nx + cx) of each wrapped position.
 void CellIndices(const CellGrid& grid, int n, const double* x, const double* y, int* cell);
 
+// BuildNeighbourPairs' scratch, kept by its caller between rebuilds: the
+// buffers keep their capacity, so a warm rebuild allocates nothing (at 50,000
+// grains fresh buffers cost ~6 MB of page faults per rebuild, 5% of a run).
+struct NeighbourWorkspace {
+  std::vector<int> cell, start, members, fill;
+  struct Local {  // one per thread, filled by that thread
+    std::vector<std::int32_t> i, j;
+    std::vector<std::int8_t> sy;
+    std::vector<std::pair<int, int>> row;  // (j, sy) of one grain
+  };
+  std::vector<Local> local;
+};
+
 // Positions must be wrapped into the box. Pairs come out sorted by (i, j);
 // history is zero. max_radius bounds r_i + r_j by 2*max_radius for the cells.
+void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, const double* y,
+                         const double* radius, double max_radius, double skin, int threads,
+                         NeighbourPairs& out, NeighbourWorkspace& workspace);
+// The same with a workspace of its own (tests, one-off lists).
 void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, const double* y,
                          const double* radius, double max_radius, double skin, int threads,
                          NeighbourPairs& out);

@@ -161,7 +161,7 @@ std::vector<double> VelocityProfile(const ParticleArrays& p, const LeesEdwardsBo
 }  // namespace
 
 // Grain sums, contact sums, then the Sample's fields from them, stage by stage.
-Sample ObserveEngine(const Engine& engine, const ObserveOptions& opt) {
+Sample ObserveEngine(const Engine& engine, const ObserveOptions& opt, ContactSnapshot* scratch) {
   Sample s;
   const auto& p = engine.particles();
   const auto& box = engine.box();
@@ -172,7 +172,10 @@ Sample ObserveEngine(const Engine& engine, const ObserveOptions& opt) {
   s.height = box.h;
   s.width = box.L;
   const GrainSums g = SumGrains(p, box, n);
-  const ContactSums t = SumContacts(engine.Contacts());
+  ContactSnapshot own;
+  ContactSnapshot& contacts = scratch != nullptr ? *scratch : own;
+  engine.Contacts(contacts);
+  const ContactSums t = SumContacts(contacts);
   AssembleStress(g, t, area, n, &s);
   ContactStatistics(t, opt, &s);
   s.kinetic_energy = n > 0 ? g.ekin / n : 0;

@@ -17,6 +17,8 @@ struct ObserveOptions {
 // (f: force on the grain, l: its centre -> contact point), normal components
 // are -sigma_xx, -sigma_yy and shear components +sigma_xy, +sigma_yx, where
 // sigma_ab = (1/A) sum f_a l_b. See dem/README.md.
-Sample ObserveEngine(const Engine& engine, const ObserveOptions& options);
+// `scratch` (optional) holds the contact list between calls so that its
+// buffers are reused.
+Sample ObserveEngine(const Engine& engine, const ObserveOptions& options, ContactSnapshot* scratch = nullptr);
 
 }  // namespace granrheo::dem

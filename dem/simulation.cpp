@@ -62,6 +62,7 @@ struct Simulation::Impl {
   std::int64_t shear_steps = 0;  // steps taken since Prepare()
   std::int64_t tile_steps = 0;   // the tile's, when Prepare() tiled
   mutable std::vector<double> wx, wy, wvx;  // wrapped copies for particles()
+  mutable ContactSnapshot contacts_scratch;  // Observe()'s contact list, reused
 
   // Every route to a prepared start ends here: strain, time and the shear's
   // step count start from zero.
@@ -309,7 +310,7 @@ Sample Simulation::Observe() const {
   if (!s.prepared) throw std::logic_error("Simulation::Observe: call Prepare() (or Load()) first");
   ObserveOptions oo;
   oo.profile_bins = s.options.profile_bins;
-  return ObserveEngine(s.engine, oo);
+  return ObserveEngine(s.engine, oo, &s.contacts_scratch);
 }
 
 double Simulation::strain() const { return impl_->engine.strain(); }

@@ -138,12 +138,15 @@ TEST(LeesEdwards, ForceAcrossTheBoundaryEqualsTheInteriorForce) {
 TEST(Neighbours, MatchBruteForceInRandomShearedConfigurations) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
+  // One workspace through every trial, as the engine keeps it between
+  // rebuilds: cells, grain counts and threads change from trial to trial.
+  NeighbourWorkspace workspace;
   for (int trial = 0; trial < 60; ++trial) {
     const double L = 6 + 6 * u(rng), h = 5 + 7 * u(rng);
     // Include the special offsets 0 and exactly L/2, and random ones.
     const double off = trial % 3 == 0 ? 0.0 : (trial % 3 == 1 ? L / 2 : L * u(rng));
     const LeesEdwardsBox box = MakeBox(L, h, off, 0.1);
-    const int n = 150;
+    const int n = 150 - 40 * (trial % 4 == 3);
     std::vector<double> x(n), y(n), r(n);
     for (int i = 0; i < n; ++i) {
       x[i] = L * u(rng);
@@ -157,7 +160,7 @@ TEST(Neighbours, MatchBruteForceInRandomShearedConfigurations) {
     x[3] = std::fmod(0.5 * L + off, L); y[3] = h * (1 - 1e-15);
     const double skin = 0.3;
     NeighbourPairs list;
-    BuildNeighbourPairs(box, n, x.data(), y.data(), r.data(), 0.6, skin, 1 + trial % 2, list);
+    BuildNeighbourPairs(box, n, x.data(), y.data(), r.data(), 0.6, skin, 1 + trial % 2, list, workspace);
     const auto listed = ListedPairs(list);
     const auto brute = BruteForcePairs(box, n, x.data(), y.data(), r.data(), skin);
     // Brute force counts every image separately: no pair may have two images.
