@@ -26,7 +26,7 @@ grep -E "steady from|wall time" "$out/ours.txt"
   --I "$I" --steps 200 --repeats 1 --lammps-skins "$skin" --keep-lammps-files > "$out/bench.txt"
 dir=$(sed -nE 's/.*LAMMPS files kept in (.*)$/\1/p' "$out/bench.txt")
 deck=$(sed -nE 's/.*deck (.*)$/\1/p' "$out/bench.txt")
-p() { sed -nE "s/.* $1 ([-0-9.e+]+)[,;].*/\1/p" "$out/bench.txt" | head -1; }
+p() { sed -nE "s/.* $1 ([-0-9.e+]+)([ ,;].*)?$/\1/p" "$out/bench.txt" | head -1; }
 kn=$(p kn) kt=$(p kt) gamman=$(p gamman) gammat=$(p gammat) xmu=$(p xmu) dt=$(p dt)
 erate=$(sed -nE 's/.* erate ([-0-9.e+]+)$/\1/p' "$out/bench.txt" | head -1)
 thermo=$(python3 -c "print(max(1, round(0.01 / ($erate * $dt))))")  # our sample every 0.01 strain
