@@ -493,6 +493,85 @@ Engine::StepPlan Engine::PlanStep() const {
   return p;
 }
 
+namespace {
+
+struct KickDriftStep {
+  double dt, hdt, s, stretch_kick, half_h, a, sfac, yc;
+};
+
+// One chunk of KickDrift. Its own function so that the arrays are restrict
+// parameters and the loop vectorizes (inside the parallel region GCC saw them
+// through the region's shared struct and did not). Every grain's update is
+// elementwise, and max/min are exact in any order, so trajectories are
+// bit-identical; only the NaN check's sum is reassociated.
+void KickDriftChunk(const KickDriftStep& k, std::size_t i0, std::size_t i1, double* __restrict x,
+                    double* __restrict y, double* __restrict vx, double* __restrict vy, double* __restrict w,
+                    const double* __restrict fx, const double* __restrict fy, const double* __restrict tq,
+                    const double* __restrict im, const double* __restrict iI, const double* __restrict x0,
+                    const double* __restrict y0, double* out) {
+  const double dt = k.dt, hdt = k.hdt, s = k.s, stretch_kick = k.stretch_kick, half_h = k.half_h;
+  const double a = k.a, sfac = k.sfac, yc = k.yc;
+  double m = 0, sum = 0;
+  double uxlo = 1e300, uxhi = -1e300, uylo = 1e300, uyhi = -1e300;
+#pragma omp simd reduction(max : m, uxhi, uyhi) reduction(min : uxlo, uylo) reduction(+ : sum)
+  for (std::size_t i = i0; i < i1; ++i) {
+    vx[i] += hdt * fx[i] * im[i];
+    vy[i] += hdt * fy[i] * im[i];
+    w[i] += hdt * tq[i] * iI[i];
+    x[i] += vx[i] * dt;
+    // The height change stretches y by s and the mean flow with it: vx
+    // keeps its peculiar part vx - gammadot (y - h/2) (the flow is zero at
+    // mid-height, as the preparation sets it). Without this a grain's
+    // velocity relative to the flow depended on whether it had been wrapped
+    // across y = 0 (the image jump gammadot h follows h), so a run that
+    // rebuilds every step left the lazy one at the first crossing.
+    const double yt = y[i] + vy[i] * dt;
+    y[i] = yt * s;
+    vx[i] += stretch_kick * (yt - half_h);
+    const double ux = x[i] - x0[i] - a * (y0[i] - yc);
+    const double uy = y[i] - sfac * y0[i];
+    const double u2 = ux * ux + uy * uy;
+    m = std::max(m, u2);
+    sum += u2;
+    uxlo = std::min(uxlo, ux);
+    uxhi = std::max(uxhi, ux);
+    uylo = std::min(uylo, uy);
+    uyhi = std::max(uyhi, uy);
+  }
+  out[0] = m; out[1] = sum; out[2] = uxlo; out[3] = uxhi; out[4] = uylo; out[5] = uyhi;
+}
+
+// One chunk of SecondKick, for the same reason; returns sum m vy^2. The kicks
+// vectorize; the kinetic sum stays a second, in-order pass (the barostat reads
+// it, so its rounding must not change).
+double SecondKickChunk(std::size_t i0, std::size_t i1, double hdt, double cf, double* __restrict vx,
+                       double* __restrict vy, double* __restrict w, const double* __restrict fx,
+                       const double* __restrict fy, const double* __restrict tq, const double* __restrict im,
+                       const double* __restrict iI, double* __restrict afx, double* __restrict afy) {
+  // The filter rides on the kick's F/m; the kick keeps the unfiltered
+  // loop's rounding: trajectories are bit-identical with the filter on or off.
+  if (afx != nullptr) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      vx[i] += hdt * fx[i] * im[i];
+      vy[i] += hdt * fy[i] * im[i];
+      w[i] += hdt * tq[i] * iI[i];
+      afx[i] += cf * (fx[i] * im[i] - afx[i]);
+      afy[i] += cf * (fy[i] * im[i] - afy[i]);
+    }
+  } else {
+    for (std::size_t i = i0; i < i1; ++i) {
+      vx[i] += hdt * fx[i] * im[i];
+      vy[i] += hdt * fy[i] * im[i];
+      w[i] += hdt * tq[i] * iI[i];
+    }
+  }
+  double k = 0;
+  for (std::size_t i = i0; i < i1; ++i) k += vy[i] * vy[i] / im[i];
+  return k;
+}
+
+}  // namespace
+
 // Half kick, drift and the height's stretch, fused in one pass; returns the
 // non-affine displacements since the rebuild (max, sum and ranges).
 Engine::Displacements Engine::KickDrift(const StepPlan& plan) {
@@ -516,37 +595,11 @@ Engine::Displacements Engine::KickDrift(const StepPlan& plan) {
   // Per chunk: max |u|^2, sum |u|^2 (NaN check) and the ranges of u_x, u_y.
   std::vector<double>& part = u2max_;
   const double yc = 0.5 * h0_;  // shear reference at mid-height, where the mean flow is ~0
+  const KickDriftStep k{dt, hdt, s, stretch_kick, half_h, a, sfac, yc};
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int c = 0; c < T; ++c) {
     const auto [i0, i1] = Split(n, c, T);
-    double m = 0, sum = 0;
-    double uxlo = 1e300, uxhi = -1e300, uylo = 1e300, uyhi = -1e300;
-    for (std::size_t i = i0; i < i1; ++i) {
-      vx[i] += hdt * fx[i] * im[i];
-      vy[i] += hdt * fy[i] * im[i];
-      w[i] += hdt * tq[i] * iI[i];
-      x[i] += vx[i] * dt;
-      // The height change stretches y by s and the mean flow with it: vx
-      // keeps its peculiar part vx - gammadot (y - h/2) (the flow is zero at
-      // mid-height, as the preparation sets it). Without this a grain's
-      // velocity relative to the flow depended on whether it had been wrapped
-      // across y = 0 (the image jump gammadot h follows h), so a run that
-      // rebuilds every step left the lazy one at the first crossing.
-      const double yt = y[i] + vy[i] * dt;
-      y[i] = yt * s;
-      vx[i] += stretch_kick * (yt - half_h);
-      const double ux = x[i] - x0[i] - a * (y0[i] - yc);
-      const double uy = y[i] - sfac * y0[i];
-      const double u2 = ux * ux + uy * uy;
-      m = std::max(m, u2);
-      sum += u2;
-      uxlo = std::min(uxlo, ux);
-      uxhi = std::max(uxhi, ux);
-      uylo = std::min(uylo, uy);
-      uyhi = std::max(uyhi, uy);
-    }
-    double* out = &part[6 * c];
-    out[0] = m; out[1] = sum; out[2] = uxlo; out[3] = uxhi; out[4] = uylo; out[5] = uyhi;
+    KickDriftChunk(k, i0, i1, x, y, vx, vy, w, fx, fy, tq, im, iI, x0, y0, &part[6 * c]);
   }
   Displacements u;
   for (int c = 0; c < T; ++c) {
@@ -622,27 +675,8 @@ void Engine::SecondKick(const StepPlan& plan) {
 #pragma omp parallel for num_threads(T) schedule(static, 1)
   for (int c = 0; c < T; ++c) {
     const auto [i0, i1] = Split(n, c, T);
-    double k = 0;
-    if (filter) {
-      for (std::size_t i = i0; i < i1; ++i) {
-        // The kick keeps the unfiltered loop's rounding: trajectories are
-        // bit-identical with the filter on or off.
-        vx[i] += hdt * fx[i] * im[i];
-        vy[i] += hdt * fy[i] * im[i];
-        w[i] += hdt * tq[i] * iI[i];
-        k += vy[i] * vy[i] / im[i];
-        afx[i] += cf * (fx[i] * im[i] - afx[i]);
-        afy[i] += cf * (fy[i] * im[i] - afy[i]);
-      }
-    } else {
-      for (std::size_t i = i0; i < i1; ++i) {
-        vx[i] += hdt * fx[i] * im[i];
-        vy[i] += hdt * fy[i] * im[i];
-        w[i] += hdt * tq[i] * iI[i];
-        k += vy[i] * vy[i] / im[i];
-      }
-    }
-    kin[c] = k;
+    kin[c] = SecondKickChunk(i0, i1, hdt, cf, vx, vy, w, fx, fy, tq, im, iI, filter ? afx : nullptr,
+                             filter ? afy : nullptr);
   }
   double k = 0;
   for (int c = 0; c < T; ++c) k += kin[c];
