@@ -147,15 +147,10 @@ void Engine::Rebuild() {
     std::vector<int>& order = ws.order;  // new -> old
     std::vector<int>& new_index = ws.new_index;
     cell.resize(n);
-    order.resize(n);
     new_index.resize(n);
     CellIndices(g, n, p_.x.data(), p_.y.data(), cell.data());
-    // Counting sort by cell: stable, so the order std::stable_sort would give, without its buffer.
-    std::vector<int>& fill = ws.list.fill;
-    fill.assign(static_cast<std::size_t>(g.nx) * g.ny + 1, 0);
-    for (int i = 0; i < n; ++i) ++fill[cell[i] + 1];
-    for (std::size_t c = 1; c < fill.size(); ++c) fill[c] += fill[c - 1];
-    for (int i = 0; i < n; ++i) order[fill[cell[i]]++] = i;
+    // Stable: the order std::stable_sort by cell gives, without its buffer.
+    SortByCell(n, cell.data(), g.nx * g.ny, ws.start, ws.fill, order);
     for (int k = 0; k < n; ++k) new_index[order[k]] = k;
     auto permute = [&](auto& v, auto& copy) {
       copy.assign(v.begin(), v.end());

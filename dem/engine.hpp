@@ -182,7 +182,7 @@ class Engine {
   struct RebuildWorkspace {
     NeighbourWorkspace list;
     std::vector<Kept> kept;
-    std::vector<int> cell, order, new_index;  // the spatial sort's
+    std::vector<int> cell, start, fill, order, new_index;  // the spatial sort's
     std::vector<double> copy;
     std::vector<std::int32_t> copy_id;
   } rebuild_ws_;

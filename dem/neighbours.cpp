@@ -37,6 +37,16 @@ void CellIndices(const CellGrid& g, int n, const double* x, const double* y, int
   }
 }
 
+void SortByCell(int n, const int* cell, int ncell, std::vector<int>& start, std::vector<int>& fill,
+                std::vector<int>& members) {
+  start.assign(ncell + 1, 0);
+  for (int i = 0; i < n; ++i) ++start[cell[i] + 1];
+  for (int c = 0; c < ncell; ++c) start[c + 1] += start[c];
+  fill.assign(start.begin(), start.end() - 1);
+  members.resize(n);
+  for (int i = 0; i < n; ++i) members[fill[cell[i]]++] = i;
+}
+
 void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, const double* y,
                          const double* radius, double max_radius, double skin, int threads,
                          NeighbourPairs& out, NeighbourWorkspace& ws) {
@@ -44,16 +54,11 @@ void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, cons
   const CellGrid g = MakeCellGrid(box, cutoff);
   const int ncell = g.nx * g.ny;
   std::vector<int>& cell = ws.cell;
-  std::vector<int>& start = ws.start;
-  std::vector<int>& members = ws.members;
+  const std::vector<int>& start = ws.start;
+  const std::vector<int>& members = ws.members;
   cell.resize(n);
-  members.resize(n);
-  start.assign(ncell + 1, 0);
   CellIndices(g, n, x, y, cell.data());
-  for (int i = 0; i < n; ++i) ++start[cell[i] + 1];
-  for (int c = 0; c < ncell; ++c) start[c + 1] += start[c];
-  ws.fill.assign(start.begin(), start.end() - 1);
-  for (int i = 0; i < n; ++i) members[ws.fill[cell[i]]++] = i;
+  SortByCell(n, cell.data(), ncell, ws.start, ws.fill, ws.members);
 
   const int chunks = std::max(1, threads);
   if (static_cast<int>(ws.local.size()) < chunks) ws.local.resize(chunks);
@@ -110,13 +115,6 @@ void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, cons
     out.sy.insert(out.sy.end(), L.sy.begin(), L.sy.end());
   }
   out.history.assign(total, 0.0);
-}
-
-void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, const double* y,
-                         const double* radius, double max_radius, double skin, int threads,
-                         NeighbourPairs& out) {
-  NeighbourWorkspace ws;
-  BuildNeighbourPairs(box, n, x, y, radius, max_radius, skin, threads, out, ws);
 }
 
 std::vector<ImagePair> BruteForcePairs(const LeesEdwardsBox& box, int n, const double* x,

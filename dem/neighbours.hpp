@@ -39,6 +39,12 @@ CellGrid MakeCellGrid(const LeesEdwardsBox& box, double cutoff);
 // Cell index (cy * nx + cx) of each wrapped position.
 void CellIndices(const CellGrid& grid, int n, const double* x, const double* y, int* cell);
 
+// The grains in cell order, stable (a cell's grains keep their index order):
+// members[start[c] .. start[c + 1]) are cell c's. `fill` is scratch. A
+// counting sort: O(n + ncell), and no buffer beyond the caller's.
+void SortByCell(int n, const int* cell, int ncell, std::vector<int>& start, std::vector<int>& fill,
+                std::vector<int>& members);
+
 // BuildNeighbourPairs' scratch, kept by its caller between rebuilds: the
 // buffers keep their capacity, so a warm rebuild allocates nothing (at 50,000
 // grains fresh buffers cost ~6 MB of page faults per rebuild, 5% of a run).
@@ -57,10 +63,6 @@ struct NeighbourWorkspace {
 void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, const double* y,
                          const double* radius, double max_radius, double skin, int threads,
                          NeighbourPairs& out, NeighbourWorkspace& workspace);
-// The same with a workspace of its own (tests, one-off lists).
-void BuildNeighbourPairs(const LeesEdwardsBox& box, int n, const double* x, const double* y,
-                         const double* radius, double max_radius, double skin, int threads,
-                         NeighbourPairs& out);
 
 // Reference: all pairs over all images with |r_i - r_j(image)| < r_i + r_j + extra,
 // checking every y-image -1..1 and the minimum x image (O(N^2), for tests).
